@@ -1,0 +1,187 @@
+//! The reference motion p_r(t) from u_R(m) to u_lo(m).
+//!
+//! The robot stops at every local objective (eq. 15), so each displacement's reference starts
+//! and ends at rest: first a turn on the spot towards u_lo(m) (alpha_r eases from the current
+//! heading to the segment's direction, w_r = alpha_r'), then the straight segment followed with
+//! a trapezoidal speed profile (v_r ramps up to the cruise speed and back down to 0). Position,
+//! heading and their rates are continuous, and the swept path is the segment the planner
+//! checked for safety.
+
+use crate::geom::wrap_pi;
+
+/// Reference state at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReferenceState {
+    /// x_r.
+    pub x: f64,
+    /// y_r.
+    pub y: f64,
+    /// alpha_r.
+    pub alpha: f64,
+    /// v_r, reference linear speed.
+    pub v: f64,
+    /// v_r', its derivative.
+    pub dv: f64,
+    /// w_r, reference angular speed.
+    pub w: f64,
+}
+
+/// Turn-then-drive reference between two points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    from: (f64, f64),
+    to: (f64, f64),
+    alpha0: f64,
+    turn: f64,
+    turn_time: f64,
+    length: f64,
+    direction: f64,
+    cruise: f64,
+    accel: f64,
+    ramp_time: f64,
+    cruise_time: f64,
+}
+
+impl Reference {
+    /// Reference from `from` (heading `alpha0`) to `to`, cruising at `v_max` with acceleration
+    /// `accel` and turning at up to `w_max` rad/s.
+    pub fn new(
+        from: (f64, f64),
+        alpha0: f64,
+        to: (f64, f64),
+        v_max: f64,
+        accel: f64,
+        w_max: f64,
+    ) -> Self {
+        let dx = to.0 - from.0;
+        let dy = to.1 - from.1;
+        let length = (dx * dx + dy * dy).sqrt();
+        let direction = if length > 1e-9 { dy.atan2(dx) } else { alpha0 };
+        let turn = wrap_pi(direction - alpha0);
+        // Smoothstep turn: peak rate 1.5 * turn / T  <= w_max.
+        let turn_time = 1.5 * turn.abs() / w_max;
+        let ramp_full = v_max / accel;
+        let (cruise, ramp_time, cruise_time) = if accel * ramp_full * ramp_full >= length {
+            // Triangle profile: never reaches v_max.
+            let t = (length / accel).sqrt();
+            (accel * t, t, 0.0)
+        } else {
+            (
+                v_max,
+                ramp_full,
+                (length - accel * ramp_full * ramp_full) / v_max,
+            )
+        };
+        Self {
+            from,
+            to,
+            alpha0,
+            turn,
+            turn_time,
+            length,
+            direction,
+            cruise,
+            accel,
+            ramp_time,
+            cruise_time,
+        }
+    }
+
+    /// Time at which the reference comes to rest at the target.
+    pub fn duration(&self) -> f64 {
+        self.turn_time + 2.0 * self.ramp_time + self.cruise_time
+    }
+
+    /// Length of the straight part.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// The target point.
+    pub fn target(&self) -> (f64, f64) {
+        self.to
+    }
+
+    /// p_r(t) and its rates, t from the start of this reference (clamped to [0, duration]).
+    pub fn at(&self, t: f64) -> ReferenceState {
+        let t = t.max(0.0);
+        if t < self.turn_time {
+            let tau = t / self.turn_time;
+            let s = tau * tau * (3.0 - 2.0 * tau);
+            let ds = 6.0 * tau * (1.0 - tau) / self.turn_time;
+            return ReferenceState {
+                x: self.from.0,
+                y: self.from.1,
+                alpha: self.alpha0 + self.turn * s,
+                v: 0.0,
+                dv: 0.0,
+                w: self.turn * ds,
+            };
+        }
+        let t = t - self.turn_time;
+        let (s, v, dv) = if t < self.ramp_time {
+            (0.5 * self.accel * t * t, self.accel * t, self.accel)
+        } else if t < self.ramp_time + self.cruise_time {
+            let tc = t - self.ramp_time;
+            (
+                0.5 * self.accel * self.ramp_time * self.ramp_time + self.cruise * tc,
+                self.cruise,
+                0.0,
+            )
+        } else {
+            let td = (t - self.ramp_time - self.cruise_time).min(self.ramp_time);
+            let s0 =
+                0.5 * self.accel * self.ramp_time * self.ramp_time + self.cruise * self.cruise_time;
+            let v = (self.cruise - self.accel * td).max(0.0);
+            let dv = if td < self.ramp_time {
+                -self.accel
+            } else {
+                0.0
+            };
+            (s0 + self.cruise * td - 0.5 * self.accel * td * td, v, dv)
+        };
+        let s = s.min(self.length);
+        let (c, sn) = (self.direction.cos(), self.direction.sin());
+        ReferenceState {
+            x: self.from.0 + c * s,
+            y: self.from.1 + sn * s,
+            alpha: self.alpha0 + self.turn,
+            v,
+            dv,
+            w: 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ends_at_target_at_rest_and_is_continuous() {
+        let r = Reference::new((0.0, 0.0), 0.0, (3.0, 4.0), 2.0, 4.0, 3.0);
+        let end = r.at(r.duration());
+        assert!((end.x - 3.0).abs() < 1e-9 && (end.y - 4.0).abs() < 1e-9);
+        assert!(end.v.abs() < 1e-9);
+        assert!((end.alpha - (4.0f64).atan2(3.0)).abs() < 1e-9);
+        let mut prev = r.at(0.0);
+        let dt = 1e-3;
+        let mut t = dt;
+        while t < r.duration() {
+            let s = r.at(t);
+            assert!(((s.x - prev.x).powi(2) + (s.y - prev.y).powi(2)).sqrt() <= 2.0 * dt + 1e-9);
+            assert!((s.alpha - prev.alpha).abs() <= 3.0 * dt + 1e-9);
+            assert!(s.v <= 2.0 + 1e-9);
+            prev = s;
+            t += dt;
+        }
+    }
+
+    #[test]
+    fn short_segments_use_a_triangle_profile() {
+        let r = Reference::new((0.0, 0.0), 0.0, (0.1, 0.0), 2.0, 4.0, 3.0);
+        let peak = r.at(r.duration() / 2.0);
+        assert!(peak.v < 2.0);
+        assert!((r.at(r.duration()).x - 0.1).abs() < 1e-9);
+    }
+}

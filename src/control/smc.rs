@@ -1,0 +1,273 @@
+//! The sliding mode controller of section IV (eq. 16-23).
+//!
+//! Tracking error in the robot frame (eq. 16):
+//!
+//! ```text
+//! x_e =  cos(a)(x_r - x) + sin(a)(y_r - y)
+//! y_e = -sin(a)(x_r - x) + cos(a)(y_r - y)
+//! a_e = a_r - a
+//! ```
+//!
+//! Differentiating with the kinematics of eq. 1 (v = (V_R + V_L)/2, w = (V_R - V_L)/L):
+//!
+//! ```text
+//! x_e' =  y_e w - v + v_r cos(a_e)
+//! y_e' = -x_e w + v_r sin(a_e)
+//! a_e' =  w_r - w
+//! ```
+//!
+//! Sliding surfaces (eq. 20): s1 = x_e, s2 = a_e + g with g = atan(v_r y_e). On s = 0,
+//! a_e = -atan(v_r y_e) and V = y_e^2/2 has V' = -v_r y_e sin(atan(v_r y_e)) <= 0 (eq. 19).
+//! Imposing s' = -k sat(s/phi) (eq. 21) with
+//! s2' = w_r - w + dg/dv_r v_r' + dg/dy_e (v_r sin(a_e) - x_e w),
+//! dg/dv_r = y_e/(1 + (v_r y_e)^2), dg/dy_e = v_r/(1 + (v_r y_e)^2), and solving for w and v:
+//!
+//! ```text
+//! w = [w_r + (y_e v_r' + v_r^2 sin(a_e))/(1 + (v_r y_e)^2) + k2 sat(s2/phi)]
+//!     / [1 + v_r x_e/(1 + (v_r y_e)^2)]
+//! v = y_e w + v_r cos(a_e) + k1 sat(s1/phi)
+//! ```
+//!
+//! The printed eq. 23 drops the -x_e w part of y_e' (it keeps only v_r sin(a_e)), which leaves
+//! w on both sides; the form above is the exact solution. The denominator is kept >= 0.2 so a
+//! large negative x_e cannot blow w up. Wheel speeds follow from eq. 17-18 and are saturated at
+//! the wheel limit, scaling both together so the turn ratio is kept.
+
+use super::{Pose, ReferenceState};
+use crate::geom::wrap_pi;
+
+/// Tracking error p_e = (x_e, y_e, alpha_e) of eq. 16.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TrackingError {
+    /// x_e, along the robot's heading.
+    pub x: f64,
+    /// y_e, to the robot's left.
+    pub y: f64,
+    /// alpha_e, wrapped into (-pi, pi].
+    pub alpha: f64,
+}
+
+impl TrackingError {
+    /// Eq. 16 for robot pose `p` and reference `r`.
+    pub fn new(p: Pose, r: &ReferenceState) -> Self {
+        let dx = r.x - p.x;
+        let dy = r.y - p.y;
+        let (s, c) = p.alpha.sin_cos();
+        Self {
+            x: c * dx + s * dy,
+            y: -s * dx + c * dy,
+            alpha: wrap_pi(r.alpha - p.alpha),
+        }
+    }
+}
+
+/// What the controller commands at one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlOutput {
+    /// The tracking error it acted on.
+    pub error: TrackingError,
+    /// Sliding surfaces (s1, s2).
+    pub surfaces: (f64, f64),
+    /// Commanded v after wheel saturation.
+    pub v: f64,
+    /// Commanded w after wheel saturation.
+    pub w: f64,
+    /// V_R after saturation.
+    pub v_right: f64,
+    /// V_L after saturation.
+    pub v_left: f64,
+}
+
+/// sat(x) = x clipped to [-1, 1].
+fn sat(x: f64) -> f64 {
+    x.clamp(-1.0, 1.0)
+}
+
+/// Eq. 17-18 then saturation: (V_R, V_L) with |V| <= `limit`, scaled together.
+pub fn saturate_wheels(v: f64, w: f64, wheel_base: f64, limit: f64) -> (f64, f64) {
+    let vr = v + wheel_base * w / 2.0;
+    let vl = v - wheel_base * w / 2.0;
+    let m = vr.abs().max(vl.abs());
+    if m > limit && m > 0.0 {
+        (vr * limit / m, vl * limit / m)
+    } else {
+        (vr, vl)
+    }
+}
+
+/// The controller's gains and the robot's wheel geometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlidingModeController {
+    /// k1.
+    pub k1: f64,
+    /// k2.
+    pub k2: f64,
+    /// phi, boundary layer.
+    pub phi: f64,
+    /// L, wheel base.
+    pub wheel_base: f64,
+    /// Wheel speed limit.
+    pub max_wheel_speed: f64,
+}
+
+impl SlidingModeController {
+    /// The control law (eq. 23, derived above) for pose `p` tracking `r`.
+    pub fn control(&self, p: Pose, r: &ReferenceState) -> ControlOutput {
+        let e = TrackingError::new(p, r);
+        let q = 1.0 + (r.v * e.y).powi(2);
+        let s1 = e.x;
+        let s2 = e.alpha + (r.v * e.y).atan();
+        let denom = (1.0 + r.v * e.x / q).max(0.2);
+        let w = (r.w + (e.y * r.dv + r.v * r.v * e.alpha.sin()) / q + self.k2 * sat(s2 / self.phi))
+            / denom;
+        let v = e.y * w + r.v * e.alpha.cos() + self.k1 * sat(s1 / self.phi);
+        let (v_right, v_left) = saturate_wheels(v, w, self.wheel_base, self.max_wheel_speed);
+        ControlOutput {
+            error: e,
+            surfaces: (s1, s2),
+            v: 0.5 * (v_right + v_left),
+            w: (v_right - v_left) / self.wheel_base,
+            v_right,
+            v_left,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{rk4_step, Reference};
+    use super::*;
+
+    fn ctrl() -> SlidingModeController {
+        SlidingModeController {
+            k1: 2.0,
+            k2: 4.0,
+            phi: 0.05,
+            wheel_base: 5.3,
+            max_wheel_speed: 20.0,
+        }
+    }
+
+    /// Tracks `reference(t)` from `p0` for `duration`; returns the errors over time.
+    fn track(
+        c: &SlidingModeController,
+        mut p: Pose,
+        reference: impl Fn(f64) -> ReferenceState,
+        duration: f64,
+    ) -> Vec<ControlOutput> {
+        let dt = 0.01;
+        let mut out = Vec::new();
+        let mut t = 0.0;
+        while t < duration {
+            let o = c.control(p, &reference(t));
+            assert!(o.v_right.abs() <= c.max_wheel_speed + 1e-9);
+            assert!(o.v_left.abs() <= c.max_wheel_speed + 1e-9);
+            p = rk4_step(p, o.v_right, o.v_left, c.wheel_base, dt);
+            out.push(o);
+            t += dt;
+        }
+        out
+    }
+
+    fn norm(e: &TrackingError) -> f64 {
+        (e.x * e.x + e.y * e.y).sqrt() + e.alpha.abs()
+    }
+
+    #[test]
+    fn converges_on_a_straight_line_from_an_offset() {
+        // r_d = 4: start 0.2 r_d to the side and 30 degrees off.
+        let v_r = 5.0;
+        let straight = |t: f64| ReferenceState {
+            x: v_r * t,
+            y: 0.0,
+            alpha: 0.0,
+            v: v_r,
+            dv: 0.0,
+            w: 0.0,
+        };
+        let p0 = Pose {
+            x: 0.0,
+            y: 0.8,
+            alpha: 30f64.to_radians(),
+        };
+        let out = track(&ctrl(), p0, straight, 8.0);
+        let first = norm(&out[0].error);
+        let last = norm(&out.last().unwrap().error);
+        assert!(first > 0.5);
+        assert!(last < 1e-3, "final error {last}");
+    }
+
+    #[test]
+    fn converges_on_a_circle_from_an_offset() {
+        let (v_r, radius) = (4.0, 10.0);
+        let w_r = v_r / radius;
+        let circle = |t: f64| {
+            let a = w_r * t;
+            ReferenceState {
+                x: radius * a.sin(),
+                y: radius * (1.0 - a.cos()),
+                alpha: a,
+                v: v_r,
+                dv: 0.0,
+                w: w_r,
+            }
+        };
+        let p0 = Pose {
+            x: 0.0,
+            y: -0.8,
+            alpha: -30f64.to_radians(),
+        };
+        let out = track(&ctrl(), p0, circle, 10.0);
+        let last = norm(&out.last().unwrap().error);
+        assert!(last < 1e-3, "final error {last}");
+    }
+
+    #[test]
+    fn lyapunov_function_does_not_increase_on_the_sliding_surface() {
+        // Start on s = 0: x_e = 0 and alpha_e = -atan(v_r y_e), with y_e = 0.5.
+        let v_r = 1.0;
+        let y_e: f64 = 0.5;
+        let alpha_e = -(v_r * y_e).atan();
+        let reference = |t: f64| ReferenceState {
+            x: v_r * t,
+            y: 0.0,
+            alpha: 0.0,
+            v: v_r,
+            dv: 0.0,
+            w: 0.0,
+        };
+        // Reference at origin with alpha_r = 0; robot at (0, -y_e) with heading -alpha_e gives
+        // x_e = 0, y_e = 0.5, alpha_e as wanted.
+        let p0 = Pose {
+            x: 0.0,
+            y: -y_e,
+            alpha: -alpha_e,
+        };
+        let e0 = TrackingError::new(p0, &reference(0.0));
+        assert!(e0.x.abs() < 1e-12 && (e0.y - y_e).abs() < 1e-12);
+        let out = track(&ctrl(), p0, reference, 6.0);
+        let mut prev = f64::INFINITY;
+        for o in &out {
+            let v = 0.5 * o.error.y * o.error.y;
+            assert!(v <= prev + 1e-9, "V grew from {prev} to {v}");
+            prev = v;
+        }
+        assert!(prev < 1e-4);
+    }
+
+    #[test]
+    fn stops_at_the_end_of_a_turn_then_drive_reference() {
+        let r = Reference::new((0.0, 0.0), 0.0, (0.0, 4.0), 5.0, 10.0, 4.0);
+        let out = track(&ctrl(), Pose::default(), |t| r.at(t), r.duration() + 1.0);
+        let e = out.last().unwrap().error;
+        assert!((e.x * e.x + e.y * e.y).sqrt() < 0.05, "{e:?}");
+    }
+
+    #[test]
+    fn wheel_saturation_keeps_the_turn_ratio() {
+        let (vr, vl) = saturate_wheels(30.0, 4.0, 5.3, 20.0);
+        assert!((vr.abs().max(vl.abs()) - 20.0).abs() < 1e-12);
+        let (ur, ul) = (30.0 + 5.3 * 2.0, 30.0 - 5.3 * 2.0);
+        assert!((vr / vl - ur / ul).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,16 @@
+//! `dpna`: the Dynamic Planning Navigation Algorithm with sliding mode tracking, after
+//! "Mobile Robot Navigation Using Planning Algorithm and Sliding Mode Control in a Cluttered
+//! Environment". See ARCHITECTURE.md for the module map and where each equation lives.
+//!
+//! The core (world, sensing, planner, control, sim, metrics, report) has no GUI or GPU
+//! dependency and builds for `wasm32-unknown-unknown`.
+
+pub mod control;
+pub mod geom;
+pub mod metrics;
+pub mod planner;
+pub mod report;
+pub mod rng;
+pub mod sensing;
+pub mod sim;
+pub mod world;

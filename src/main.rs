@@ -1,0 +1,237 @@
+//! The `dpna` command line (DESIGN.md section 3). Argument handling only: the work is in the
+//! library.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use dpna::planner::PlannerKind;
+use dpna::world::{load_world, World, WorldError};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "dpna",
+    version,
+    about = "DPNA planning + sliding mode control: see, teach and measure sensor-based navigation"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// World file to open in the GUI.
+    world: Option<PathBuf>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Open the interactive application.
+    Gui {
+        /// World file (default: the built-in S1).
+        world: Option<PathBuf>,
+    },
+    /// Plan and track one world; print a summary, or JSON with --json.
+    Plan {
+        /// World file.
+        world: PathBuf,
+        /// dpna or dpna-ga.
+        #[arg(long, default_value = "dpna", value_parser = parse_planner)]
+        planner: PlannerKind,
+        /// Print the JSON document of DESIGN.md section 3.
+        #[arg(long)]
+        json: bool,
+        /// Leave the trajectory out of the JSON.
+        #[arg(long)]
+        no_trajectory: bool,
+    },
+    /// Validate world files.
+    Check {
+        /// World files.
+        #[arg(required = true)]
+        worlds: Vec<PathBuf>,
+    },
+    /// DPNA against DPNA-GA, side by side in one run.
+    Bench {
+        /// World files (default: every worlds/*.toml).
+        worlds: Vec<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Repeats per world and planner (the median is reported).
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+        repeats: u32,
+    },
+}
+
+fn parse_planner(s: &str) -> Result<PlannerKind, String> {
+    PlannerKind::parse(s).ok_or_else(|| format!("unknown planner `{s}` (expected dpna or dpna-ga)"))
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            if let Some(w) = e.downcast_ref::<WorldError>() {
+                eprintln!("error: {w}");
+                return ExitCode::from(2);
+            }
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        None | Some(Command::Gui { .. }) => {
+            let _ = cli.world;
+            bail!("this build has no GUI yet: use `dpna plan WORLD` (see README.md)");
+        }
+        Some(Command::Plan {
+            world,
+            planner,
+            json,
+            no_trajectory,
+        }) => {
+            let w = load_world(&world)?;
+            let run = dpna::sim::simulate(&w, planner);
+            let report = dpna::report::plan_report(&run, !no_trajectory);
+            if json {
+                println!("{}", serde_json::to_string(&report)?);
+            } else {
+                print_summary(&report);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Check { worlds }) => {
+            let mut bad = 0;
+            for path in &worlds {
+                match load_world(path) {
+                    Ok(w) => eprintln!(
+                        "ok: {} ({}: {} obstacles, {} moving)",
+                        path.display(),
+                        w.name,
+                        w.obstacles.len(),
+                        w.moving_obstacles.len()
+                    ),
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        bad += 1;
+                    }
+                }
+            }
+            Ok(if bad == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(2)
+            })
+        }
+        Some(Command::Bench {
+            worlds,
+            json,
+            repeats,
+        }) => {
+            let paths = if worlds.is_empty() {
+                default_worlds()?
+            } else {
+                worlds
+            };
+            let mut loaded = Vec::new();
+            for p in &paths {
+                loaded.push(load_world(p)?);
+            }
+            let report = bench(&loaded, repeats as usize);
+            if json {
+                println!("{}", serde_json::to_string(&report)?);
+            } else {
+                print_bench(&report);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn default_worlds() -> Result<Vec<PathBuf>> {
+    let dir = Path::new("worlds");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| {
+            format!(
+                "cannot list {} (run from the repository root or name the worlds)",
+                dir.display()
+            )
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    v.sort();
+    Ok(v)
+}
+
+/// Both planners on every world, alternating, after one warm-up run each.
+fn bench(worlds: &[World], repeats: usize) -> dpna::report::BenchReport {
+    let kinds = [PlannerKind::Dpna, PlannerKind::DpnaGa];
+    let mut results = Vec::new();
+    for w in worlds {
+        let mut runs: Vec<Option<dpna::sim::Run>> = vec![None, None];
+        let mut times = vec![Vec::new(), Vec::new()];
+        for (i, k) in kinds.iter().enumerate() {
+            runs[i] = Some(dpna::sim::simulate(w, *k));
+        }
+        for _ in 0..repeats {
+            for (i, k) in kinds.iter().enumerate() {
+                times[i].push(dpna::sim::simulate(w, *k).planning_time_s());
+            }
+        }
+        for i in 0..kinds.len() {
+            let run = runs[i].take().expect("warm-up run");
+            results.push(dpna::report::bench_row(&run, &mut times[i]));
+        }
+    }
+    dpna::report::BenchReport { results }
+}
+
+fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("none".into(), |v| format!("{v:.3}"))
+}
+
+fn print_summary(r: &dpna::report::PlanReport) {
+    println!("world             {}", r.world);
+    println!("planner           {}", r.planner);
+    println!("status            {}", r.status);
+    println!("displacements M   {}", r.displacements);
+    println!("path length       {:.3}", r.path_length);
+    println!("min clearance     {}", fmt_opt(r.min_clearance));
+    println!("planning time     {:.3} ms", r.planning_time_ms);
+    println!(
+        "tracking error    rms {:.4}, max {:.4}",
+        r.tracking.rms_error, r.tracking.max_error
+    );
+    println!("goal distance     {:.3}", r.final_goal_distance);
+    println!("replans           {}", r.replans);
+    println!("simulated time    {:.2} s", r.duration_s);
+}
+
+fn print_bench(r: &dpna::report::BenchReport) {
+    println!(
+        "{:<14} {:<8} {:<18} {:>4} {:>9} {:>9} {:>12} {:>8}",
+        "world", "planner", "status", "M", "length", "clear", "plan ms", "repeats"
+    );
+    for row in &r.results {
+        println!(
+            "{:<14} {:<8} {:<18} {:>4} {:>9.2} {:>9} {:>12.3} {:>8}",
+            row.world,
+            row.planner,
+            row.status,
+            row.displacements,
+            row.path_length,
+            fmt_opt(row.min_clearance),
+            row.planning_time_ms,
+            row.repeats
+        );
+    }
+}

@@ -1,0 +1,369 @@
+//! The evaluation function F (paper eq. 9-14, read as in DESIGN.md section 4):
+//!
+//! ```text
+//! F_j = d_j^of + alpha/d_j^O + alpha*C_j + B_j
+//! ```
+//!
+//! d^of: distance to the goal (eq. 10). d^O: distance to the nearest obstacle point u^O
+//! (eq. 11). alpha = 1 if L > 0 else 0 (eq. 12). C = T if u_j lies within r_d of an earlier
+//! position u_R(l), l < m, else 1 (eq. 14). B = +inf if u_j is outside the DP (eq. 13) or if the
+//! straight segment u_R -> u_j is unsafe for the robot's body (our addition: the paper leaves
+//! the robot's size out), else 0.
+//!
+//! Safety is answered in O(1) per candidate from a [`SafetyTable`]: for A directions around
+//! u_R, the length one may drive keeping the robot disc clear of every sensed surface. The
+//! evaluation-field shader reads the same table, so the field and the candidates agree.
+
+use crate::sensing::Scan;
+use crate::world::{PlannerParams, RobotParams};
+use glam::Vec2;
+use serde::Serialize;
+
+/// The terms of F for one point (eq. 9-14).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Terms {
+    /// d^of, distance to the goal (eq. 10).
+    pub d_of: f32,
+    /// d^O, distance to the nearest obstacle point (eq. 11); infinite when L = 0.
+    pub d_o: f32,
+    /// alpha/d^O, the repulsion term.
+    pub repulsion: f32,
+    /// alpha*C, the revisit term (alpha or alpha*T).
+    pub revisit: f32,
+    /// B: 0 or +inf (eq. 13 plus the body-safety check).
+    pub b: f32,
+    /// F itself.
+    pub f: f32,
+    /// Outside the delimiting polygon (one reason for B = inf).
+    pub outside_dp: bool,
+    /// The segment from u_R would bring the body too close to a sensed surface (the other).
+    pub unsafe_path: bool,
+    /// Within r_d of an earlier position (C = T).
+    pub revisited: bool,
+}
+
+/// For `bins` directions around u_R (bin b centred on world angle b*2pi/bins), the length one
+/// can drive straight from u_R keeping the robot's disc clear of the sensed surfaces.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SafetyTable {
+    /// A, the number of direction bins.
+    pub bins: usize,
+    /// Free length per bin (1e30 when nothing constrains it within r_d).
+    pub free_len: Vec<f32>,
+}
+
+/// Value stored for "unconstrained" in the safety table (finite so GPUs read it cleanly).
+pub const FREE: f32 = 1.0e30;
+
+impl SafetyTable {
+    /// Bin of world angle `phi`.
+    pub fn bin(&self, phi: f32) -> usize {
+        let b = (phi / std::f32::consts::TAU * self.bins as f32).round() as i64;
+        b.rem_euclid(self.bins as i64) as usize
+    }
+
+    /// Whether driving `rho` along world angle `phi` is safe.
+    pub fn is_safe(&self, phi: f32, rho: f32) -> bool {
+        rho <= self.free_len[self.bin(phi)]
+    }
+}
+
+/// F for one displacement, ready to evaluate any point.
+pub struct Evaluator {
+    origin: Vec2,
+    goal: Vec2,
+    alpha: f32,
+    revisit_penalty: f32,
+    r_d: f32,
+    obstacle_x: Vec<f32>,
+    obstacle_y: Vec<f32>,
+    near_earlier: Vec<Vec2>,
+    scan: Scan,
+    dp: Vec<Vec2>,
+    safety: SafetyTable,
+}
+
+impl Evaluator {
+    /// Prepares F for the displacement whose scan is `scan`, with obstacle points `u_o`,
+    /// goal `goal`, earlier positions `earlier` and search radius `r_d`.
+    pub fn new(
+        scan: &Scan,
+        u_o: &[Vec2],
+        goal: Vec2,
+        earlier: &[Vec2],
+        params: &PlannerParams,
+        robot: &RobotParams,
+        r_d: f32,
+    ) -> Self {
+        let origin = scan.origin;
+        let near_earlier = earlier
+            .iter()
+            .copied()
+            .filter(|q| (*q - origin).length() < 2.0 * r_d)
+            .collect();
+        Self {
+            origin,
+            goal,
+            alpha: if u_o.is_empty() { 0.0 } else { 1.0 },
+            revisit_penalty: params.revisit_penalty,
+            r_d,
+            obstacle_x: u_o.iter().map(|p| p.x).collect(),
+            obstacle_y: u_o.iter().map(|p| p.y).collect(),
+            near_earlier,
+            dp: scan.dp_points(),
+            safety: build_safety_table(scan, robot.radius, params.margin(robot.radius), r_d),
+            scan: scan.clone(),
+        }
+    }
+
+    /// u_R(m).
+    pub fn origin(&self) -> Vec2 {
+        self.origin
+    }
+
+    /// r_d in force.
+    pub fn search_radius(&self) -> f32 {
+        self.r_d
+    }
+
+    /// The goal u^of.
+    pub fn goal(&self) -> Vec2 {
+        self.goal
+    }
+
+    /// The safety table (B's body check).
+    pub fn into_safety(self) -> SafetyTable {
+        self.safety
+    }
+
+    /// d^O: distance from `p` to the nearest obstacle point (infinite when L = 0).
+    fn nearest_obstacle(&self, p: Vec2) -> f32 {
+        let mut best = f32::INFINITY;
+        for (x, y) in self.obstacle_x.iter().zip(&self.obstacle_y) {
+            let dx = x - p.x;
+            let dy = y - p.y;
+            best = best.min(dx * dx + dy * dy);
+        }
+        best.sqrt()
+    }
+
+    fn inside_dp(&self, d: Vec2, phi: f32) -> bool {
+        let k = self.dp.len();
+        let rel = crate::geom::wrap_2pi(phi - self.scan.theta0);
+        let k0 = ((rel / self.scan.gamma) as usize).min(k - 1);
+        let a = self.dp[k0] - self.origin;
+        let b = self.dp[(k0 + 1) % k] - self.origin;
+        let edge = b - a;
+        edge.perp_dot(d - a) * edge.perp_dot(-a) > 0.0
+    }
+
+    /// Every term of F at point `p` (eq. 9-14).
+    pub fn evaluate(&self, p: Vec2) -> Terms {
+        let d = p - self.origin;
+        let rho = d.length();
+        let phi = d.y.atan2(d.x);
+        let d_of = (p - self.goal).length();
+        let d_o = self.nearest_obstacle(p);
+        let repulsion = if self.alpha > 0.0 {
+            self.alpha / d_o.max(1e-6)
+        } else {
+            0.0
+        };
+        let revisited = self
+            .near_earlier
+            .iter()
+            .any(|q| (p - *q).length_squared() < self.r_d * self.r_d);
+        let c = if revisited { self.revisit_penalty } else { 1.0 };
+        let revisit = self.alpha * c;
+        let outside_dp = rho > 0.0 && !self.inside_dp(d, phi);
+        let unsafe_path = rho > 0.0 && !self.safety.is_safe(phi, rho);
+        let b = if outside_dp || unsafe_path {
+            f32::INFINITY
+        } else {
+            0.0
+        };
+        Terms {
+            d_of,
+            d_o,
+            repulsion,
+            revisit,
+            b,
+            f: d_of + repulsion + revisit + b,
+            outside_dp,
+            unsafe_path,
+            revisited,
+        }
+    }
+}
+
+/// Builds the safety table of one scan.
+///
+/// Sensed surface samples: every hit DP point, plus points spaced at most `h = R/4` along every
+/// DP edge that has a hit end (an edge between two hits on one surface is that surface's chord;
+/// an edge towards a farther or empty ray is the silhouette of what was hit). Each sample is
+/// inflated by the length of its edge piece, which covers what may stick out between two rays
+/// (a corner of 53 degrees or more, a circle's arc). The disc of radius
+/// `R + inflation + margin` must stay clear of every sample along the bin's centre ray; the
+/// margin is soft (never more than a quarter margin nearer than the robot already is), and a
+/// slack of `r_d sin(delta/2)` covers directions anywhere inside a bin of width delta.
+fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> SafetyTable {
+    let k = scan.len();
+    let bins = k.max(360);
+    let delta = std::f32::consts::TAU / bins as f32;
+    let slack = r_d * (delta * 0.5).sin();
+    let mut free_len = vec![FREE; bins];
+    let h = (radius * 0.25).max(1e-6);
+    let origin = scan.origin;
+    let reach = r_d + radius + margin + h + slack;
+
+    let mut constrain = |o: Vec2, inflation: f32| {
+        let w = o - origin;
+        let dist = w.length();
+        let hard = radius + inflation + slack;
+        let soft = hard + margin;
+        if dist - hard > reach {
+            return;
+        }
+        let c = (soft.min(dist - 0.25 * margin)).max(hard.min(dist));
+        let beta = w.y.atan2(w.x);
+        let half_width = if dist > c {
+            (c / dist).asin()
+        } else {
+            std::f32::consts::FRAC_PI_2
+        };
+        let first = ((beta - half_width) / delta).floor() as i64;
+        let last = ((beta + half_width) / delta).ceil() as i64;
+        for i in first..=last {
+            let b = i.rem_euclid(bins as i64) as usize;
+            let dphi = i as f32 * delta - beta;
+            let along = dist * dphi.cos();
+            if along <= 0.0 {
+                continue;
+            }
+            let perp = dist * dphi.sin().abs();
+            if perp >= c {
+                continue;
+            }
+            let t0 = if dist > c {
+                (along - (c * c - perp * perp).sqrt()).max(0.0)
+            } else {
+                0.0
+            };
+            if t0 < free_len[b] {
+                free_len[b] = t0;
+            }
+        }
+    };
+
+    let points = scan.dp_points();
+    let mut inflation = vec![0.0f32; k];
+    for i in 0..k {
+        let j = (i + 1) % k;
+        if !(scan.is_hit(i) || scan.is_hit(j)) {
+            continue;
+        }
+        let (a, b) = (points[i], points[j]);
+        let len = (b - a).length();
+        let pieces = (len / h).ceil().max(1.0);
+        let piece = len / pieces;
+        inflation[i] = inflation[i].max(piece);
+        inflation[j] = inflation[j].max(piece);
+        for s in 1..pieces as usize {
+            constrain(a + (b - a) * (s as f32 / pieces), piece);
+        }
+    }
+    for i in 0..k {
+        if scan.is_hit(i) {
+            constrain(points[i], inflation[i]);
+        }
+    }
+    SafetyTable { bins, free_len }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ring_scan(ranges: Vec<f32>) -> Scan {
+        let k = ranges.len();
+        Scan {
+            origin: Vec2::ZERO,
+            theta0: 0.0,
+            gamma: std::f32::consts::TAU / k as f32,
+            max_range: 10.0,
+            ranges,
+        }
+    }
+
+    #[test]
+    fn terms_add_up_and_follow_the_paper() {
+        // A wall at distance 3 straight ahead (rays within +-20 degrees of +x).
+        let k = 72;
+        let ranges: Vec<f32> = (0..k)
+            .map(|i| {
+                let a = i as f32 * 5.0f32.to_radians();
+                if a.cos() > 20.0f32.to_radians().cos() {
+                    3.0 / a.cos()
+                } else {
+                    10.0
+                }
+            })
+            .collect();
+        let scan = ring_scan(ranges);
+        let u_o: Vec<Vec2> = (0..k)
+            .filter(|&i| scan.ranges[i] <= 9.0)
+            .map(|i| scan.dp_point(i))
+            .collect();
+        let robot = RobotParams {
+            radius: 0.5,
+            ..Default::default()
+        };
+        let params = PlannerParams::default();
+        let earlier = [Vec2::new(-2.0, 0.0)];
+        let e = Evaluator::new(
+            &scan,
+            &u_o,
+            Vec2::new(10.0, 0.0),
+            &earlier,
+            &params,
+            &robot,
+            2.0,
+        );
+        // Free point up and to the right: F = d_of + 1/d_O + 1.
+        let p = Vec2::new(0.5, 1.5);
+        let t = e.evaluate(p);
+        assert_eq!(t.b, 0.0);
+        assert!(!t.revisited);
+        assert!((t.f - (t.d_of + 1.0 / t.d_o + 1.0)).abs() < 1e-4);
+        assert!((t.d_of - (p - Vec2::new(10.0, 0.0)).length()).abs() < 1e-5);
+        // Behind the robot, near the earlier position: C = T.
+        let back = e.evaluate(Vec2::new(-1.5, 0.0));
+        assert!(back.revisited);
+        assert_eq!(back.revisit, params.revisit_penalty);
+        // Into the wall's safety zone: 2.8 ahead, the disc of radius 0.5 would touch the wall.
+        let wall = e.evaluate(Vec2::new(2.8, 0.0));
+        assert!(wall.unsafe_path && wall.b.is_infinite() && wall.f.is_infinite());
+        // Beyond the wall: outside the DP.
+        let beyond = Evaluator::new(&scan, &u_o, Vec2::new(10.0, 0.0), &[], &params, &robot, 5.0)
+            .evaluate(Vec2::new(3.5, 0.0));
+        assert!(beyond.outside_dp);
+    }
+
+    #[test]
+    fn no_obstacles_means_pure_attraction() {
+        let scan = ring_scan(vec![10.0; 36]);
+        let e = Evaluator::new(
+            &scan,
+            &[],
+            Vec2::new(5.0, 5.0),
+            &[Vec2::new(0.5, 0.5)],
+            &PlannerParams::default(),
+            &RobotParams::default(),
+            4.0,
+        );
+        let t = e.evaluate(Vec2::new(1.0, 1.0));
+        assert_eq!(t.repulsion, 0.0);
+        assert_eq!(t.revisit, 0.0, "alpha = 0 switches C off (eq. 9, 12)");
+        assert!((t.f - t.d_of).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,153 @@
+//! The JSON documents of DESIGN.md section 3 (`dpna plan --json`, `dpna bench --json`).
+//! Non-finite figures are written as `null`, never as NaN or inf.
+
+use crate::metrics;
+use crate::sim::Run;
+use serde::Serialize;
+
+/// Tracking figures of `plan --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct TrackingReport {
+    /// RMS of the position tracking error sqrt(x_e^2 + y_e^2).
+    pub rms_error: f64,
+    /// Its maximum.
+    pub max_error: f64,
+}
+
+/// `dpna plan --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanReport {
+    /// World name.
+    pub world: String,
+    /// `dpna` or `dpna-ga`.
+    pub planner: &'static str,
+    /// `reached` | `stuck` | `max_displacements`.
+    pub status: &'static str,
+    /// M, driven displacements.
+    pub displacements: usize,
+    /// u_R(0..M).
+    pub waypoints: Vec<[f32; 2]>,
+    /// Length of the tracked trajectory.
+    pub path_length: f64,
+    /// Minimum clearance along the tracked trajectory (null when nothing can be hit).
+    pub min_clearance: Option<f64>,
+    /// Planner wall-clock time, ms.
+    pub planning_time_ms: f64,
+    /// Tracking errors.
+    pub tracking: TrackingReport,
+    /// Distance from the final position to the last goal.
+    pub final_goal_distance: f64,
+    /// Displacements cut short by a moving obstacle (replanned from where the robot was).
+    pub replans: usize,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// `[t, x, y, heading_rad]`, one row every 20 ms of simulated time at most.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<Vec<[f64; 4]>>,
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// Builds the `plan --json` document of `run`.
+pub fn plan_report(run: &Run, with_trajectory: bool) -> PlanReport {
+    let (rms, max) = metrics::tracking_error(run);
+    let trajectory = with_trajectory.then(|| {
+        let dt = run.world.controller.dt as f64;
+        let every = ((0.02 / dt).floor() as usize).max(1);
+        let last = run.trajectory.len() - 1;
+        run.trajectory
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % every == 0 || *i == last)
+            .map(|(_, s)| [s.t, s.pose.x, s.pose.y, s.pose.alpha])
+            .collect()
+    });
+    PlanReport {
+        world: run.world.name.clone(),
+        planner: run.planner.name(),
+        status: run.status.name(),
+        displacements: run.displacement_count(),
+        waypoints: run.waypoints.iter().map(|p| [p.x, p.y]).collect(),
+        path_length: metrics::path_length(run),
+        min_clearance: finite(metrics::min_clearance(run)),
+        planning_time_ms: run.planning_time_s() * 1e3,
+        tracking: TrackingReport {
+            rms_error: rms,
+            max_error: max,
+        },
+        final_goal_distance: metrics::final_goal_distance(run),
+        replans: run
+            .displacements
+            .iter()
+            .filter(|d| d.motion_end == crate::planner::MotionEnd::Replanned)
+            .count(),
+        duration_s: run.duration(),
+        trajectory,
+    }
+}
+
+/// One row of `dpna bench --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    /// World name.
+    pub world: String,
+    /// `dpna` or `dpna-ga`.
+    pub planner: &'static str,
+    /// Run status.
+    pub status: &'static str,
+    /// M.
+    pub displacements: usize,
+    /// Tracked path length.
+    pub path_length: f64,
+    /// Minimum clearance (null when nothing can be hit).
+    pub min_clearance: Option<f64>,
+    /// Median planning time over the repeats, ms.
+    pub planning_time_ms: f64,
+    /// How many repeats the median is over.
+    pub repeats: usize,
+    /// Distance from the final position to the last goal.
+    pub final_goal_distance: f64,
+    /// Median planning time per displacement, microseconds.
+    pub time_per_displacement_us: f64,
+}
+
+/// `dpna bench --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// One row per world and planner.
+    pub results: Vec<BenchRow>,
+}
+
+/// Median of `v` (0 when empty).
+pub fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// A bench row from one representative run and the planning times of all repeats (s).
+pub fn bench_row(run: &Run, times_s: &mut [f64]) -> BenchRow {
+    let med = median(times_s);
+    let m = run.displacements.len().max(1);
+    BenchRow {
+        world: run.world.name.clone(),
+        planner: run.planner.name(),
+        status: run.status.name(),
+        displacements: run.displacement_count(),
+        path_length: metrics::path_length(run),
+        min_clearance: finite(metrics::min_clearance(run)),
+        planning_time_ms: med * 1e3,
+        repeats: times_s.len(),
+        final_goal_distance: metrics::final_goal_distance(run),
+        time_per_displacement_us: med * 1e6 / m as f64,
+    }
+}

@@ -1,0 +1,287 @@
+//! The 360 degree distance scan (paper eq. 3-4): K = n*q rays cast with parry2d against the
+//! static obstacles (through a BVH), the moving obstacles where they are at the scan time, and
+//! the world's bounds.
+
+use crate::world::{Bounds, Shape, World};
+use glam::Vec2;
+use parry2d::bounding_volume::Aabb;
+use parry2d::math::Pose;
+use parry2d::partitioning::{Bvh, BvhBuildStrategy};
+use parry2d::query::Ray;
+use parry2d::shape::{Ball, ConvexPolygon, Cuboid, Polyline, SharedShape};
+
+/// One obstacle as parry sees it: a shape in local coordinates and its pose.
+#[derive(Clone)]
+struct Collider {
+    shape: SharedShape,
+    pose: Pose,
+}
+
+fn is_convex(v: &[Vec2]) -> bool {
+    let n = v.len();
+    let mut sign = 0.0f32;
+    for i in 0..n {
+        let c = (v[(i + 1) % n] - v[i]).perp_dot(v[(i + 2) % n] - v[(i + 1) % n]);
+        if c != 0.0 {
+            if sign != 0.0 && c.signum() != sign {
+                return false;
+            }
+            sign = c.signum();
+        }
+    }
+    true
+}
+
+fn collider(shape: &Shape) -> Collider {
+    match shape {
+        Shape::Circle { center, radius } => Collider {
+            shape: SharedShape::new(Ball::new(*radius)),
+            pose: Pose::from_translation(*center),
+        },
+        Shape::Rect { min, max } => Collider {
+            shape: SharedShape::new(Cuboid::new((*max - *min) * 0.5)),
+            pose: Pose::from_translation((*min + *max) * 0.5),
+        },
+        Shape::Polygon(v) => {
+            let convex = if is_convex(v) {
+                ConvexPolygon::from_convex_hull(v)
+            } else {
+                None
+            };
+            match convex {
+                Some(p) => Collider {
+                    shape: SharedShape::new(p),
+                    pose: Pose::identity(),
+                },
+                None => {
+                    let n = v.len() as u32;
+                    let indices = (0..n).map(|i| [i, (i + 1) % n]).collect();
+                    Collider {
+                        shape: SharedShape::new(Polyline::new(v.clone(), Some(indices))),
+                        pose: Pose::identity(),
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A 360 degree scan taken at `origin`: ray k points at `theta0 + k*gamma`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scan {
+    /// u_R at scan time.
+    pub origin: Vec2,
+    /// World angle of ray 0 (the robot heading), radians.
+    pub theta0: f32,
+    /// gamma = 2*pi/K, radians.
+    pub gamma: f32,
+    /// d_max.
+    pub max_range: f32,
+    /// s_k = min(d_k, d_max) for k = 0..K (eq. 3).
+    pub ranges: Vec<f32>,
+}
+
+impl Scan {
+    /// K, the number of rays.
+    pub fn len(&self) -> usize {
+        self.ranges.len()
+    }
+
+    /// Whether the scan has no rays (never for a validated world).
+    pub fn is_empty(&self) -> bool {
+        self.ranges.is_empty()
+    }
+
+    /// Unit direction of ray k.
+    pub fn direction(&self, k: usize) -> Vec2 {
+        let a = self.theta0 + k as f32 * self.gamma;
+        Vec2::new(a.cos(), a.sin())
+    }
+
+    /// u_k^DP, the delimiting polygon's vertex k (eq. 4).
+    pub fn dp_point(&self, k: usize) -> Vec2 {
+        self.origin + self.direction(k) * self.ranges[k]
+    }
+
+    /// All DP vertices in ray order.
+    pub fn dp_points(&self) -> Vec<Vec2> {
+        (0..self.len()).map(|k| self.dp_point(k)).collect()
+    }
+
+    /// Whether ray k hit something before d_max.
+    pub fn is_hit(&self, k: usize) -> bool {
+        self.ranges[k] < self.max_range
+    }
+
+    /// Whether `p` lies strictly inside the delimiting polygon. The DP is star-shaped around
+    /// the origin, so only the edge between the two rays around p's angle is tested: O(1).
+    pub fn contains(&self, p: Vec2) -> bool {
+        let d = p - self.origin;
+        if d.length_squared() == 0.0 {
+            return true;
+        }
+        let k = self.len();
+        let rel = crate::geom::wrap_2pi(d.y.atan2(d.x) - self.theta0);
+        let k0 = ((rel / self.gamma) as usize).min(k - 1);
+        let k1 = (k0 + 1) % k;
+        let a = self.dp_point(k0) - self.origin;
+        let b = self.dp_point(k1) - self.origin;
+        // p is inside iff it lies on the origin's side of the edge a-b.
+        let edge = b - a;
+        let side_p = edge.perp_dot(d - a);
+        let side_o = edge.perp_dot(-a);
+        side_p * side_o > 0.0
+    }
+}
+
+/// Everything the distance sensors can see, prepared once per world.
+pub struct SensorWorld {
+    colliders: Vec<Collider>,
+    bvh: Bvh,
+    bounds: Option<Bounds>,
+    moving: Vec<crate::world::MovingObstacle>,
+}
+
+impl SensorWorld {
+    /// Builds the colliders and the BVH of the world's static obstacles.
+    pub fn new(world: &World) -> Self {
+        let colliders: Vec<Collider> = world.obstacles.iter().map(collider).collect();
+        let aabbs: Vec<Aabb> = world
+            .obstacles
+            .iter()
+            .map(|s| {
+                let (lo, hi) = s.aabb();
+                Aabb::new(lo, hi)
+            })
+            .collect();
+        let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
+        Self {
+            colliders,
+            bvh,
+            bounds: world.bounds,
+            moving: world.moving_obstacles.clone(),
+        }
+    }
+
+    /// Distance along one ray to the first surface, at most `max_range`.
+    fn cast(&self, ray: &Ray, max_range: f32, moving: &[Collider]) -> f32 {
+        let mut best = max_range;
+        if !self.colliders.is_empty() {
+            if let Some((_, toi)) = self.bvh.cast_ray(ray, best, |leaf, so_far| {
+                let c = &self.colliders[leaf as usize];
+                c.shape.cast_ray(&c.pose, ray, so_far, true)
+            }) {
+                best = best.min(toi);
+            }
+        }
+        for c in moving {
+            if let Some(toi) = c.shape.cast_ray(&c.pose, ray, best, true) {
+                best = best.min(toi);
+            }
+        }
+        if let Some(b) = self.bounds {
+            best = best.min(ray_exit_box(ray.origin, ray.dir, b));
+        }
+        best.max(0.0)
+    }
+
+    /// The scan of eq. 3-4 from `origin`, ray 0 along `heading`, at time `t`.
+    pub fn scan(&self, origin: Vec2, heading: f32, t: f64, rays: usize, max_range: f32) -> Scan {
+        let moving: Vec<Collider> = self
+            .moving
+            .iter()
+            .map(|m| collider(&m.shape_at(t)))
+            .collect();
+        let gamma = std::f32::consts::TAU / rays as f32;
+        let ranges = (0..rays)
+            .map(|k| {
+                let a = heading + k as f32 * gamma;
+                let ray = Ray::new(origin, Vec2::new(a.cos(), a.sin()));
+                self.cast(&ray, max_range, &moving)
+            })
+            .collect();
+        Scan {
+            origin,
+            theta0: heading,
+            gamma,
+            max_range,
+            ranges,
+        }
+    }
+}
+
+/// Distance along a ray (unit `dir`) from `origin` inside the box to the box's boundary.
+fn ray_exit_box(origin: Vec2, dir: Vec2, b: Bounds) -> f32 {
+    let mut t = f32::INFINITY;
+    for axis in 0..2 {
+        let (o, d, lo, hi) = (origin[axis], dir[axis], b.min[axis], b.max[axis]);
+        if d > 0.0 {
+            t = t.min((hi - o) / d);
+        } else if d < 0.0 {
+            t = t.min((lo - o) / d);
+        }
+    }
+    t.max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::parse_world;
+
+    fn world(extra: &str) -> World {
+        parse_world(
+            &format!(
+                "name = \"t\"\nstart = {{ position = [0.0, 0.0] }}\ngoal = [5.0, 5.0]\n{extra}"
+            ),
+            "t",
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn rays_hit_circle_rect_polygon_and_bounds() {
+        let w = world(
+            "bounds = { min = [-20.0, -20.0], max = [20.0, 20.0] }\n\
+             [[obstacles]]\ncircle = { center = [8.0, 0.0], radius = 2.0 }\n\
+             [[obstacles]]\nrect = { min = [-1.0, 5.0], max = [1.0, 6.0] }\n\
+             [[obstacles]]\npolygon = [[-9.0, -1.0], [-7.0, 0.0], [-9.0, 1.0], [-8.0, 0.0]]\n",
+        );
+        let s = SensorWorld::new(&w);
+        let scan = s.scan(Vec2::ZERO, 0.0, 0.0, 4, 30.0);
+        assert!((scan.ranges[0] - 6.0).abs() < 1e-4, "{:?}", scan.ranges);
+        assert!((scan.ranges[1] - 5.0).abs() < 1e-4);
+        assert!((scan.ranges[2] - 7.0).abs() < 1e-4, "concave polygon tip");
+        assert!((scan.ranges[3] - 20.0).abs() < 1e-4, "bounds");
+        let short = s.scan(Vec2::ZERO, 0.0, 0.0, 4, 5.5);
+        assert_eq!(short.ranges[0], 5.5);
+        assert!(!short.is_hit(0) && short.is_hit(1));
+    }
+
+    #[test]
+    fn dp_contains_is_the_star_polygon() {
+        let scan = Scan {
+            origin: Vec2::ZERO,
+            theta0: 0.0,
+            gamma: std::f32::consts::FRAC_PI_2,
+            max_range: 10.0,
+            ranges: vec![1.0, 1.0, 1.0, 1.0],
+        };
+        // A diamond with vertices at distance 1 on the axes.
+        assert!(scan.contains(Vec2::new(0.4, 0.4)));
+        assert!(!scan.contains(Vec2::new(0.6, 0.6)));
+        assert!(scan.contains(Vec2::new(-0.2, -0.7)));
+        assert!(!scan.contains(Vec2::new(-0.2, -0.9)));
+    }
+
+    #[test]
+    fn moving_obstacle_is_sensed_where_it_is() {
+        let w = world(
+            "[[moving_obstacles]]\ncircle = { center = [5.0, 0.0], radius = 1.0 }\n\
+             path = [[5.0, 0.0], [5.0, 10.0]]\nspeed = 1.0\n",
+        );
+        let s = SensorWorld::new(&w);
+        assert!((s.scan(Vec2::ZERO, 0.0, 0.0, 4, 10.0).ranges[0] - 4.0).abs() < 1e-4);
+        assert_eq!(s.scan(Vec2::ZERO, 0.0, 5.0, 4, 10.0).ranges[0], 10.0);
+    }
+}

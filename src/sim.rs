@@ -1,0 +1,379 @@
+//! One clock for planner, tracker and moving obstacles: a world and a planner in, a [`Run`]
+//! (the trace of everything) out.
+//!
+//! Displacement m: scan at u_R(m) at time t_m (moving obstacles where they are then), plan
+//! u_lo(m), then track the turn-then-drive reference with the sliding mode controller at the
+//! fixed step dt until the robot rests within xi of u_lo(m) (eq. 15); that point is u_R(m+1).
+//! While driving, a moving obstacle closing in nearer than the safety distance stops the robot
+//! and a new displacement is planned from where it is.
+
+use crate::control::{rk4_step, ControlOutput, Pose, Reference, SlidingModeController};
+use crate::planner::{self, Displacement, MotionEnd, PlanInput, PlannerKind};
+use crate::sensing::SensorWorld;
+use crate::world::World;
+use glam::Vec2;
+use serde::Serialize;
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// The robot rests within xi of the last goal.
+    Reached,
+    /// No candidate had a finite F.
+    Stuck,
+    /// max_displacements were used up.
+    MaxDisplacements,
+}
+
+impl RunStatus {
+    /// The JSON name (`reached`, `stuck`, `max_displacements`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RunStatus::Reached => "reached",
+            RunStatus::Stuck => "stuck",
+            RunStatus::MaxDisplacements => "max_displacements",
+        }
+    }
+}
+
+/// The tracked robot and its controller at one control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackSample {
+    /// Time, s.
+    pub t: f64,
+    /// Robot pose after the step.
+    pub pose: Pose,
+    /// Reference pose p_r at this step.
+    pub reference: Pose,
+    /// What the controller commanded (errors, v, w, V_R, V_L).
+    pub control: ControlOutput,
+    /// The displacement being driven.
+    pub displacement: u32,
+}
+
+/// Everything one simulation produced. Stepping in a UI is indexing into it.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The world as simulated (goals as they were at the end, after any replan).
+    pub world: World,
+    /// Which planner chose the local objectives.
+    pub planner: PlannerKind,
+    /// Displacement records, m = 0..M (the last may be the undriven one that found the goal
+    /// reached or got stuck).
+    pub displacements: Vec<Displacement>,
+    /// u_R(0..): the start, then each displacement's arrival point.
+    pub waypoints: Vec<Vec2>,
+    /// Tracked states at every control step (the first is the start at t = 0).
+    pub trajectory: Vec<TrackSample>,
+    /// How it ended.
+    pub status: RunStatus,
+}
+
+impl Run {
+    /// M, the number of driven displacements.
+    pub fn displacement_count(&self) -> usize {
+        self.displacements
+            .iter()
+            .filter(|d| d.motion_end != MotionEnd::NotDriven)
+            .count()
+    }
+
+    /// Total planner wall-clock time, s.
+    pub fn planning_time_s(&self) -> f64 {
+        self.displacements.iter().map(|d| d.planning_time_s).sum()
+    }
+
+    /// Time of the last sample, s.
+    pub fn duration(&self) -> f64 {
+        self.trajectory.last().map_or(0.0, |s| s.t)
+    }
+
+    /// Index of the last trajectory sample at or before `t`.
+    pub fn sample_index_at(&self, t: f64) -> usize {
+        self.trajectory
+            .partition_point(|s| s.t <= t)
+            .saturating_sub(1)
+    }
+}
+
+/// A simulation in progress: advance it one displacement at a time, or to the end.
+pub struct Simulation {
+    world: World,
+    kind: PlannerKind,
+    sensors: SensorWorld,
+    controller: SlidingModeController,
+    step: u64,
+    pose: Pose,
+    goal_index: usize,
+    leg_positions: Vec<Vec2>,
+    displacements: Vec<Displacement>,
+    waypoints: Vec<Vec2>,
+    trajectory: Vec<TrackSample>,
+    status: Option<RunStatus>,
+}
+
+fn vec(p: Pose) -> Vec2 {
+    Vec2::new(p.x as f32, p.y as f32)
+}
+
+impl Simulation {
+    /// A simulation of `world` with planner `kind`, the robot at its start pose at t = 0.
+    pub fn new(world: World, kind: PlannerKind) -> Self {
+        let pose = Pose {
+            x: world.start.position.x as f64,
+            y: world.start.position.y as f64,
+            alpha: (world.start.heading_deg as f64).to_radians(),
+        };
+        let start = TrackSample {
+            t: 0.0,
+            pose,
+            reference: pose,
+            control: ControlOutput::default(),
+            displacement: 0,
+        };
+        Self::resume(
+            world,
+            kind,
+            0,
+            pose,
+            0,
+            Vec::new(),
+            Vec::new(),
+            vec![vec(pose)],
+            vec![start],
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn resume(
+        world: World,
+        kind: PlannerKind,
+        step: u64,
+        pose: Pose,
+        goal_index: usize,
+        leg_positions: Vec<Vec2>,
+        displacements: Vec<Displacement>,
+        waypoints: Vec<Vec2>,
+        trajectory: Vec<TrackSample>,
+    ) -> Self {
+        let c = &world.controller;
+        let controller = SlidingModeController {
+            k1: c.k1 as f64,
+            k2: c.k2 as f64,
+            phi: c.boundary_layer as f64,
+            wheel_base: world.robot.wheel_base as f64,
+            max_wheel_speed: world.robot.max_wheel_speed as f64,
+        };
+        Self {
+            sensors: SensorWorld::new(&world),
+            world,
+            kind,
+            controller,
+            step,
+            pose,
+            goal_index,
+            leg_positions,
+            displacements,
+            waypoints,
+            trajectory,
+            status: None,
+        }
+    }
+
+    /// Current simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.world.controller.dt as f64
+    }
+
+    /// Whether the run has ended.
+    pub fn is_finished(&self) -> bool {
+        self.status.is_some()
+    }
+
+    /// Plans and drives one displacement. Returns false once the run has ended.
+    pub fn step_displacement(&mut self) -> bool {
+        if self.status.is_some() {
+            return false;
+        }
+        let p = &self.world.planner;
+        let xi = p.tolerance;
+        let here = vec(self.pose);
+        while (here - self.world.goals[self.goal_index]).length() <= xi {
+            if self.goal_index + 1 == self.world.goals.len() {
+                self.status = Some(RunStatus::Reached);
+                return false;
+            }
+            self.goal_index += 1;
+            self.leg_positions.clear();
+        }
+        if self.displacements.len() >= p.max_displacements as usize {
+            self.status = Some(RunStatus::MaxDisplacements);
+            return false;
+        }
+        let t = self.time();
+        let heading = self.pose.alpha as f32;
+        let scan = self.sensors.scan(here, heading, t, p.rays(), p.max_range);
+        let input = PlanInput {
+            index: self.displacements.len(),
+            time: t,
+            heading,
+            goal: self.world.goals[self.goal_index],
+            goal_index: self.goal_index,
+            earlier_positions: &self.leg_positions,
+            scan,
+        };
+        let mut d = planner::plan(self.kind, input, p, &self.world.robot);
+        let Some(target) = d.local_objective() else {
+            self.displacements.push(d);
+            self.status = Some(RunStatus::Stuck);
+            return false;
+        };
+        let (end, arrival) = self.drive(target, d.index as u32);
+        d.motion_end = end;
+        d.arrival = Some(arrival);
+        self.leg_positions.push(here);
+        self.waypoints.push(arrival);
+        self.displacements.push(d);
+        true
+    }
+
+    /// Tracks the reference to `target`; returns how it ended and where the robot stopped.
+    fn drive(&mut self, target: Vec2, index: u32) -> (MotionEnd, Vec2) {
+        let w = &self.world;
+        let dt = w.controller.dt as f64;
+        let xi = w.planner.tolerance as f64;
+        let v_max = (w.controller.reference_speed as f64).min(0.8 * w.robot.max_wheel_speed as f64);
+        let w_max = 0.8 * w.robot.max_wheel_speed as f64 / w.robot.wheel_base as f64;
+        let reference = Reference::new(
+            (self.pose.x, self.pose.y),
+            self.pose.alpha,
+            (target.x as f64, target.y as f64),
+            v_max,
+            2.0 * v_max,
+            w_max,
+        );
+        let settle = (0.5 * reference.duration()).max(2.0);
+        let radius = w.robot.radius;
+        let safety = w.planner.moving_safety.unwrap_or(radius);
+        let t0 = self.time();
+        let start_gap: Vec<f32> = w
+            .moving_obstacles
+            .iter()
+            .map(|m| m.shape_at(t0).distance_to_point(vec(self.pose)) - radius)
+            .collect();
+        let mut local_step = 0u64;
+        loop {
+            let tau = local_step as f64 * dt;
+            let r = reference.at(tau);
+            let out = self.controller.control(self.pose, &r);
+            self.pose = rk4_step(
+                self.pose,
+                out.v_right,
+                out.v_left,
+                self.controller.wheel_base,
+                dt,
+            );
+            self.step += 1;
+            local_step += 1;
+            let t = self.time();
+            self.trajectory.push(TrackSample {
+                t,
+                pose: self.pose,
+                reference: Pose {
+                    x: r.x,
+                    y: r.y,
+                    alpha: r.alpha,
+                },
+                control: out,
+                displacement: index,
+            });
+            let here = vec(self.pose);
+            if tau >= reference.duration() {
+                let (tx, ty) = reference.target();
+                let dist = ((self.pose.x - tx).powi(2) + (self.pose.y - ty).powi(2)).sqrt();
+                if dist <= xi {
+                    return (MotionEnd::Arrived, here);
+                }
+                if tau > reference.duration() + settle {
+                    return (MotionEnd::Timeout, here);
+                }
+            }
+            if tau > 0.1 {
+                for (m, gap0) in self.world.moving_obstacles.iter().zip(&start_gap) {
+                    let gap = m.shape_at(t).distance_to_point(here) - radius;
+                    if gap < safety && gap < gap0 - 1e-3 * radius {
+                        return (MotionEnd::Replanned, here);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Runs to the end and returns the trace.
+    pub fn run(mut self) -> Run {
+        while self.step_displacement() {}
+        self.finish()
+    }
+
+    /// The trace so far (status: how it ended, or max_displacements if it had not).
+    pub fn finish(self) -> Run {
+        Run {
+            world: self.world,
+            planner: self.kind,
+            displacements: self.displacements,
+            waypoints: self.waypoints,
+            trajectory: self.trajectory,
+            status: self.status.unwrap_or(RunStatus::MaxDisplacements),
+        }
+    }
+}
+
+/// Simulates `world` with `kind` to the end.
+pub fn simulate(world: &World, kind: PlannerKind) -> Run {
+    Simulation::new(world.clone(), kind).run()
+}
+
+/// Replans `run` from its state at time `t` towards new `goals` (the paper's Fig. 9: the goal
+/// moved while the robot drives): the trace up to `t` is kept, the displacement in progress is
+/// cut there, and the simulation continues from the robot's pose at `t`.
+pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
+    let mut world = run.world.clone();
+    if !goals.is_empty() {
+        world.goals = goals;
+    }
+    let i = run.sample_index_at(t);
+    let trajectory: Vec<TrackSample> = run.trajectory[..=i].to_vec();
+    let now = trajectory[i];
+    let pose = now.pose;
+    let current = if i == 0 { 0 } else { now.displacement as usize };
+    let mut displacements: Vec<Displacement> = run
+        .displacements
+        .iter()
+        .filter(|d| d.index < current || (d.index == current && i > 0))
+        .cloned()
+        .collect();
+    let here = vec(pose);
+    if let Some(last) = displacements.last_mut() {
+        if last.index == current {
+            last.motion_end = MotionEnd::Replanned;
+            last.arrival = Some(here);
+        }
+    }
+    let mut waypoints = vec![run.waypoints[0]];
+    waypoints.extend(displacements.iter().filter_map(|d| d.arrival));
+    let leg_positions = displacements.iter().map(|d| d.position).collect();
+    let dt = world.controller.dt as f64;
+    let step = (now.t / dt).round() as u64;
+    Simulation::resume(
+        world,
+        run.planner,
+        step,
+        pose,
+        0,
+        leg_positions,
+        displacements,
+        waypoints,
+        trajectory,
+    )
+}

@@ -1,0 +1,433 @@
+//! The world model: obstacles, start and goals, and every robot, planner and controller
+//! parameter, as read from (and written to) the TOML world files of DESIGN.md section 2.
+//!
+//! Units: world units (whatever the file's `units` label says) and seconds; angles in the file
+//! are degrees, inside the program radians. World frame: x right, y up.
+
+mod file;
+mod validate;
+
+pub use file::{load_world, parse_world, save_world, world_to_toml};
+
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+
+/// An obstacle's outline, in world coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// A disc.
+    Circle {
+        /// Centre.
+        center: Vec2,
+        /// Radius (> 0).
+        radius: f32,
+    },
+    /// An axis-aligned rectangle.
+    Rect {
+        /// Lower-left corner.
+        min: Vec2,
+        /// Upper-right corner.
+        max: Vec2,
+    },
+    /// A simple (non self-intersecting) polygon, convex or not, in either orientation.
+    Polygon(Vec<Vec2>),
+}
+
+impl Shape {
+    /// The same shape moved by `offset`.
+    pub fn translated(&self, offset: Vec2) -> Shape {
+        match self {
+            Shape::Circle { center, radius } => Shape::Circle {
+                center: *center + offset,
+                radius: *radius,
+            },
+            Shape::Rect { min, max } => Shape::Rect {
+                min: *min + offset,
+                max: *max + offset,
+            },
+            Shape::Polygon(v) => Shape::Polygon(v.iter().map(|p| *p + offset).collect()),
+        }
+    }
+
+    /// Axis-aligned bounding box `(min, max)`.
+    pub fn aabb(&self) -> (Vec2, Vec2) {
+        match self {
+            Shape::Circle { center, radius } => (*center - *radius, *center + *radius),
+            Shape::Rect { min, max } => (*min, *max),
+            Shape::Polygon(v) => v.iter().fold(
+                (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)),
+                |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+            ),
+        }
+    }
+
+    /// Euclidean distance from `p` to the shape (0 inside it).
+    pub fn distance_to_point(&self, p: Vec2) -> f32 {
+        match self {
+            Shape::Circle { center, radius } => ((p - *center).length() - radius).max(0.0),
+            Shape::Rect { min, max } => {
+                let d = (*min - p).max(p - *max).max(Vec2::ZERO);
+                d.length()
+            }
+            Shape::Polygon(v) => {
+                if crate::geom::point_in_polygon(p, v) {
+                    return 0.0;
+                }
+                (0..v.len())
+                    .map(|i| crate::geom::point_segment_distance(p, v[i], v[(i + 1) % v.len()]))
+                    .fold(f32::INFINITY, f32::min)
+            }
+        }
+    }
+}
+
+/// How a moving obstacle runs along its path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MotionMode {
+    /// Back and forth between the path's ends.
+    #[default]
+    PingPong,
+    /// To the end, then jump back to the first point.
+    Loop,
+    /// To the end, then stay there.
+    Once,
+}
+
+/// An obstacle translated along a polyline at constant speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MovingObstacle {
+    /// The shape at t = 0 (its reference point is `path[0]`).
+    pub shape: Shape,
+    /// The polyline its reference point follows.
+    pub path: Vec<Vec2>,
+    /// Speed along the path, units/s.
+    pub speed: f32,
+    /// What happens at the end of the path.
+    pub mode: MotionMode,
+}
+
+impl MovingObstacle {
+    /// Total length of the path.
+    pub fn path_length(&self) -> f32 {
+        self.path.windows(2).map(|w| (w[1] - w[0]).length()).sum()
+    }
+
+    /// Position of the reference point at time `t` (seconds).
+    pub fn position_at(&self, t: f64) -> Vec2 {
+        let len = self.path_length() as f64;
+        if self.path.len() < 2 || len <= 0.0 {
+            return self.path[0];
+        }
+        let travelled = (self.speed as f64 * t.max(0.0)).max(0.0);
+        let s = match self.mode {
+            MotionMode::Once => travelled.min(len),
+            MotionMode::Loop => travelled.rem_euclid(len),
+            MotionMode::PingPong => {
+                let r = travelled.rem_euclid(2.0 * len);
+                if r <= len {
+                    r
+                } else {
+                    2.0 * len - r
+                }
+            }
+        };
+        let mut remaining = s as f32;
+        for w in self.path.windows(2) {
+            let seg = (w[1] - w[0]).length();
+            if remaining <= seg {
+                return if seg > 0.0 {
+                    w[0] + (w[1] - w[0]) * (remaining / seg)
+                } else {
+                    w[0]
+                };
+            }
+            remaining -= seg;
+        }
+        *self.path.last().expect("path has points")
+    }
+
+    /// The obstacle's shape at time `t`.
+    pub fn shape_at(&self, t: f64) -> Shape {
+        self.shape.translated(self.position_at(t) - self.path[0])
+    }
+}
+
+/// Rectangular bounds of the world; when present they are walls the sensors see.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Lower-left corner.
+    pub min: Vec2,
+    /// Upper-right corner.
+    pub max: Vec2,
+}
+
+impl Bounds {
+    /// Distance from `p` (inside) to the nearest wall; negative outside.
+    pub fn inner_distance(&self, p: Vec2) -> f32 {
+        (p.x - self.min.x)
+            .min(self.max.x - p.x)
+            .min(p.y - self.min.y)
+            .min(self.max.y - p.y)
+    }
+}
+
+/// The robot's start pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start {
+    /// u_R(0).
+    pub position: Vec2,
+    /// Initial heading alpha(0), degrees (as in the file).
+    pub heading_deg: f32,
+}
+
+/// The Khepera II (or any differential-drive disc robot).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotParams {
+    /// Body radius R (Khepera II: 55 mm diameter).
+    pub radius: f32,
+    /// L, distance between the wheels (eq. 1, 17, 18).
+    pub wheel_base: f32,
+    /// Saturation of |V_R| and |V_L|, units/s.
+    pub max_wheel_speed: f32,
+}
+
+impl Default for RobotParams {
+    fn default() -> Self {
+        Self {
+            radius: 2.75,
+            wheel_base: 5.3,
+            max_wheel_speed: 20.0,
+        }
+    }
+}
+
+/// How the N candidate points are placed in the r_d disk (eq. 7-8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sampler {
+    /// Deterministic sunflower (Fibonacci) spiral rotated by the seed: even coverage.
+    #[default]
+    Sunflower,
+    /// Seeded uniform random points in the disk.
+    Uniform,
+}
+
+/// Planner parameters; names follow the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlannerParams {
+    /// n, number of distance sensors.
+    pub sensors: u32,
+    /// q, scan positions per sensor: K = n*q rays, gamma = 360/(n*q) degrees.
+    pub rotations: u32,
+    /// d_max, sensor range.
+    pub max_range: f32,
+    /// epsilon, r_pv = d_max*(1 - epsilon), 0 < epsilon <= 0.1.
+    pub epsilon: f32,
+    /// r_d, radius of the candidate disk.
+    pub search_radius: f32,
+    /// N, number of candidates per displacement.
+    pub candidates: u32,
+    /// T, the revisit penalty of eq. 14.
+    pub revisit_penalty: f32,
+    /// xi, the tolerance of eq. 15 (also the goal tolerance).
+    pub tolerance: f32,
+    /// Upper bound on M.
+    pub max_displacements: u32,
+    /// Seed for every random choice (sampler rotation, GA).
+    pub seed: u64,
+    /// Extra clearance kept beyond the robot radius when checking a candidate's segment
+    /// (world units). Absent: 5 % of the robot radius.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safety_margin: Option<f32>,
+    /// While driving, stop and replan when a moving obstacle comes nearer than this to the
+    /// robot's body and is closing in (world units). Absent: the robot radius.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moving_safety: Option<f32>,
+    /// Candidate placement.
+    pub sampler: Sampler,
+    /// Escape rule: how many times r_d (and N) may grow by 1.5x within one displacement
+    /// when every safe candidate is a revisit (C = T). 0 switches the rule off.
+    pub escape_growth: u32,
+    /// DPNA-GA: population size J.
+    pub ga_population: u32,
+    /// DPNA-GA: generations H.
+    pub ga_generations: u32,
+    /// DPNA-GA: crossover rate Rc in [0, 1].
+    pub ga_crossover_rate: f32,
+    /// DPNA-GA: per-gene mutation probability in [0, 1].
+    pub ga_mutation_rate: f32,
+}
+
+impl Default for PlannerParams {
+    fn default() -> Self {
+        Self {
+            sensors: 8,
+            rotations: 45,
+            max_range: 10.0,
+            epsilon: 0.1,
+            search_radius: 4.0,
+            candidates: 1000,
+            revisit_penalty: 1000.0,
+            tolerance: 0.2,
+            max_displacements: 300,
+            seed: 1,
+            safety_margin: None,
+            moving_safety: None,
+            sampler: Sampler::Sunflower,
+            escape_growth: 3,
+            ga_population: 10,
+            ga_generations: 30,
+            ga_crossover_rate: 0.8,
+            ga_mutation_rate: 0.1,
+        }
+    }
+}
+
+impl PlannerParams {
+    /// K = n*q, the number of scan rays.
+    pub fn rays(&self) -> usize {
+        self.sensors as usize * self.rotations as usize
+    }
+
+    /// r_pv = d_max (1 - epsilon), the virtual polygon's radius.
+    pub fn virtual_radius(&self) -> f32 {
+        self.max_range * (1.0 - self.epsilon)
+    }
+
+    /// The safety margin in force for a robot of radius `robot_radius`.
+    pub fn margin(&self, robot_radius: f32) -> f32 {
+        self.safety_margin.unwrap_or(0.05 * robot_radius)
+    }
+}
+
+/// Sliding mode controller parameters (eq. 16-23).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerParams {
+    /// k1, gain on s1 = x_e.
+    pub k1: f32,
+    /// k2, gain on s2 = alpha_e + atan(v_r y_e).
+    pub k2: f32,
+    /// phi, boundary layer of sat(s/phi).
+    pub boundary_layer: f32,
+    /// v_r, cruise speed of the reference, units/s.
+    pub reference_speed: f32,
+    /// Control and integration step, s.
+    pub dt: f32,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        Self {
+            k1: 2.0,
+            k2: 4.0,
+            boundary_layer: 0.05,
+            reference_speed: 5.0,
+            dt: 0.01,
+        }
+    }
+}
+
+/// A whole world: what a world file holds, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct World {
+    /// Display name.
+    pub name: String,
+    /// Free text.
+    pub description: Option<String>,
+    /// Unit label for the axes ("cm", "m", ...).
+    pub units: Option<String>,
+    /// Optional walls.
+    pub bounds: Option<Bounds>,
+    /// Start pose.
+    pub start: Start,
+    /// Goals u^of visited in order (at least one). A file with `goal` has exactly one.
+    pub goals: Vec<Vec2>,
+    /// Robot body and wheels.
+    pub robot: RobotParams,
+    /// DPNA / DPNA-GA parameters.
+    pub planner: PlannerParams,
+    /// Sliding mode controller parameters.
+    pub controller: ControllerParams,
+    /// Static obstacles.
+    pub obstacles: Vec<Shape>,
+    /// Moving obstacles.
+    pub moving_obstacles: Vec<MovingObstacle>,
+}
+
+impl World {
+    /// The final goal.
+    pub fn final_goal(&self) -> Vec2 {
+        *self.goals.last().expect("validated worlds have a goal")
+    }
+
+    /// Distance from `p` to the nearest obstacle surface or wall at time `t`
+    /// (moving obstacles where they are then). Infinite in an empty unbounded world.
+    pub fn clearance_at(&self, p: Vec2, t: f64) -> f32 {
+        let mut d = self.bounds.map_or(f32::INFINITY, |b| b.inner_distance(p));
+        for s in &self.obstacles {
+            d = d.min(s.distance_to_point(p));
+        }
+        for m in &self.moving_obstacles {
+            d = d.min(m.shape_at(t).distance_to_point(p));
+        }
+        d
+    }
+
+    /// A world-space box that holds everything (bounds, obstacles, start, goals, paths).
+    pub fn extent(&self) -> (Vec2, Vec2) {
+        let mut lo = self.start.position.min(self.final_goal());
+        let mut hi = self.start.position.max(self.final_goal());
+        let mut grow = |a: Vec2, b: Vec2| {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        };
+        if let Some(b) = self.bounds {
+            grow(b.min, b.max);
+        }
+        for g in &self.goals {
+            grow(*g, *g);
+        }
+        for s in &self.obstacles {
+            let (a, b) = s.aabb();
+            grow(a, b);
+        }
+        for m in &self.moving_obstacles {
+            let (a, b) = m.shape.aabb();
+            grow(a, b);
+            for p in &m.path {
+                let off = *p - m.path[0];
+                grow(a + off, b + off);
+            }
+        }
+        let r = self.robot.radius;
+        (lo - r, hi + r)
+    }
+}
+
+/// An error in a world file: where it is and which rule it breaks.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", self.render())]
+pub struct WorldError {
+    /// The file (or `<string>`).
+    pub path: String,
+    /// 1-based line, where known.
+    pub line: Option<usize>,
+    /// 1-based column, where known.
+    pub column: Option<usize>,
+    /// The broken rule, in words.
+    pub message: String,
+}
+
+impl WorldError {
+    fn render(&self) -> String {
+        match (self.line, self.column) {
+            (Some(l), Some(c)) => format!("{}:{}:{}: {}", self.path, l, c, self.message),
+            (Some(l), None) => format!("{}:{}: {}", self.path, l, self.message),
+            _ => format!("{}: {}", self.path, self.message),
+        }
+    }
+}

@@ -1,0 +1,449 @@
+//! Every rule a world file must keep, checked once, with the position of the broken value.
+
+use super::file::{Locator, RawPoint, RawShape, RawWorld};
+use super::{Bounds, MovingObstacle, Shape, Start, World, WorldError};
+use crate::geom::{polygon_self_intersects, polygon_signed_area};
+use glam::Vec2;
+use std::ops::Range;
+
+/// Largest K = n*q accepted.
+pub const MAX_RAYS: usize = 36_000;
+/// Largest N accepted.
+pub const MAX_CANDIDATES: u32 = 100_000;
+/// Largest max_displacements accepted.
+pub const MAX_DISPLACEMENTS: u32 = 100_000;
+/// Largest number of obstacles (static plus moving) accepted.
+pub const MAX_OBSTACLES: usize = 1_000_000;
+/// Largest coordinate magnitude accepted (f32 keeps ~1e-3 resolution there).
+pub const MAX_COORD: f64 = 1.0e6;
+
+fn finite(v: f64, what: &str, loc: &Locator, span: &Range<usize>) -> Result<f32, WorldError> {
+    if !v.is_finite() {
+        return Err(loc.at(
+            span.clone(),
+            format!("{what} must be a finite number, got {v}"),
+        ));
+    }
+    if v.abs() > MAX_COORD {
+        return Err(loc.at(
+            span.clone(),
+            format!("{what} = {v} is out of range (|value| <= {MAX_COORD})"),
+        ));
+    }
+    Ok(v as f32)
+}
+
+fn point(p: &RawPoint, what: &str, loc: &Locator, span: &Range<usize>) -> Result<Vec2, WorldError> {
+    Ok(Vec2::new(
+        finite(p[0], what, loc, span)?,
+        finite(p[1], what, loc, span)?,
+    ))
+}
+
+fn positive(v: f64, what: &str, loc: &Locator, span: &Range<usize>) -> Result<f32, WorldError> {
+    let x = finite(v, what, loc, span)?;
+    if x <= 0.0 {
+        return Err(loc.at(span.clone(), format!("{what} must be > 0, got {v}")));
+    }
+    Ok(x)
+}
+
+fn shape_of(
+    polygon: &Option<Vec<RawPoint>>,
+    circle: &Option<super::file::RawCircle>,
+    rect: &Option<super::file::RawBounds>,
+    what: &str,
+    loc: &Locator,
+    span: &Range<usize>,
+) -> Result<Shape, WorldError> {
+    let given = polygon.is_some() as u8 + circle.is_some() as u8 + rect.is_some() as u8;
+    if given != 1 {
+        return Err(loc.at(
+            span.clone(),
+            format!(
+                "{what} must have exactly one shape (`polygon`, `circle` or `rect`), found {given}"
+            ),
+        ));
+    }
+    if let Some(c) = circle {
+        let center = point(&c.center, &format!("{what} circle center"), loc, span)?;
+        let radius = positive(c.radius, &format!("{what} circle radius"), loc, span)?;
+        return Ok(Shape::Circle { center, radius });
+    }
+    if let Some(r) = rect {
+        let min = point(&r.min, &format!("{what} rect min"), loc, span)?;
+        let max = point(&r.max, &format!("{what} rect max"), loc, span)?;
+        if min.x >= max.x || min.y >= max.y {
+            return Err(loc.at(
+                span.clone(),
+                format!("{what} rect must have min < max on both axes (got min {min}, max {max})"),
+            ));
+        }
+        return Ok(Shape::Rect { min, max });
+    }
+    let raw = polygon.as_ref().expect("one shape is present");
+    if raw.len() < 3 {
+        return Err(loc.at(
+            span.clone(),
+            format!("{what} polygon needs at least 3 points, got {}", raw.len()),
+        ));
+    }
+    let v = raw
+        .iter()
+        .map(|p| point(p, &format!("{what} polygon point"), loc, span))
+        .collect::<Result<Vec<_>, _>>()?;
+    if polygon_self_intersects(&v) {
+        return Err(loc.at(
+            span.clone(),
+            format!("{what} polygon is self-intersecting (or repeats a point)"),
+        ));
+    }
+    if polygon_signed_area(&v).abs() <= f32::EPSILON * 16.0 {
+        return Err(loc.at(span.clone(), format!("{what} polygon has zero area")));
+    }
+    Ok(Shape::Polygon(v))
+}
+
+/// Checks every rule of DESIGN.md section 2 and builds the [`World`].
+pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError> {
+    let name = raw.name.get_ref().trim().to_string();
+    if name.is_empty() {
+        return Err(loc.at(raw.name.span(), "`name` must not be empty"));
+    }
+
+    let bounds = match &raw.bounds {
+        Some(b) => {
+            let span = b.span();
+            let min = point(&b.get_ref().min, "bounds min", loc, &span)?;
+            let max = point(&b.get_ref().max, "bounds max", loc, &span)?;
+            if min.x >= max.x || min.y >= max.y {
+                return Err(loc.at(
+                    span,
+                    format!("bounds are inverted or empty: need min < max on both axes (got min {min}, max {max})"),
+                ));
+            }
+            Some(Bounds { min, max })
+        }
+        None => None,
+    };
+
+    let robot = raw.robot.as_ref().map(|r| *r.get_ref()).unwrap_or_default();
+    if let Some(r) = &raw.robot {
+        let span = r.span();
+        for (key, v) in [
+            ("radius", robot.radius),
+            ("wheel_base", robot.wheel_base),
+            ("max_wheel_speed", robot.max_wheel_speed),
+        ] {
+            if !v.is_finite() || v <= 0.0 {
+                return Err(loc.at_key(
+                    span.clone(),
+                    key,
+                    format!("robot {key} must be a finite number > 0, got {v}"),
+                ));
+            }
+        }
+    }
+
+    let planner = raw
+        .planner
+        .as_ref()
+        .map(|p| *p.get_ref())
+        .unwrap_or_default();
+    if let Some(p) = &raw.planner {
+        let span = p.span();
+        let err = |key: &str, msg: String| Err(loc.at_key(span.clone(), key, msg));
+        for (key, v) in [
+            ("max_range", planner.max_range),
+            ("search_radius", planner.search_radius),
+            ("revisit_penalty", planner.revisit_penalty),
+            ("tolerance", planner.tolerance),
+        ] {
+            if !v.is_finite() || v <= 0.0 {
+                return err(
+                    key,
+                    format!("planner {key} (must be a finite number > 0), got {v}"),
+                );
+            }
+        }
+        if !(planner.epsilon > 0.0 && planner.epsilon <= 0.1) {
+            return err(
+                "epsilon",
+                format!(
+                    "planner epsilon must lie in (0, 0.1] (paper, section III.B), got {}",
+                    planner.epsilon
+                ),
+            );
+        }
+        for (key, v, max) in [
+            ("sensors", planner.sensors as u64, 3600u64),
+            ("rotations", planner.rotations as u64, 3600),
+            (
+                "candidates",
+                planner.candidates as u64,
+                MAX_CANDIDATES as u64,
+            ),
+            (
+                "max_displacements",
+                planner.max_displacements as u64,
+                MAX_DISPLACEMENTS as u64,
+            ),
+        ] {
+            if v == 0 || v > max {
+                return err(
+                    key,
+                    format!("planner {key} must be between 1 and {max}, got {v}"),
+                );
+            }
+        }
+        if planner.rays() > MAX_RAYS || planner.rays() < 3 {
+            return err(
+                "rotations",
+                format!(
+                    "planner sensors*rotations = K must be between 3 and {MAX_RAYS}, got {}",
+                    planner.rays()
+                ),
+            );
+        }
+        if planner.search_radius > planner.virtual_radius() {
+            return err(
+                "search_radius",
+                format!(
+                    "planner search_radius r_d = {} must not exceed r_pv = max_range*(1-epsilon) = {}",
+                    planner.search_radius,
+                    planner.virtual_radius()
+                ),
+            );
+        }
+        if let Some(m) = planner.safety_margin {
+            if !m.is_finite() || m < 0.0 {
+                return err(
+                    "safety_margin",
+                    format!("planner safety_margin must be a finite number >= 0, got {m}"),
+                );
+            }
+        }
+        if let Some(m) = planner.moving_safety {
+            if !m.is_finite() || m < 0.0 {
+                return err(
+                    "moving_safety",
+                    format!("planner moving_safety must be a finite number >= 0, got {m}"),
+                );
+            }
+        }
+        if planner.escape_growth > 10 {
+            return err(
+                "escape_growth",
+                format!(
+                    "planner escape_growth must be between 0 and 10, got {}",
+                    planner.escape_growth
+                ),
+            );
+        }
+        if planner.ga_population < 2 || planner.ga_population > 10_000 {
+            return err(
+                "ga_population",
+                format!(
+                    "planner ga_population J must be between 2 and 10000, got {}",
+                    planner.ga_population
+                ),
+            );
+        }
+        if planner.ga_generations == 0 || planner.ga_generations > 100_000 {
+            return err(
+                "ga_generations",
+                format!(
+                    "planner ga_generations H must be between 1 and 100000, got {}",
+                    planner.ga_generations
+                ),
+            );
+        }
+        for (key, v) in [
+            ("ga_crossover_rate", planner.ga_crossover_rate),
+            ("ga_mutation_rate", planner.ga_mutation_rate),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return err(key, format!("planner {key} must lie in [0, 1], got {v}"));
+            }
+        }
+    }
+
+    let controller = raw
+        .controller
+        .as_ref()
+        .map(|c| *c.get_ref())
+        .unwrap_or_default();
+    if let Some(c) = &raw.controller {
+        let span = c.span();
+        for (key, v) in [
+            ("k1", controller.k1),
+            ("k2", controller.k2),
+            ("boundary_layer", controller.boundary_layer),
+            ("reference_speed", controller.reference_speed),
+            ("dt", controller.dt),
+        ] {
+            if !v.is_finite() || v <= 0.0 {
+                return Err(loc.at_key(
+                    span.clone(),
+                    key,
+                    format!("controller {key} must be a finite number > 0, got {v}"),
+                ));
+            }
+        }
+        if controller.dt > 1.0 {
+            return Err(loc.at_key(
+                span,
+                "dt",
+                format!("controller dt must be at most 1 s, got {}", controller.dt),
+            ));
+        }
+    }
+
+    let total = raw.obstacles.len() + raw.moving_obstacles.len();
+    if total > MAX_OBSTACLES {
+        return Err(loc.error(
+            None,
+            format!("too many obstacles: {total} (at most {MAX_OBSTACLES})"),
+        ));
+    }
+    let mut obstacles = Vec::with_capacity(raw.obstacles.len());
+    for (i, o) in raw.obstacles.iter().enumerate() {
+        let RawShape {
+            polygon,
+            circle,
+            rect,
+        } = o.get_ref();
+        obstacles.push(shape_of(
+            polygon,
+            circle,
+            rect,
+            &format!("obstacle #{}", i + 1),
+            loc,
+            &o.span(),
+        )?);
+    }
+    let mut moving_obstacles = Vec::with_capacity(raw.moving_obstacles.len());
+    for (i, m) in raw.moving_obstacles.iter().enumerate() {
+        let span = m.span();
+        let r = m.get_ref();
+        let what = format!("moving obstacle #{}", i + 1);
+        let shape = shape_of(&r.polygon, &r.circle, &r.rect, &what, loc, &span)?;
+        if r.path.is_empty() {
+            return Err(loc.at_key(
+                span,
+                "path",
+                format!("{what} needs a `path` with at least one point"),
+            ));
+        }
+        let path = r
+            .path
+            .iter()
+            .map(|p| point(p, &format!("{what} path point"), loc, &span))
+            .collect::<Result<Vec<_>, _>>()?;
+        let speed = finite(r.speed, &format!("{what} speed"), loc, &span)?;
+        if speed <= 0.0 {
+            return Err(loc.at_key(
+                span,
+                "speed",
+                format!("{what} speed must be > 0, got {}", r.speed),
+            ));
+        }
+        moving_obstacles.push(MovingObstacle {
+            shape,
+            path,
+            speed,
+            mode: r.mode,
+        });
+    }
+
+    let start_span = raw.start.span();
+    let start = Start {
+        position: point(
+            &raw.start.get_ref().position,
+            "start position",
+            loc,
+            &start_span,
+        )?,
+        heading_deg: finite(
+            raw.start.get_ref().heading_deg,
+            "start heading_deg",
+            loc,
+            &start_span,
+        )?,
+    };
+
+    let goals: Vec<(Vec2, Range<usize>)> = match (&raw.goal, &raw.goals) {
+        (Some(_), Some(g)) => {
+            return Err(loc.at(g.span(), "give either `goal` or `goals`, not both"));
+        }
+        (None, None) => {
+            return Err(loc.error(
+                Some(0),
+                "missing `goal` (or `goals`): where should the robot go?",
+            ));
+        }
+        (Some(g), None) => vec![(point(g.get_ref(), "goal", loc, &g.span())?, g.span())],
+        (None, Some(gs)) => {
+            if gs.get_ref().is_empty() {
+                return Err(loc.at(gs.span(), "`goals` must list at least one point"));
+            }
+            gs.get_ref()
+                .iter()
+                .map(|g| Ok((point(g.get_ref(), "goals point", loc, &g.span())?, g.span())))
+                .collect::<Result<_, WorldError>>()?
+        }
+    };
+
+    let radius = robot.radius;
+    let place_check = |p: Vec2,
+                       what: &str,
+                       span: &Range<usize>,
+                       t0: bool|
+     -> Result<(), WorldError> {
+        if let Some(b) = bounds {
+            if b.inner_distance(p) <= radius {
+                return Err(loc.at(
+                    span.clone(),
+                    format!("{what} {p} is outside the bounds or closer than the robot radius {radius} to a wall"),
+                ));
+            }
+        }
+        for (i, o) in obstacles.iter().enumerate() {
+            if o.distance_to_point(p) <= radius {
+                return Err(loc.at(
+                    span.clone(),
+                    format!("{what} {p} is inside or touching obstacle #{} (robot radius {radius} counted)", i + 1),
+                ));
+            }
+        }
+        if t0 {
+            for (i, m) in moving_obstacles.iter().enumerate() {
+                if m.shape.distance_to_point(p) <= radius {
+                    return Err(loc.at(
+                        span.clone(),
+                        format!("{what} {p} overlaps moving obstacle #{} at t = 0 (robot radius {radius} counted)", i + 1),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    };
+    place_check(start.position, "start", &start_span, true)?;
+    for (g, span) in &goals {
+        place_check(*g, "goal", span, false)?;
+    }
+
+    Ok(World {
+        name,
+        description: raw.description.clone(),
+        units: raw.units.clone(),
+        bounds,
+        start,
+        goals: goals.into_iter().map(|(g, _)| g).collect(),
+        robot,
+        planner,
+        controller,
+        obstacles,
+        moving_obstacles,
+    })
+}
