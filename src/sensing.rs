@@ -186,11 +186,29 @@ impl SensorWorld {
     }
 
     /// The scan of eq. 3-4 from `origin`, ray 0 along `heading`, at time `t`.
-    pub fn scan(&self, origin: Vec2, heading: f32, t: f64, rays: usize, max_range: f32) -> Scan {
+    ///
+    /// Moving obstacles are seen where they are at `t` and, when `horizon` > 0, also where they
+    /// will be over the next `horizon` seconds (five samples of their motion): the sensors are
+    /// assumed to measure an obstacle's velocity, so the planner keeps clear of the region it
+    /// is about to sweep.
+    pub fn scan(
+        &self,
+        origin: Vec2,
+        heading: f32,
+        t: f64,
+        horizon: f64,
+        rays: usize,
+        max_range: f32,
+    ) -> Scan {
+        let samples = if horizon > 0.0 { 5 } else { 1 };
         let moving: Vec<Collider> = self
             .moving
             .iter()
-            .map(|m| collider(&m.shape_at(t)))
+            .flat_map(|m| {
+                (0..samples).map(move |i| {
+                    collider(&m.shape_at(t + horizon * i as f64 / (samples - 1).max(1) as f64))
+                })
+            })
             .collect();
         let gamma = std::f32::consts::TAU / rays as f32;
         let ranges = (0..rays)
@@ -248,12 +266,12 @@ mod tests {
              [[obstacles]]\npolygon = [[-9.0, -1.0], [-7.0, 0.0], [-9.0, 1.0], [-8.0, 0.0]]\n",
         );
         let s = SensorWorld::new(&w);
-        let scan = s.scan(Vec2::ZERO, 0.0, 0.0, 4, 30.0);
+        let scan = s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 4, 30.0);
         assert!((scan.ranges[0] - 6.0).abs() < 1e-4, "{:?}", scan.ranges);
         assert!((scan.ranges[1] - 5.0).abs() < 1e-4);
         assert!((scan.ranges[2] - 7.0).abs() < 1e-4, "concave polygon tip");
         assert!((scan.ranges[3] - 20.0).abs() < 1e-4, "bounds");
-        let short = s.scan(Vec2::ZERO, 0.0, 0.0, 4, 5.5);
+        let short = s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 4, 5.5);
         assert_eq!(short.ranges[0], 5.5);
         assert!(!short.is_hit(0) && short.is_hit(1));
     }
@@ -281,7 +299,7 @@ mod tests {
              path = [[5.0, 0.0], [5.0, 10.0]]\nspeed = 1.0\n",
         );
         let s = SensorWorld::new(&w);
-        assert!((s.scan(Vec2::ZERO, 0.0, 0.0, 4, 10.0).ranges[0] - 4.0).abs() < 1e-4);
-        assert_eq!(s.scan(Vec2::ZERO, 0.0, 5.0, 4, 10.0).ranges[0], 10.0);
+        assert!((s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 4, 10.0).ranges[0] - 4.0).abs() < 1e-4);
+        assert_eq!(s.scan(Vec2::ZERO, 0.0, 5.0, 0.0, 4, 10.0).ranges[0], 10.0);
     }
 }

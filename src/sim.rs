@@ -213,7 +213,10 @@ impl Simulation {
         }
         let t = self.time();
         let heading = self.pose.alpha as f32;
-        let scan = self.sensors.scan(here, heading, t, p.rays(), p.max_range);
+        // Look ahead over about one displacement: turn, drive r_d, settle.
+        let speed = (self.world.controller.reference_speed).min(0.8 * self.world.robot.max_wheel_speed);
+        let horizon = 1.5 * (p.search_radius / speed) as f64 + 1.0;
+        let scan = self.sensors.scan(here, heading, t, horizon, p.rays(), p.max_range);
         let input = PlanInput {
             index: self.displacements.len(),
             time: t,
@@ -302,7 +305,10 @@ impl Simulation {
             if tau > 0.1 {
                 for (m, gap0) in self.world.moving_obstacles.iter().zip(&start_gap) {
                     let gap = m.shape_at(t).distance_to_point(here) - radius;
-                    if gap < safety && gap < gap0 - 1e-3 * radius {
+                    // Closing in: nearer than the safety distance and a quarter radius nearer
+                    // than when this displacement was planned (hysteresis against replanning
+                    // at every step).
+                    if gap < safety && gap < gap0 - 0.25 * radius {
                         return (MotionEnd::Replanned, here);
                     }
                 }

@@ -40,6 +40,8 @@ pub struct Terms {
     pub unsafe_path: bool,
     /// Within r_d of an earlier position (C = T).
     pub revisited: bool,
+    /// How many earlier positions lie within r_d (C = T * visits when > 0).
+    pub visits: u32,
 }
 
 /// For `bins` directions around u_R (bin b centred on world angle b*2pi/bins), the length one
@@ -75,6 +77,7 @@ pub struct Evaluator {
     alpha: f32,
     revisit_penalty: f32,
     r_d: f32,
+    revisit_radius: f32,
     obstacle_x: Vec<f32>,
     obstacle_y: Vec<f32>,
     near_earlier: Vec<Vec2>,
@@ -99,7 +102,7 @@ impl Evaluator {
         let near_earlier = earlier
             .iter()
             .copied()
-            .filter(|q| (*q - origin).length() < 2.0 * r_d)
+            .filter(|q| (*q - origin).length() < r_d + params.search_radius)
             .collect();
         Self {
             origin,
@@ -107,6 +110,7 @@ impl Evaluator {
             alpha: if u_o.is_empty() { 0.0 } else { 1.0 },
             revisit_penalty: params.revisit_penalty,
             r_d,
+            revisit_radius: params.search_radius,
             obstacle_x: u_o.iter().map(|p| p.x).collect(),
             obstacle_y: u_o.iter().map(|p| p.y).collect(),
             near_earlier,
@@ -121,7 +125,7 @@ impl Evaluator {
         self.origin
     }
 
-    /// r_d in force.
+    /// Radius of the candidate disk in force (r_d, grown by the escape rule).
     pub fn search_radius(&self) -> f32 {
         self.r_d
     }
@@ -169,11 +173,21 @@ impl Evaluator {
         } else {
             0.0
         };
-        let revisited = self
-            .near_earlier
-            .iter()
-            .any(|q| (p - *q).length_squared() < self.r_d * self.r_d);
-        let c = if revisited { self.revisit_penalty } else { 1.0 };
+        let is_goal = p == self.goal;
+        let visits = if is_goal {
+            0
+        } else {
+            self.near_earlier
+                .iter()
+                .filter(|q| (p - **q).length_squared() < self.revisit_radius * self.revisit_radius)
+                .count()
+        };
+        let revisited = visits > 0;
+        let c = if revisited {
+            self.revisit_penalty * visits as f32
+        } else {
+            1.0
+        };
         let revisit = self.alpha * c;
         let outside_dp = rho > 0.0 && !self.inside_dp(d, phi);
         let unsafe_path = rho > 0.0 && !self.safety.is_safe(phi, rho);
@@ -192,15 +206,17 @@ impl Evaluator {
             outside_dp,
             unsafe_path,
             revisited,
+            visits: visits as u32,
         }
     }
 }
 
 /// Builds the safety table of one scan.
 ///
-/// Sensed surface samples: every hit DP point, plus points spaced at most `h = R/4` along every
-/// DP edge that has a hit end (an edge between two hits on one surface is that surface's chord;
-/// an edge towards a farther or empty ray is the silhouette of what was hit). Each sample is
+/// The robot's body must stay inside what the scan has seen free, the DP: samples are every DP
+/// vertex plus points spaced at most `h = R/4` along every DP edge (an edge between two hits on
+/// one surface is that surface's chord; an edge towards a farther or empty ray is the
+/// silhouette of what was hit; an edge between two rays at d_max bounds the unknown). Each sample is
 /// inflated by the length of its edge piece, which covers what may stick out between two rays
 /// (a corner of 53 degrees or more, a circle's arc). The disc of radius
 /// `R + inflation + margin` must stay clear of every sample along the bin's centre ray; the
@@ -259,9 +275,6 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
     let mut inflation = vec![0.0f32; k];
     for i in 0..k {
         let j = (i + 1) % k;
-        if !(scan.is_hit(i) || scan.is_hit(j)) {
-            continue;
-        }
         let (a, b) = (points[i], points[j]);
         let len = (b - a).length();
         let pieces = (len / h).ceil().max(1.0);
@@ -273,9 +286,7 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
         }
     }
     for i in 0..k {
-        if scan.is_hit(i) {
-            constrain(points[i], inflation[i]);
-        }
+        constrain(points[i], inflation[i]);
     }
     SafetyTable { bins, free_len }
 }

@@ -166,6 +166,8 @@ pub struct PlanInput<'a> {
 ///
 /// Escape rule (beyond the paper, DESIGN.md section 4): when every safe candidate is a revisit
 /// (C = T), r_d and N grow by 1.5x (r_d at most r_pv) up to `escape_growth` times.
+/// Goal in reach: when the goal lies within r_d and its F is finite (inside the DP, safe
+/// segment), it is chosen: the run ends there.
 pub fn plan(
     kind: PlannerKind,
     input: PlanInput<'_>,
@@ -201,6 +203,11 @@ pub fn plan(
                 (c, i, Some(trace))
             }
         };
+        // Goal in reach: when the goal is a candidate with finite F, it is the local objective.
+        let goal_pick = candidates
+            .iter()
+            .position(|c| c.point == input.goal && c.terms.f.is_finite());
+        let chosen = goal_pick.or(chosen);
         let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
         if all_revisits && steps < params.escape_growth && r_d < r_pv {
             steps += 1;
