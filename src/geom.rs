@@ -106,7 +106,19 @@ pub fn point_in_polygon(p: Vec2, vertices: &[Vec2]) -> bool {
 
 /// Wraps an angle into `[0, 2*pi)`.
 pub fn wrap_2pi(angle: f32) -> f32 {
-    let a = angle.rem_euclid(std::f32::consts::TAU);
+    use std::f32::consts::TAU;
+    // Fast path for the common case of an angle within one turn of the range.
+    let a = if (-TAU..2.0 * TAU).contains(&angle) {
+        if angle < 0.0 {
+            angle + TAU
+        } else if angle >= TAU {
+            angle - TAU
+        } else {
+            angle
+        }
+    } else {
+        angle.rem_euclid(TAU)
+    };
     if a >= std::f32::consts::TAU {
         0.0
     } else {

@@ -220,7 +220,7 @@ impl SensorWorld {
             .collect();
         Scan {
             origin,
-            theta0: heading,
+            theta0: crate::geom::wrap_2pi(heading),
             gamma,
             max_range,
             ranges,

@@ -213,24 +213,45 @@ impl Simulation {
         }
         let t = self.time();
         let heading = self.pose.alpha as f32;
-        // Look ahead over about one displacement: turn, drive r_d, settle.
-        let speed = (self.world.controller.reference_speed).min(0.8 * self.world.robot.max_wheel_speed);
+        // Look ahead over about two displacements (turn, drive r_d, settle): long enough to
+        // cross a moving obstacle's lane behind it rather than in front of it.
+        let speed =
+            (self.world.controller.reference_speed).min(0.8 * self.world.robot.max_wheel_speed);
         let horizon = 1.5 * (p.search_radius / speed) as f64 + 1.0;
-        let scan = self.sensors.scan(here, heading, t, horizon, p.rays(), p.max_range);
-        let input = PlanInput {
-            index: self.displacements.len(),
-            time: t,
-            heading,
-            goal: self.world.goals[self.goal_index],
-            goal_index: self.goal_index,
-            earlier_positions: &self.leg_positions,
-            scan,
+        let plan_with = |horizon: f64| {
+            let scan = self
+                .sensors
+                .scan(here, heading, t, horizon, p.rays(), p.max_range);
+            let input = PlanInput {
+                index: self.displacements.len(),
+                time: t,
+                heading,
+                goal: self.world.goals[self.goal_index],
+                goal_index: self.goal_index,
+                earlier_positions: &self.leg_positions,
+                scan,
+            };
+            planner::plan(self.kind, input, p, &self.world.robot)
         };
-        let mut d = planner::plan(self.kind, input, p, &self.world.robot);
+        let mut d = plan_with(horizon);
+        if d.chosen.is_none() && !self.world.moving_obstacles.is_empty() {
+            // Nothing is safe from where the moving obstacles are about to be: plan against
+            // where they are now, to get out of their way.
+            d = plan_with(0.0);
+        }
         let Some(target) = d.local_objective() else {
+            if self.world.moving_obstacles.is_empty() {
+                self.displacements.push(d);
+                self.status = Some(RunStatus::Stuck);
+                return false;
+            }
+            // Blocked by what moves: hold still for half a second, then scan again.
+            self.hold(0.5, d.index as u32);
+            d.motion_end = MotionEnd::Waited;
+            d.arrival = Some(here);
+            self.waypoints.push(here);
             self.displacements.push(d);
-            self.status = Some(RunStatus::Stuck);
-            return false;
+            return true;
         };
         let (end, arrival) = self.drive(target, d.index as u32);
         d.motion_end = end;
@@ -247,7 +268,8 @@ impl Simulation {
         let dt = w.controller.dt as f64;
         let xi = w.planner.tolerance as f64;
         let v_max = (w.controller.reference_speed as f64).min(0.8 * w.robot.max_wheel_speed as f64);
-        let w_max = 0.8 * w.robot.max_wheel_speed as f64 / w.robot.wheel_base as f64;
+        // Turning on the spot uses up to 80 % of the wheel speed limit: w = 2 V / L.
+        let w_max = 1.6 * w.robot.max_wheel_speed as f64 / w.robot.wheel_base as f64;
         let reference = Reference::new(
             (self.pose.x, self.pose.y),
             self.pose.alpha,
@@ -313,6 +335,22 @@ impl Simulation {
                     }
                 }
             }
+        }
+    }
+
+    /// Holds the robot still for `seconds` (zero wheel speeds), recording the samples.
+    fn hold(&mut self, seconds: f64, index: u32) {
+        let dt = self.world.controller.dt as f64;
+        let steps = (seconds / dt).ceil() as u64;
+        for _ in 0..steps {
+            self.step += 1;
+            self.trajectory.push(TrackSample {
+                t: self.time(),
+                pose: self.pose,
+                reference: self.pose,
+                control: ControlOutput::default(),
+                displacement: index,
+            });
         }
     }
 

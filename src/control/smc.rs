@@ -236,12 +236,13 @@ mod tests {
             dv: 0.0,
             w: 0.0,
         };
-        // Reference at origin with alpha_r = 0; robot at (0, -y_e) with heading -alpha_e gives
-        // x_e = 0, y_e = 0.5, alpha_e as wanted.
+        // Reference at the origin with alpha_r = 0. The robot's heading is a = -alpha_e, and
+        // it sits where the reference is at (0, y_e) in its frame: p = -R(a) (0, y_e).
+        let a = -alpha_e;
         let p0 = Pose {
-            x: 0.0,
-            y: -y_e,
-            alpha: -alpha_e,
+            x: a.sin() * y_e,
+            y: -a.cos() * y_e,
+            alpha: a,
         };
         let e0 = TrackingError::new(p0, &reference(0.0));
         assert!(e0.x.abs() < 1e-12 && (e0.y - y_e).abs() < 1e-12);

@@ -10,21 +10,29 @@ use glam::Vec2;
 /// The golden angle, radians: successive sunflower points turn by it.
 const GOLDEN_ANGLE: f32 = 2.399_963_2;
 
-/// N candidate offsets from u_R in the disk of radius `r_d` (eq. 8).
+/// N candidate offsets from u_R in the disk of radius `r_d` (eq. 8), in polar form
+/// `(rho, phi)` (world angle).
 ///
 /// Sunflower: point j at radius r_d sqrt((j + 0.5)/N), angle j*golden + rotation, where the
 /// rotation depends on the seed and m (so successive displacements sample different angles).
 /// Uniform: seeded uniform points in the disk.
-pub fn sample_disk(n: usize, r_d: f32, params: &PlannerParams, m: usize) -> Vec<Vec2> {
+pub fn sample_disk(n: usize, r_d: f32, params: &PlannerParams, m: usize) -> Vec<(f32, f32)> {
     let mut rng = Rng::new(params.seed, m as u64 + 1);
     match params.sampler {
         Sampler::Sunflower => {
-            let rotation = rng.next_f32() * std::f32::consts::TAU;
+            let rotation = rng.next_f32() as f64 * std::f64::consts::TAU;
+            let mut angle = rotation;
             (0..n)
                 .map(|j| {
                     let r = r_d * ((j as f32 + 0.5) / n as f32).sqrt();
-                    let a = rotation + j as f32 * GOLDEN_ANGLE;
-                    Vec2::new(r * a.cos(), r * a.sin())
+                    let a = angle as f32;
+                    // Step by the golden angle, wrapped by subtraction (f64: exact enough for
+                    // any N, and no fmod).
+                    angle += GOLDEN_ANGLE as f64;
+                    if angle >= std::f64::consts::TAU {
+                        angle -= std::f64::consts::TAU;
+                    }
+                    (r, a)
                 })
                 .collect()
         }
@@ -32,7 +40,7 @@ pub fn sample_disk(n: usize, r_d: f32, params: &PlannerParams, m: usize) -> Vec<
             .map(|_| {
                 let r = r_d * rng.next_f32().sqrt();
                 let a = rng.next_f32() * std::f32::consts::TAU;
-                Vec2::new(r * a.cos(), r * a.sin())
+                (r, a)
             })
             .collect(),
     }
@@ -47,20 +55,22 @@ pub fn choose(
     m: usize,
 ) -> (Vec<Candidate>, Option<usize>) {
     let origin = e.origin();
-    let mut points: Vec<Vec2> = sample_disk(n, e.search_radius(), params, m)
+    let mut candidates: Vec<Candidate> = sample_disk(n, e.search_radius(), params, m)
         .into_iter()
-        .map(|d| origin + d)
-        .collect();
-    if (e.goal() - origin).length() <= e.search_radius() {
-        points.push(e.goal());
-    }
-    let candidates: Vec<Candidate> = points
-        .into_iter()
-        .map(|point| Candidate {
-            point,
-            terms: e.evaluate(point),
+        .map(|(rho, phi)| {
+            let point = origin + Vec2::new(rho * phi.cos(), rho * phi.sin());
+            Candidate {
+                point,
+                terms: e.evaluate_polar(point, rho, phi),
+            }
         })
         .collect();
+    if (e.goal() - origin).length() <= e.search_radius() {
+        candidates.push(Candidate {
+            point: e.goal(),
+            terms: e.evaluate(e.goal()),
+        });
+    }
     let chosen = best_index(&candidates);
     (candidates, chosen)
 }
@@ -88,8 +98,8 @@ mod tests {
             let params = PlannerParams { sampler, ..p };
             let s = sample_disk(500, 2.0, &params, 3);
             assert_eq!(s.len(), 500);
-            assert!(s.iter().all(|d| d.length() <= 2.0 + 1e-5));
-            let far = s.iter().filter(|d| d.length() > 1.5).count();
+            assert!(s.iter().all(|(r, _)| *r <= 2.0 + 1e-5));
+            let far = s.iter().filter(|(r, _)| *r > 1.5).count();
             assert!(
                 far > 100 && far < 250,
                 "about 44% of the area is beyond 1.5: {far}"

@@ -142,13 +142,15 @@ impl Evaluator {
 
     /// d^O: distance from `p` to the nearest obstacle point (infinite when L = 0).
     fn nearest_obstacle(&self, p: Vec2) -> f32 {
-        let mut best = f32::INFINITY;
-        for (x, y) in self.obstacle_x.iter().zip(&self.obstacle_y) {
-            let dx = x - p.x;
-            let dy = y - p.y;
-            best = best.min(dx * dx + dy * dy);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2, checked just above.
+                return unsafe { nearest_squared_avx2(&self.obstacle_x, &self.obstacle_y, p) }
+                    .sqrt();
+            }
         }
-        best.sqrt()
+        nearest_squared(&self.obstacle_x, &self.obstacle_y, p).sqrt()
     }
 
     fn inside_dp(&self, d: Vec2, phi: f32) -> bool {
@@ -164,8 +166,13 @@ impl Evaluator {
     /// Every term of F at point `p` (eq. 9-14).
     pub fn evaluate(&self, p: Vec2) -> Terms {
         let d = p - self.origin;
-        let rho = d.length();
-        let phi = d.y.atan2(d.x);
+        self.evaluate_polar(p, d.length(), d.y.atan2(d.x))
+    }
+
+    /// [`Self::evaluate`] for a point whose distance `rho` and world angle `phi` from u_R are
+    /// already known (the sampler knows them; saves an atan2 per candidate).
+    pub fn evaluate_polar(&self, p: Vec2, rho: f32, phi: f32) -> Terms {
+        let d = p - self.origin;
         let d_of = (p - self.goal).length();
         let d_o = self.nearest_obstacle(p);
         let repulsion = if self.alpha > 0.0 {
@@ -211,17 +218,59 @@ impl Evaluator {
     }
 }
 
+/// Smallest squared distance from `p` to the points `(xs[i], ys[i])` (infinite when empty).
+///
+/// Eight independent lanes so the compiler keeps them in SIMD registers.
+#[inline(always)]
+fn nearest_squared(xs: &[f32], ys: &[f32], p: Vec2) -> f32 {
+    const LANES: usize = 8;
+    let mut lanes = [f32::INFINITY; LANES];
+    let cx = xs.chunks_exact(LANES);
+    let cy = ys.chunks_exact(LANES);
+    let (rest_x, rest_y) = (cx.remainder(), cy.remainder());
+    for (bx, by) in cx.zip(cy) {
+        for l in 0..LANES {
+            let dx = bx[l] - p.x;
+            let dy = by[l] - p.y;
+            let d2 = dx * dx + dy * dy;
+            lanes[l] = if d2 < lanes[l] { d2 } else { lanes[l] };
+        }
+    }
+    let mut best = lanes.iter().copied().fold(f32::INFINITY, f32::min);
+    for (x, y) in rest_x.iter().zip(rest_y) {
+        let dx = x - p.x;
+        let dy = y - p.y;
+        best = best.min(dx * dx + dy * dy);
+    }
+    best
+}
+
+/// [`nearest_squared`] compiled for AVX2 (8 floats per instruction).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn nearest_squared_avx2(xs: &[f32], ys: &[f32], p: Vec2) -> f32 {
+    nearest_squared(xs, ys, p)
+}
+
 /// Builds the safety table of one scan.
 ///
-/// The robot's body must stay inside what the scan has seen free, the DP: samples are every DP
-/// vertex plus points spaced at most `h = R/4` along every DP edge (an edge between two hits on
-/// one surface is that surface's chord; an edge towards a farther or empty ray is the
-/// silhouette of what was hit; an edge between two rays at d_max bounds the unknown). Each sample is
-/// inflated by the length of its edge piece, which covers what may stick out between two rays
-/// (a corner of 53 degrees or more, a circle's arc). The disc of radius
-/// `R + inflation + margin` must stay clear of every sample along the bin's centre ray; the
-/// margin is soft (never more than a quarter margin nearer than the robot already is), and a
-/// slack of `r_d sin(delta/2)` covers directions anywhere inside a bin of width delta.
+/// What the scan proves free: along each ray k, the segment up to s_k. Between two neighbouring
+/// rays (a wedge), an obstacle may reach nearer than either hit only with a corner poking in
+/// between them. So the free region is taken as the star of wedges, wedge k spanning rays k and
+/// k+1 out to `r_k = min(s_k, s_k+1)`, with the boundary pulled in by `2 r_k gamma`, which
+/// covers any corner of 53 degrees or more (a corner of angle theta between two rays at
+/// distance d sits at most `d gamma cot(theta/2)` nearer than the hits on its faces). A wedge
+/// whose far ray saw nothing is bounded at d_max: the robot's body stays inside what was seen.
+///
+/// The boundary (each wedge's arc, and the radial steps between wedges of different radii) is
+/// sampled every `h = R/4` to `5h/4` of its length, each sample inflated by 0.65 h plus the corner
+/// allowance. The disc of radius `R + inflation + margin` must stay clear of every sample along
+/// the bin's centre ray; the margin is soft (never more than a quarter margin nearer than the
+/// robot already is), and a slack of `r_d sin(delta/2)` covers every direction inside a bin of
+/// width delta.
 fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> SafetyTable {
     let k = scan.len();
     let bins = k.max(360);
@@ -231,6 +280,13 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
     let h = (radius * 0.25).max(1e-6);
     let origin = scan.origin;
     let reach = r_d + radius + margin + h + slack;
+    let gamma = scan.gamma;
+    let bin_dirs: Vec<Vec2> = (0..bins)
+        .map(|b| {
+            let a = b as f32 * delta;
+            Vec2::new(a.cos(), a.sin())
+        })
+        .collect();
 
     let mut constrain = |o: Vec2, inflation: f32| {
         let w = o - origin;
@@ -251,12 +307,12 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
         let last = ((beta + half_width) / delta).ceil() as i64;
         for i in first..=last {
             let b = i.rem_euclid(bins as i64) as usize;
-            let dphi = i as f32 * delta - beta;
-            let along = dist * dphi.cos();
+            let u = bin_dirs[b];
+            let along = w.dot(u);
             if along <= 0.0 {
                 continue;
             }
-            let perp = dist * dphi.sin().abs();
+            let perp = w.perp_dot(u).abs();
             if perp >= c {
                 continue;
             }
@@ -271,22 +327,50 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
         }
     };
 
-    let points = scan.dp_points();
-    let mut inflation = vec![0.0f32; k];
-    for i in 0..k {
-        let j = (i + 1) % k;
-        let (a, b) = (points[i], points[j]);
-        let len = (b - a).length();
-        let pieces = (len / h).ceil().max(1.0);
-        let piece = len / pieces;
-        inflation[i] = inflation[i].max(piece);
-        inflation[j] = inflation[j].max(piece);
-        for s in 1..pieces as usize {
-            constrain(a + (b - a) * (s as f32 / pieces), piece);
+    // Walk the boundary (each wedge's arc, then the radial step to the next wedge) and drop
+    // a sample every h of path length; every boundary point is then within h/2 of a sample.
+    let wedge_radius = |w: usize| scan.ranges[w].min(scan.ranges[(w + 1) % k]);
+    let mut since_last = h;
+    let mut emit = |p: Vec2, piece_len: f32, constrain: &mut dyn FnMut(Vec2, f32)| {
+        since_last += piece_len;
+        if since_last >= h {
+            since_last = 0.0;
+            let d = (p - origin).length();
+            constrain(p, 0.65 * h + 2.0 * d * gamma);
         }
-    }
-    for i in 0..k {
-        constrain(points[i], inflation[i]);
+    };
+    for w in 0..k {
+        let r = wedge_radius(w);
+        let a0 = scan.theta0 + w as f32 * gamma;
+        let near = r - radius - 2.0 * r * gamma <= reach + h;
+        let arc_pieces = if near {
+            (r * gamma / h * 4.0).ceil().max(1.0) as usize
+        } else {
+            1
+        };
+        for s in 0..arc_pieces {
+            let a = a0 + gamma * (s as f32 + 0.5) / arc_pieces as f32;
+            emit(
+                origin + Vec2::new(a.cos(), a.sin()) * r,
+                r * gamma / arc_pieces as f32,
+                &mut constrain,
+            );
+        }
+        let next = wedge_radius((w + 1) % k);
+        let (lo, hi) = (r.min(next), r.max(next).min(reach + radius + h));
+        if hi > lo {
+            let a = a0 + gamma;
+            let dir = Vec2::new(a.cos(), a.sin());
+            let pieces = ((hi - lo) / h * 4.0).ceil().max(1.0) as usize;
+            let spacing = (hi - lo) / pieces as f32;
+            for s in 1..=pieces {
+                emit(
+                    origin + dir * (lo + spacing * s as f32),
+                    spacing,
+                    &mut constrain,
+                );
+            }
+        }
     }
     SafetyTable { bins, free_len }
 }
@@ -329,7 +413,10 @@ mod tests {
             radius: 0.5,
             ..Default::default()
         };
-        let params = PlannerParams::default();
+        let params = PlannerParams {
+            search_radius: 2.0,
+            ..Default::default()
+        };
         let earlier = [Vec2::new(-2.0, 0.0)];
         let e = Evaluator::new(
             &scan,

@@ -80,6 +80,9 @@ pub enum MotionEnd {
     Replanned,
     /// The controller's time budget ran out before reaching within xi.
     Timeout,
+    /// No candidate was safe, but a moving obstacle may clear the way: the robot held its
+    /// position for a moment and scanned again.
+    Waited,
 }
 
 /// The full record of displacement m: everything the planner saw and decided.

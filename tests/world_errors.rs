@@ -1,0 +1,367 @@
+//! One test per malformed world file in tests/invalid_worlds/: the error names the file, the
+//! line where the parser knows it, and the broken rule. `dpna check` and `dpna plan` exit 2 and
+//! print nothing on stdout.
+
+use std::process::Command;
+
+fn check(name: &str, line: Option<usize>, rule: &str) {
+    let path = format!(
+        "{}/tests/invalid_worlds/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let err = dpna::world::load_world(&path).expect_err("the file is invalid");
+    assert_eq!(err.path, path, "the error names the file");
+    assert_eq!(err.line, line, "line of {err}");
+    assert!(err.message.contains(rule), "{err} should say {rule:?}");
+    for args in [
+        vec!["check", path.as_str()],
+        vec!["plan", path.as_str(), "--json"],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_dpna"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?} printed on stdout");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(rule), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
+fn absurd_max_displacements() {
+    check(
+        "absurd_max_displacements",
+        Some(5),
+        "planner max_displacements must be between 1 and 100000",
+    );
+}
+
+#[test]
+fn absurd_rotations() {
+    check(
+        "absurd_rotations",
+        Some(5),
+        "planner rotations must be between 1 and 3600",
+    );
+}
+
+#[test]
+fn binary() {
+    check(
+        "binary",
+        None,
+        "not a text file (it contains NUL bytes): expected a TOML world file",
+    );
+}
+
+#[test]
+fn empty() {
+    check(
+        "empty",
+        None,
+        "the file is empty: a world needs at least `name`, `start` and `goal`",
+    );
+}
+
+#[test]
+fn empty_goals() {
+    check(
+        "empty_goals",
+        Some(3),
+        "`goals` must list at least one point",
+    );
+}
+
+#[test]
+fn epsilon_too_big() {
+    check(
+        "epsilon_too_big",
+        Some(5),
+        "planner epsilon must lie in (0, 0.1] (paper, section III.B)",
+    );
+}
+
+#[test]
+fn epsilon_zero() {
+    check(
+        "epsilon_zero",
+        Some(5),
+        "planner epsilon must lie in (0, 0.1] (paper, section III.B)",
+    );
+}
+
+#[test]
+fn goal_and_goals() {
+    check(
+        "goal_and_goals",
+        Some(4),
+        "give either `goal` or `goals`, not both",
+    );
+}
+
+#[test]
+fn goal_in_obstacle() {
+    check(
+        "goal_in_obstacle",
+        Some(3),
+        "is inside or touching obstacle #1 (robot radius 2.75 counted)",
+    );
+}
+
+#[test]
+fn goal_outside_bounds() {
+    check(
+        "goal_outside_bounds",
+        Some(4),
+        "is outside the bounds or closer than the robot radius",
+    );
+}
+
+#[test]
+fn inf_value() {
+    check(
+        "inf_value",
+        Some(5),
+        "obstacle #1 circle center must be a finite number",
+    );
+}
+
+#[test]
+fn inverted_bounds() {
+    check(
+        "inverted_bounds",
+        Some(2),
+        "bounds are inverted or empty: need min < max on both axes",
+    );
+}
+
+#[test]
+fn inverted_rect() {
+    check(
+        "inverted_rect",
+        Some(5),
+        "obstacle #1 rect must have min < max on both axes",
+    );
+}
+
+#[test]
+fn missing_goal() {
+    check(
+        "missing_goal",
+        Some(1),
+        "missing `goal` (or `goals`): where should the robot go?",
+    );
+}
+
+#[test]
+fn missing_start() {
+    check(
+        "missing_start",
+        Some(1),
+        "invalid world file: missing field `start`",
+    );
+}
+
+#[test]
+fn moving_zero_speed() {
+    check(
+        "moving_zero_speed",
+        Some(5),
+        "moving obstacle #1 speed must be > 0",
+    );
+}
+
+#[test]
+fn nan_value() {
+    check("nan_value", Some(3), "goal must be a finite number");
+}
+
+#[test]
+fn negative_count() {
+    check(
+        "negative_count",
+        Some(6),
+        "invalid world file: invalid value: integer `-5`",
+    );
+}
+
+#[test]
+fn negative_radius() {
+    check(
+        "negative_radius",
+        Some(5),
+        "obstacle #1 circle radius must be > 0",
+    );
+}
+
+#[test]
+fn negative_speed() {
+    check(
+        "negative_speed",
+        Some(5),
+        "controller reference_speed must be a finite number > 0",
+    );
+}
+
+#[test]
+fn not_utf8() {
+    check(
+        "not_utf8",
+        None,
+        "not a text file (invalid UTF-8): expected a TOML world file",
+    );
+}
+
+#[test]
+fn polygon_self_intersecting() {
+    check(
+        "polygon_self_intersecting",
+        Some(5),
+        "obstacle #1 polygon is self-intersecting (or repeats a point)",
+    );
+}
+
+#[test]
+fn polygon_two_points() {
+    check(
+        "polygon_two_points",
+        Some(5),
+        "obstacle #1 polygon needs at least 3 points",
+    );
+}
+
+#[test]
+fn search_radius_too_big() {
+    check(
+        "search_radius_too_big",
+        Some(5),
+        "planner search_radius r_d = 9.5 must not exceed r_pv = max_range*(1-epsilon) = 9",
+    );
+}
+
+#[test]
+fn start_in_obstacle() {
+    check(
+        "start_in_obstacle",
+        Some(2),
+        "is inside or touching obstacle #1",
+    );
+}
+
+#[test]
+fn start_outside_bounds() {
+    check(
+        "start_outside_bounds",
+        Some(3),
+        "start [-5, 5] is outside the bounds",
+    );
+}
+
+#[test]
+fn start_touching_obstacle() {
+    check(
+        "start_touching_obstacle",
+        Some(2),
+        "start [10, 10] is inside or touching obstacle #1",
+    );
+}
+
+#[test]
+fn syntax_error() {
+    check(
+        "syntax_error",
+        Some(3),
+        "invalid world file: unclosed array",
+    );
+}
+
+#[test]
+fn two_shapes() {
+    check(
+        "two_shapes",
+        Some(5),
+        "obstacle #1 must have exactly one shape (`polygon`, `circle` or `rect`), found 2",
+    );
+}
+
+#[test]
+fn unknown_field() {
+    check(
+        "unknown_field",
+        Some(4),
+        "invalid world file: unknown field `colour`",
+    );
+}
+
+#[test]
+fn unknown_mode() {
+    check(
+        "unknown_mode",
+        Some(9),
+        "invalid world file: unknown variant `bounce`",
+    );
+}
+
+#[test]
+fn unknown_shape() {
+    check(
+        "unknown_shape",
+        Some(6),
+        "invalid world file: unknown field `triangle`",
+    );
+}
+
+#[test]
+fn wrong_type() {
+    check(
+        "wrong_type",
+        Some(3),
+        "invalid world file: invalid type: string \"far away\"",
+    );
+}
+
+#[test]
+fn zero_candidates() {
+    check(
+        "zero_candidates",
+        Some(5),
+        "planner candidates must be between 1 and 100000",
+    );
+}
+
+#[test]
+fn zero_dt() {
+    check(
+        "zero_dt",
+        Some(5),
+        "controller dt must be a finite number > 0",
+    );
+}
+
+#[test]
+fn zero_robot_radius() {
+    check(
+        "zero_robot_radius",
+        Some(5),
+        "robot radius must be a finite number > 0",
+    );
+}
+
+#[test]
+fn zero_sensors() {
+    check(
+        "zero_sensors",
+        Some(5),
+        "planner sensors must be between 1 and 3600",
+    );
+}
+
+#[test]
+fn zero_wheel_speed() {
+    check(
+        "zero_wheel_speed",
+        Some(5),
+        "robot max_wheel_speed must be a finite number > 0",
+    );
+}

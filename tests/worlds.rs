@@ -1,0 +1,155 @@
+//! Every world in worlds/: it loads, saves and loads back identical, and both planners reach
+//! the goal without touching anything along the whole tracked trajectory (checked with the
+//! independent geometry of tests/common).
+
+mod common;
+
+use dpna::planner::PlannerKind;
+use dpna::sim::{simulate, RunStatus};
+use dpna::world::{load_world, parse_world, world_to_toml, World};
+
+fn worlds() -> Vec<(String, World)> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    assert!(
+        v.len() >= 9,
+        "the paper's six worlds and the teaching worlds"
+    );
+    v.into_iter()
+        .map(|p| (p.display().to_string(), load_world(&p).unwrap()))
+        .collect()
+}
+
+#[test]
+fn the_paper_worlds_are_there_by_name() {
+    for name in [
+        "s1",
+        "s2a",
+        "s2b",
+        "s3",
+        "s4",
+        "s1_dynamic",
+        "u_trap",
+        "corridor",
+        "clutter",
+    ] {
+        let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        load_world(&path).unwrap_or_else(|e| panic!("{e}"));
+    }
+    let s1 = load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml")).unwrap();
+    assert_eq!(s1.start.position, glam::Vec2::new(5.0, 5.0));
+    assert_eq!(s1.goals, vec![glam::Vec2::new(30.0, 25.0)]);
+}
+
+#[test]
+fn save_then_load_is_identical() {
+    for (path, w) in worlds() {
+        let text = world_to_toml(&w);
+        let back = parse_world(&text, "saved").unwrap_or_else(|e| panic!("{path}: {e}\n{text}"));
+        assert_eq!(back, w, "{path}");
+        let file = std::env::temp_dir().join(format!("dpna-roundtrip-{}.toml", std::process::id()));
+        dpna::world::save_world(&w, &file).unwrap();
+        assert_eq!(load_world(&file).unwrap(), w, "{path} via save_world");
+        std::fs::remove_file(&file).unwrap();
+    }
+}
+
+fn reaches_without_collision(kind: PlannerKind) {
+    for (path, w) in worlds() {
+        let run = simulate(&w, kind);
+        assert_eq!(run.status, RunStatus::Reached, "{path} with {kind:?}");
+        let last = run.trajectory.last().unwrap();
+        let goal = w.final_goal();
+        let dist =
+            ((last.pose.x - goal.x as f64).powi(2) + (last.pose.y - goal.y as f64).powi(2)).sqrt();
+        assert!(
+            dist <= w.planner.tolerance as f64 + 1e-6,
+            "{path}: {dist} from the goal"
+        );
+        let clearance = common::run_min_clearance(&run);
+        assert!(
+            clearance >= 0.0,
+            "{path} with {kind:?}: min clearance {clearance}"
+        );
+        let lib = dpna::metrics::min_clearance(&run);
+        assert!(
+            (lib - clearance).abs() < 1e-3,
+            "{path}: metrics {lib} vs independent {clearance}"
+        );
+    }
+}
+
+#[test]
+fn dpna_reaches_every_world_without_collision() {
+    reaches_without_collision(PlannerKind::Dpna);
+}
+
+#[test]
+fn dpna_ga_reaches_every_world_without_collision() {
+    reaches_without_collision(PlannerKind::DpnaGa);
+}
+
+#[test]
+fn teaching_worlds_use_the_default_planner_settings() {
+    let defaults = dpna::world::PlannerParams::default();
+    for name in ["u_trap", "corridor", "clutter"] {
+        let w = load_world(format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        assert_eq!(w.planner, defaults, "{name} must not tune the planner");
+    }
+}
+
+#[test]
+fn the_dynamic_world_replans_around_its_moving_obstacle() {
+    let w = load_world(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/s1_dynamic.toml"
+    ))
+    .unwrap();
+    let run = simulate(&w, PlannerKind::Dpna);
+    let replans = run
+        .displacements
+        .iter()
+        .filter(|d| d.motion_end == dpna::planner::MotionEnd::Replanned)
+        .count();
+    assert!(
+        replans >= 1,
+        "the moving obstacle should force at least one replan"
+    );
+}
+
+#[test]
+fn a_new_goal_mid_run_replans_from_the_current_state() {
+    let w = load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s2a.toml")).unwrap();
+    let run = simulate(&w, PlannerKind::Dpna);
+    let t = run.duration() * 0.4;
+    let new_goal = glam::Vec2::new(1600.0, 1200.0);
+    let resumed = dpna::sim::replan_from(&run, t, vec![new_goal]).run();
+    assert_eq!(resumed.status, RunStatus::Reached);
+    // The trace up to t is kept as it was.
+    let i = run.sample_index_at(t);
+    assert_eq!(resumed.trajectory[..=i], run.trajectory[..=i]);
+    let last = resumed.trajectory.last().unwrap();
+    assert!(((last.pose.x - 1600.0).powi(2) + (last.pose.y - 1200.0).powi(2)).sqrt() <= 5.0);
+    assert!(common::run_min_clearance(&resumed) >= 0.0);
+}
+
+#[test]
+fn goals_are_visited_in_order() {
+    let mut w = load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml")).unwrap();
+    w.goals = vec![glam::Vec2::new(35.0, 5.0), glam::Vec2::new(30.0, 25.0)];
+    let run = simulate(&w, PlannerKind::Dpna);
+    assert_eq!(run.status, RunStatus::Reached);
+    let first_leg_end = run
+        .trajectory
+        .iter()
+        .position(|s| ((s.pose.x - 35.0).powi(2) + (s.pose.y - 5.0).powi(2)).sqrt() <= 0.2)
+        .expect("passes the first goal");
+    assert!(first_leg_end < run.trajectory.len() - 1);
+    assert!(run.displacements.iter().any(|d| d.goal_index == 1));
+    assert!(common::run_min_clearance(&run) >= 0.0);
+}
