@@ -119,11 +119,7 @@ pub fn wrap_2pi(angle: f32) -> f32 {
     } else {
         angle.rem_euclid(TAU)
     };
-    if a >= std::f32::consts::TAU {
-        0.0
-    } else {
-        a
-    }
+    if a >= std::f32::consts::TAU { 0.0 } else { a }
 }
 
 /// Wraps an angle into `(-pi, pi]`.

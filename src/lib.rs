@@ -7,8 +7,12 @@
 
 pub mod control;
 pub mod geom;
+#[cfg(feature = "render")]
+pub mod headless;
 pub mod metrics;
 pub mod planner;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod report;
 pub mod rng;
 pub mod sensing;

@@ -1,10 +1,10 @@
 //! The `dpna` command line (DESIGN.md section 3). Argument handling only: the work is in the
 //! library.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use dpna::planner::PlannerKind;
-use dpna::world::{load_world, World, WorldError};
+use dpna::world::{World, WorldError, load_world};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -178,7 +178,7 @@ fn bench(worlds: &[World], repeats: usize) -> dpna::report::BenchReport {
     let mut results = Vec::new();
     for w in worlds {
         let mut runs: Vec<Option<dpna::sim::Run>> = vec![None, None];
-        let mut times = vec![Vec::new(), Vec::new()];
+        let mut times = [Vec::new(), Vec::new()];
         for (i, k) in kinds.iter().enumerate() {
             runs[i] = Some(dpna::sim::simulate(w, *k));
         }

@@ -166,13 +166,13 @@ impl SensorWorld {
     /// Distance along one ray to the first surface, at most `max_range`.
     fn cast(&self, ray: &Ray, max_range: f32, moving: &[Collider]) -> f32 {
         let mut best = max_range;
-        if !self.colliders.is_empty() {
-            if let Some((_, toi)) = self.bvh.cast_ray(ray, best, |leaf, so_far| {
+        if !self.colliders.is_empty()
+            && let Some((_, toi)) = self.bvh.cast_ray(ray, best, |leaf, so_far| {
                 let c = &self.colliders[leaf as usize];
                 c.shape.cast_ray(&c.pose, ray, so_far, true)
-            }) {
-                best = best.min(toi);
-            }
+            })
+        {
+            best = best.min(toi);
         }
         for c in moving {
             if let Some(toi) = c.shape.cast_ray(&c.pose, ray, best, true) {

@@ -7,7 +7,7 @@
 //! While driving, a moving obstacle closing in nearer than the safety distance stops the robot
 //! and a new displacement is planned from where it is.
 
-use crate::control::{rk4_step, ControlOutput, Pose, Reference, SlidingModeController};
+use crate::control::{ControlOutput, Pose, Reference, SlidingModeController, rk4_step};
 use crate::planner::{self, Displacement, MotionEnd, PlanInput, PlannerKind};
 use crate::sensing::SensorWorld;
 use crate::world::World;
@@ -398,11 +398,11 @@ pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
         .cloned()
         .collect();
     let here = vec(pose);
-    if let Some(last) = displacements.last_mut() {
-        if last.index == current {
-            last.motion_end = MotionEnd::Replanned;
-            last.arrival = Some(here);
-        }
+    if let Some(last) = displacements.last_mut()
+        && last.index == current
+    {
+        last.motion_end = MotionEnd::Replanned;
+        last.arrival = Some(here);
     }
     let mut waypoints = vec![run.waypoints[0]];
     waypoints.extend(displacements.iter().filter_map(|d| d.arrival));

@@ -5,8 +5,8 @@
 mod common;
 
 use dpna::planner::PlannerKind;
-use dpna::sim::{simulate, RunStatus};
-use dpna::world::{load_world, parse_world, world_to_toml, World};
+use dpna::sim::{RunStatus, simulate};
+use dpna::world::{World, load_world, parse_world, world_to_toml};
 
 fn worlds() -> Vec<(String, World)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");

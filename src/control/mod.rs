@@ -5,7 +5,7 @@ mod reference;
 mod smc;
 
 pub use reference::{Reference, ReferenceState};
-pub use smc::{saturate_wheels, ControlOutput, SlidingModeController, TrackingError};
+pub use smc::{ControlOutput, SlidingModeController, TrackingError, saturate_wheels};
 
 /// Robot pose p = (x, y, alpha): world frame, alpha in radians from +x.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -135,7 +135,7 @@ impl SlidingModeController {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{rk4_step, Reference};
+    use super::super::{Reference, rk4_step};
     use super::*;
 
     fn ctrl() -> SlidingModeController {

@@ -1,8 +1,8 @@
 //! DPNA's choice of the local objective (paper section III.C): N points in the r_d disk
 //! (eq. 7-8), each evaluated by F; the smallest finite F wins.
 
-use super::eval::Evaluator;
 use super::Candidate;
+use super::eval::Evaluator;
 use crate::rng::Rng;
 use crate::world::{PlannerParams, Sampler};
 use glam::Vec2;

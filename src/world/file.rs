@@ -128,11 +128,11 @@ impl<'a> Locator<'a> {
         let mut offset = 0;
         for line in body.split_inclusive('\n') {
             let trimmed = line.trim_start();
-            if let Some(rest) = trimmed.strip_prefix(key) {
-                if rest.trim_start().starts_with('=') {
-                    let indent = line.len() - trimmed.len();
-                    return self.error(Some(start + offset + indent), message);
-                }
+            if let Some(rest) = trimmed.strip_prefix(key)
+                && rest.trim_start().starts_with('=')
+            {
+                let indent = line.len() - trimmed.len();
+                return self.error(Some(start + offset + indent), message);
             }
             offset += line.len();
         }

@@ -125,11 +125,7 @@ impl MovingObstacle {
             MotionMode::Loop => travelled.rem_euclid(len),
             MotionMode::PingPong => {
                 let r = travelled.rem_euclid(2.0 * len);
-                if r <= len {
-                    r
-                } else {
-                    2.0 * len - r
-                }
+                if r <= len { r } else { 2.0 * len - r }
             }
         };
         let mut remaining = s as f32;

@@ -215,21 +215,21 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
                 ),
             );
         }
-        if let Some(m) = planner.safety_margin {
-            if !m.is_finite() || m < 0.0 {
-                return err(
-                    "safety_margin",
-                    format!("planner safety_margin must be a finite number >= 0, got {m}"),
-                );
-            }
+        if let Some(m) = planner.safety_margin
+            && (!m.is_finite() || m < 0.0)
+        {
+            return err(
+                "safety_margin",
+                format!("planner safety_margin must be a finite number >= 0, got {m}"),
+            );
         }
-        if let Some(m) = planner.moving_safety {
-            if !m.is_finite() || m < 0.0 {
-                return err(
-                    "moving_safety",
-                    format!("planner moving_safety must be a finite number >= 0, got {m}"),
-                );
-            }
+        if let Some(m) = planner.moving_safety
+            && (!m.is_finite() || m < 0.0)
+        {
+            return err(
+                "moving_safety",
+                format!("planner moving_safety must be a finite number >= 0, got {m}"),
+            );
         }
         if planner.escape_growth > 10 {
             return err(
@@ -400,13 +400,13 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
                        span: &Range<usize>,
                        t0: bool|
      -> Result<(), WorldError> {
-        if let Some(b) = bounds {
-            if b.inner_distance(p) <= radius {
-                return Err(loc.at(
+        if let Some(b) = bounds
+            && b.inner_distance(p) <= radius
+        {
+            return Err(loc.at(
                     span.clone(),
                     format!("{what} {p} is outside the bounds or closer than the robot radius {radius} to a wall"),
                 ));
-            }
         }
         for (i, o) in obstacles.iter().enumerate() {
             if o.distance_to_point(p) <= radius {

@@ -88,11 +88,7 @@ pub fn moving_offset(m: &MovingObstacle, t: f64) -> (f64, f64) {
         MotionMode::Loop => d % total,
         MotionMode::PingPong => {
             let r = d % (2.0 * total);
-            if r > total {
-                2.0 * total - r
-            } else {
-                r
-            }
+            if r > total { 2.0 * total - r } else { r }
         }
     };
     let mut rest = s;

@@ -1,0 +1,213 @@
+// Evaluation-field layer: evaluates the planner's evaluation function F at every pixel of the
+// search disk (radius r_d around the robot) or of a world rectangle, and paints it as a
+// translucent colour map with iso-lines.
+//
+// Paper, eq. 9-14, as read in DESIGN.md section 4 (the terms are added, not multiplied):
+//
+//     F(p) = d_of(p) + alpha / d_O(p) + alpha * C(p) + B(p)
+//
+//   eq. 9-10  d_of = |p - u_of|                    distance to the goal
+//   eq. 11    d_O  = min_i |p - u^O_i|             distance to the nearest obstacle point
+//   eq. 12    alpha = 1 if L > 0 else 0            (passed in by the CPU)
+//   eq. 13    B = 0 if p is inside the delimiting polygon DP and safe, +inf otherwise;
+//             "inside DP" interpolates the two neighbouring scan rays (star-shaped polygon);
+//             "safe": rho <= free_len[bin(phi)], the CPU's per-direction safety table
+//   eq. 14    C = T if |p - u_R(l)| < r_d for an earlier position u_R(l), else 1
+//
+// Keep this the only copy of F on the GPU; `render::field::evaluate` is its CPU mirror.
+//
+// Derivatives (fwidth) are taken before any non-uniform branch or discard (WGSL uniformity).
+
+struct Globals {
+    screen_to_clip: mat4x4<f32>,
+    view_proj: mat4x4<f32>,
+};
+
+struct FieldUniform {
+    robot: vec2<f32>,        // u_R, world
+    goal: vec2<f32>,         // u_of, world
+    r_d: f32,                // search radius
+    revisit_penalty: f32,    // T
+    alpha: f32,              // 0 or 1
+    theta0: f32,             // world angle of scan ray 0, radians
+    f_min: f32,              // colour range
+    f_max: f32,
+    iso_spacing: f32,        // F units between iso-lines (<= 0: none)
+    opacity: f32,            // 0..1
+    rect_min: vec2<f32>,     // drawn region (world); the disk's bounding box for a disk
+    rect_max: vec2<f32>,
+    n_obstacles: u32,        // L
+    n_earlier: u32,          // number of earlier positions
+    n_rays: u32,             // K
+    n_bins: u32,             // A, safety table bins
+    region_is_disk: u32,     // 1: clip to |p - u_R| <= r_d
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+};
+
+@group(0) @binding(0) var<uniform> globals: Globals;
+@group(1) @binding(0) var<uniform> field: FieldUniform;
+@group(1) @binding(1) var<storage, read> obstacles: array<vec2<f32>>;
+@group(1) @binding(2) var<storage, read> earlier: array<vec2<f32>>;
+@group(1) @binding(3) var<storage, read> ranges: array<f32>;
+@group(1) @binding(4) var<storage, read> free_len: array<f32>;
+
+const TAU: f32 = 6.28318530717959;
+
+struct VsOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec2<f32>,
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32) -> VsOut {
+    // One triangle covering the region's world rectangle (t in [0,1]^2 inside it); a single
+    // triangle has no interior edge, so derivatives (fwidth) are seamless.
+    var corners = array<vec2<f32>, 3>(
+        vec2<f32>(0.0, 0.0), vec2<f32>(2.0, 0.0), vec2<f32>(0.0, 2.0),
+    );
+    let t = corners[vi];
+    let w = mix(field.rect_min, field.rect_max, t);
+    var o: VsOut;
+    o.clip = globals.view_proj * vec4<f32>(w, 0.0, 1.0);
+    o.world = w;
+    return o;
+}
+
+// Same 9 stops as `render::draw::colormap` (viridis), sRGB-encoded.
+fn colormap(t_in: f32) -> vec3<f32> {
+    var lut = array<vec3<f32>, 9>(
+        vec3<f32>(68.0, 1.0, 84.0), vec3<f32>(72.0, 40.0, 120.0), vec3<f32>(62.0, 73.0, 137.0),
+        vec3<f32>(49.0, 104.0, 142.0), vec3<f32>(38.0, 130.0, 142.0), vec3<f32>(31.0, 158.0, 137.0),
+        vec3<f32>(53.0, 183.0, 121.0), vec3<f32>(110.0, 206.0, 88.0), vec3<f32>(253.0, 231.0, 37.0),
+    );
+    let t = clamp(t_in, 0.0, 1.0) * 8.0;
+    let i = min(u32(floor(t)), 7u);
+    let f = t - f32(i);
+    return mix(lut[i], lut[i + 1u], f) / 255.0;
+}
+
+struct FieldValue {
+    f_finite: f32,   // d_of + alpha/d_O + alpha*C (F without B)
+    blocked: bool,   // B = +inf
+    revisited: bool, // C = T
+};
+
+// Inside the drawn region, with the disk grown by `margin` (world units) for its AA edge.
+fn in_region(p: vec2<f32>, margin: f32) -> bool {
+    let in_rect = all(p >= field.rect_min) && all(p <= field.rect_max);
+    let in_disk = field.region_is_disk == 0u || length(p - field.robot) <= field.r_d + margin;
+    return in_rect && in_disk;
+}
+
+fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
+    // Pixels outside the region are discarded later; skip the loops for them (the loop bound
+    // is then 0) without branching before the derivatives.
+    let in_reg = in_region(p, margin);
+    let n_obstacles = select(0u, field.n_obstacles, in_reg);
+    let n_earlier = select(0u, field.n_earlier, in_reg);
+    let d = p - field.robot;
+    let rho = length(d);
+    let phi = atan2(d.y, d.x);
+
+    // eq. 9-10
+    let d_of = length(p - field.goal);
+
+    // eq. 11 (only used when alpha = 1)
+    var d_o2 = 1e30;
+    for (var i = 0u; i < n_obstacles; i = i + 1u) {
+        let e = p - obstacles[i];
+        d_o2 = min(d_o2, dot(e, e));
+    }
+    let d_o = max(sqrt(d_o2), 1e-4);
+
+    // eq. 14
+    var revisited = false;
+    for (var i = 0u; i < n_earlier; i = i + 1u) {
+        let e = p - earlier[i];
+        revisited = revisited | (dot(e, e) < field.r_d * field.r_d);
+    }
+    let c = select(1.0, field.revisit_penalty, revisited);
+
+    // eq. 13: inside the star-shaped DP, by the two neighbouring rays.
+    var inside = false;
+    if field.n_rays > 0u {
+        let k = field.n_rays;
+        let gamma = TAU / f32(k);
+        var rel = phi - field.theta0;
+        rel = rel - floor(rel / TAU) * TAU;
+        let k0 = min(u32(floor(rel / gamma)), k - 1u);
+        let k1 = (k0 + 1u) % k;
+        let delta = clamp(rel - f32(k0) * gamma, 0.0, gamma);
+        let s0 = ranges[k0];
+        let s1 = ranges[k1];
+        // Chord P0 = s0 e(theta_k0) .. P1 = s1 e(theta_k1); equals s0 at delta = 0, s1 at gamma.
+        let den = s0 * sin(delta) + s1 * sin(gamma - delta);
+        let r_edge = select(0.0, s0 * s1 * sin(gamma) / den, den > 0.0);
+        inside = rho < r_edge;
+    }
+    var safe = false;
+    if field.n_bins > 0u {
+        let a = i32(field.n_bins);
+        var b = i32(round(phi / (TAU / f32(a)))) % a;
+        b = (b + a) % a;
+        safe = rho <= free_len[u32(b)];
+    }
+
+    var v: FieldValue;
+    v.f_finite = d_of + field.alpha / d_o + field.alpha * c;
+    v.blocked = !(inside & safe);
+    v.revisited = revisited;
+    return v;
+}
+
+@fragment
+fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
+    // World units per pixel (the map is affine, so this is exact).
+    let world_per_px = max(fwidth(in.world.x), 1e-9);
+    let v = evaluate(in.world, world_per_px);
+    // Iso-lines of the finite part; with the penalty removed so that lines continue across
+    // the revisited region's edge.
+    let f_plain = v.f_finite - select(0.0, field.alpha * (field.revisit_penalty - 1.0), v.revisited);
+    let spacing = max(field.iso_spacing, 1e-6);
+    let iso = f_plain / spacing;
+    let iso_w = fwidth(iso);
+    let frag = in.clip.xy;
+    // Anti-aliased disk edge.
+    var edge = 1.0;
+    if field.region_is_disk == 1u {
+        edge = clamp((field.r_d - length(in.world - field.robot)) / world_per_px + 0.5, 0.0, 1.0);
+    }
+
+    let in_rect = all(in.world >= field.rect_min) && all(in.world <= field.rect_max);
+    if !in_rect || edge <= 0.0 {
+        discard;
+    }
+    let op = clamp(field.opacity, 0.0, 1.0) * edge;
+    if v.blocked {
+        // B = inf: faint diagonal hatch, nothing else.
+        let h = fract((frag.x + frag.y) / 7.0);
+        let a = clamp(1.0 - abs(h - 0.5) * 7.0 + 0.5, 0.0, 1.0) * 0.22 * op;
+        if a <= 0.0 {
+            discard;
+        }
+        let g = vec3<f32>(0.35);
+        return vec4<f32>(g * a, a);
+    }
+    let t = (f_plain - field.f_min) / max(field.f_max - field.f_min, 1e-6);
+    var rgb = colormap(t);
+    if field.iso_spacing > 0.0 {
+        let dist = abs(fract(iso + 0.5) - 0.5) / max(iso_w, 1e-6);
+        let line = clamp(1.2 - dist, 0.0, 1.0);
+        rgb = mix(rgb, vec3<f32>(1.0), 0.55 * line);
+    }
+    var a = op;
+    if v.revisited {
+        // C = T: greyed (luma kept) and lighter, so "revisited" reads apart from the map.
+        let luma = dot(rgb, vec3<f32>(0.299, 0.587, 0.114));
+        rgb = mix(vec3<f32>(luma), vec3<f32>(0.92), 0.45);
+        a = op * 0.8;
+    }
+    return vec4<f32>(rgb * a, a);
+}

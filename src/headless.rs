@@ -1,0 +1,360 @@
+//! Offscreen rendering: the same [`Renderer`] and [`EguiOverlay`] as the window, drawn into
+//! an `Rgba8Unorm` texture (gamma-space colours, as egui and PNG expect), read back with rows
+//! padded to 256 bytes, and encoded to PNG or GIF. Output is deterministic: no MSAA, no
+//! dithering, fixed egui time, fixed PNG settings.
+
+use std::io::Write;
+
+use egui_wgpu::wgpu;
+use glam::Vec2;
+
+use crate::render::{Camera2D, DrawData, EguiOverlay, Renderer};
+
+/// The texture format of headless frames (non-sRGB: stored values are sRGB-encoded colours).
+pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// Failures of headless rendering and encoding.
+#[derive(Debug, thiserror::Error)]
+pub enum HeadlessError {
+    /// No GPU and no CPU (software) adapter.
+    #[error(
+        "no graphics adapter found (no GPU and no software Vulkan/GL driver); on Debian/Ubuntu \
+         install the CPU Vulkan driver: apt-get install mesa-vulkan-drivers libvulkan1 ({0})"
+    )]
+    NoAdapter(String),
+    /// The adapter refused to create a device.
+    #[error("could not create a device on adapter {adapter}: {source}")]
+    Device {
+        /// Adapter name.
+        adapter: String,
+        /// wgpu's error.
+        source: wgpu::RequestDeviceError,
+    },
+    /// Invalid frame size.
+    #[error("invalid frame size {0}x{1} (each side must be 1..={2})")]
+    Size(u32, u32, u32),
+    /// Reading the frame back from the GPU failed.
+    #[error("GPU readback failed: {0}")]
+    Readback(String),
+    /// PNG/GIF encoding failed.
+    #[error("image encoding failed: {0}")]
+    Encode(#[from] image::ImageError),
+    /// Writing a file failed.
+    #[error("I/O error: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+struct Target {
+    size: [u32; 2],
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+}
+
+/// Headless renderer: a device, the scene renderer, the egui overlay and a reusable target.
+pub struct HeadlessRenderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    adapter_info: wgpu::AdapterInfo,
+    scene: Renderer,
+    overlay: EguiOverlay,
+    target: Option<Target>,
+    /// Background colour (straight sRGB RGBA) the frame is cleared to. Default: white.
+    pub clear_color: [f32; 4],
+}
+
+impl HeadlessRenderer {
+    /// Opens a device: a real GPU when there is one, otherwise the CPU adapter (lavapipe /
+    /// llvmpipe). `WGPU_BACKEND` (e.g. `vulkan`, `gl`) restricts the backends.
+    pub fn new() -> Result<Self, HeadlessError> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        // Prefer discrete > integrated > virtual > other > CPU; ties by backend and name, so
+        // the choice is stable.
+        let rank = |t: wgpu::DeviceType| match t {
+            wgpu::DeviceType::DiscreteGpu => 0,
+            wgpu::DeviceType::IntegratedGpu => 1,
+            wgpu::DeviceType::VirtualGpu => 2,
+            wgpu::DeviceType::Other => 3,
+            wgpu::DeviceType::Cpu => 4,
+        };
+        let backend_rank = |b: wgpu::Backend| match b {
+            wgpu::Backend::Vulkan => 0,
+            wgpu::Backend::Metal => 1,
+            wgpu::Backend::Dx12 => 2,
+            _ => 3,
+        };
+        let mut best: Option<(wgpu::Adapter, wgpu::AdapterInfo)> = None;
+        for a in adapters {
+            let info = a.get_info();
+            let key = (
+                rank(info.device_type),
+                backend_rank(info.backend),
+                info.name.clone(),
+            );
+            let better = best.as_ref().is_none_or(|(_, b)| {
+                key < (rank(b.device_type), backend_rank(b.backend), b.name.clone())
+            });
+            if better {
+                best = Some((a, info));
+            }
+        }
+        let (adapter, adapter_info) = match best {
+            Some(b) => b,
+            None => {
+                // Some platforms only answer request_adapter (e.g. GL without enumeration).
+                let opts = wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter: false,
+                    compatible_surface: None,
+                    ..Default::default()
+                };
+                let a = pollster::block_on(instance.request_adapter(&opts))
+                    .map_err(|e| HeadlessError::NoAdapter(e.to_string()))?;
+                let info = a.get_info();
+                (a, info)
+            }
+        };
+        let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("dpna headless"),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .map_err(|source| HeadlessError::Device {
+            adapter: adapter_info.name.clone(),
+            source,
+        })?;
+        let scene = Renderer::new(&device, FORMAT);
+        let overlay = EguiOverlay::new(&device, FORMAT);
+        Ok(Self {
+            device,
+            queue,
+            adapter_info,
+            scene,
+            overlay,
+            target: None,
+            clear_color: [1.0, 1.0, 1.0, 1.0],
+        })
+    }
+
+    /// The adapter in use (name, backend, device type).
+    pub fn adapter_info(&self) -> &wgpu::AdapterInfo {
+        &self.adapter_info
+    }
+
+    /// The device (to share with other renderers).
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    fn ensure_target(&mut self, w: u32, h: u32) -> Result<(), HeadlessError> {
+        let max = self.device.limits().max_texture_dimension_2d;
+        if w == 0 || h == 0 || w > max || h > max {
+            return Err(HeadlessError::Size(w, h, max));
+        }
+        if self.target.as_ref().is_some_and(|t| t.size == [w, h]) {
+            return Ok(());
+        }
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("dpna headless target"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let padded_row = (w * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("dpna headless readback"),
+            size: u64::from(padded_row) * u64::from(h),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        self.target = Some(Target {
+            size: [w, h],
+            texture,
+            view,
+            readback,
+            padded_row,
+        });
+        Ok(())
+    }
+
+    /// Renders one `width` x `height` frame: the scene, then `data`'s labels and `overlay`
+    /// shapes (screen px) through egui. The camera's `center` and `scale` are used; its
+    /// viewport is taken to be the frame size.
+    pub fn render(
+        &mut self,
+        data: &DrawData,
+        camera: &Camera2D,
+        overlay: &[egui::Shape],
+        width: u32,
+        height: u32,
+    ) -> Result<image::RgbaImage, HeadlessError> {
+        self.render_with(data, camera, overlay, width, height, &mut |_| {})
+    }
+
+    /// Like [`Self::render`], and `paint` may add more egui shapes with the overlay painter
+    /// (e.g. [`crate::render::overlay::paint_colorbar`]).
+    pub fn render_with(
+        &mut self,
+        data: &DrawData,
+        camera: &Camera2D,
+        overlay: &[egui::Shape],
+        width: u32,
+        height: u32,
+        paint: &mut dyn FnMut(&egui::Painter),
+    ) -> Result<image::RgbaImage, HeadlessError> {
+        self.ensure_target(width, height)?;
+        let cam = Camera2D {
+            viewport: Vec2::new(width as f32, height as f32),
+            ..*camera
+        };
+        self.scene.prepare(&self.device, &self.queue, data, &cam);
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("dpna headless frame"),
+            });
+        self.overlay.prepare(
+            &self.device,
+            &self.queue,
+            &mut encoder,
+            [width, height],
+            &data.labels,
+            &cam,
+            overlay,
+            paint,
+        );
+        let Some(target) = self.target.as_ref() else {
+            return Err(HeadlessError::Readback("no target".into()));
+        };
+        let c = self.clear_color.map(f64::from);
+        {
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("dpna headless pass"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &target.view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color {
+                                r: c[0],
+                                g: c[1],
+                                b: c[2],
+                                a: c[3],
+                            }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                })
+                .forget_lifetime();
+            self.scene.paint(&mut pass);
+            self.overlay.paint(&mut pass);
+        }
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &target.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &target.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(target.padded_row),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.queue.submit(Some(encoder.finish()));
+        self.overlay.finish();
+
+        let slice = target.readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| HeadlessError::Readback(e.to_string()))?
+            .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+        let mut pixels = Vec::with_capacity((width * height * 4) as usize);
+        {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+            let row = (width * 4) as usize;
+            for chunk in view.chunks_exact(target.padded_row as usize) {
+                pixels.extend_from_slice(&chunk[..row]);
+            }
+        }
+        target.readback.unmap();
+        image::RgbaImage::from_raw(width, height, pixels)
+            .ok_or_else(|| HeadlessError::Readback("short readback".into()))
+    }
+}
+
+/// Encodes an image as PNG (fixed settings: byte-identical output for identical pixels).
+pub fn encode_png(img: &image::RgbaImage) -> Result<Vec<u8>, HeadlessError> {
+    use image::ImageEncoder;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new_with_quality(
+        &mut out,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Adaptive,
+    )
+    .write_image(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        image::ExtendedColorType::Rgba8,
+    )?;
+    Ok(out)
+}
+
+/// Writes `img` as a PNG file.
+pub fn save_png(img: &image::RgbaImage, path: &std::path::Path) -> Result<(), HeadlessError> {
+    let bytes = encode_png(img)?;
+    std::fs::File::create(path)?.write_all(&bytes)?;
+    Ok(())
+}
+
+/// Writes `frames` as an animated GIF to `writer`, `fps` frames per second, repeating forever.
+pub fn write_gif<W: Write>(
+    writer: W,
+    frames: &[image::RgbaImage],
+    fps: u32,
+) -> Result<(), HeadlessError> {
+    use image::codecs::gif::{GifEncoder, Repeat};
+    let mut enc = GifEncoder::new_with_speed(writer, 10);
+    enc.set_repeat(Repeat::Infinite)?;
+    let delay = image::Delay::from_numer_denom_ms(1000, fps.max(1));
+    for f in frames {
+        enc.encode_frame(image::Frame::from_parts(f.clone(), 0, 0, delay))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,293 @@
+//! Evaluation-field layer: the planner's evaluation function F drawn per pixel by
+//! `shaders/field.wgsl` over the search disk (or a world rectangle).
+//!
+//! Inputs (all world frame, radians):
+//! - [`FieldParams`]: robot `u_R`, goal, `r_d`, `T`, `alpha`, scan angle `theta0`, colour range,
+//!   iso-line spacing, opacity;
+//! - [`FieldInputs`]: obstacle points `u^O` (L), earlier positions `u_R(l), l < m`, the DP
+//!   ranges `s_k` (K rays, ray k at `theta0 + k*gamma`, `gamma = 2*pi/K`) and the safety table
+//!   `free_len` (A bins, bin b centred on world angle `b*2*pi/A`; a point at distance rho in
+//!   that direction is safe iff `rho <= free_len[b]`).
+//!
+//! [`evaluate`] is the CPU mirror of the shader (same formula), for tests and for colouring
+//! candidates consistently with the field.
+
+use glam::Vec2;
+
+/// Scalar parameters of the field (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldParams {
+    /// Robot position `u_R`, world.
+    pub robot: Vec2,
+    /// Goal `u_of`, world.
+    pub goal: Vec2,
+    /// Search radius `r_d`, world units.
+    pub r_d: f32,
+    /// Revisit penalty `T`.
+    pub revisit_penalty: f32,
+    /// `alpha`: 1 if there are obstacle points (L > 0), else 0.
+    pub alpha: f32,
+    /// World angle of scan ray 0, radians.
+    pub theta0: f32,
+    /// F values mapped to the two ends of the colour map.
+    pub f_range: [f32; 2],
+    /// F units between iso-lines; 0 disables them.
+    pub iso_spacing: f32,
+    /// Opacity of the layer, `0..=1`.
+    pub opacity: f32,
+}
+
+/// Array inputs of the field. Empty arrays are allowed (a dummy element is bound).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FieldInputs {
+    /// Obstacle points `u^O`, world.
+    pub obstacles: Vec<Vec2>,
+    /// Earlier robot positions `u_R(0..m)`, world.
+    pub earlier: Vec<Vec2>,
+    /// DP ranges `s_k`, K of them, world units.
+    pub ranges: Vec<f32>,
+    /// Safety table: free length per direction bin, A of them, world units.
+    pub free_len: Vec<f32>,
+}
+
+/// Where the field is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FieldRegion {
+    /// The disk of radius `r_d` around the robot.
+    Disk,
+    /// A world rectangle.
+    Rect {
+        /// Lower-left corner, world.
+        min: Vec2,
+        /// Upper-right corner, world.
+        max: Vec2,
+    },
+}
+
+/// One evaluation-field layer of a frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FieldLayer {
+    /// Scalar parameters.
+    pub params: FieldParams,
+    /// Arrays.
+    pub inputs: FieldInputs,
+    /// Region drawn.
+    pub region: FieldRegion,
+}
+
+/// The field at one point, as the shader computes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldValue {
+    /// `d_of + alpha/d_O + alpha*C` (F without the B term).
+    pub f_finite: f32,
+    /// `B = +inf` (outside the DP or unsafe).
+    pub blocked: bool,
+    /// `C = T` (within `r_d` of an earlier position).
+    pub revisited: bool,
+}
+
+impl FieldValue {
+    /// `F = d_of + alpha/d_O + alpha*C + B` (infinite when blocked).
+    pub fn f(&self) -> f32 {
+        if self.blocked {
+            f32::INFINITY
+        } else {
+            self.f_finite
+        }
+    }
+}
+
+/// Radius of the star-shaped DP's edge in direction `phi` (world radians), interpolating the
+/// two neighbouring rays: `s0 s1 sin(gamma) / (s0 sin(delta) + s1 sin(gamma - delta))`
+/// (the chord from ray k0 at range s0 to ray k1 at range s1; at delta = 0 it gives s0).
+pub fn dp_edge_radius(ranges: &[f32], theta0: f32, phi: f32) -> f32 {
+    let k = ranges.len();
+    if k == 0 {
+        return 0.0;
+    }
+    let tau = std::f32::consts::TAU;
+    let gamma = tau / k as f32;
+    let rel = (phi - theta0).rem_euclid(tau);
+    let k0 = ((rel / gamma).floor() as usize).min(k - 1);
+    let k1 = (k0 + 1) % k;
+    let delta = (rel - k0 as f32 * gamma).clamp(0.0, gamma);
+    let (s0, s1) = (ranges[k0], ranges[k1]);
+    let den = s0 * delta.sin() + s1 * (gamma - delta).sin();
+    if den > 0.0 {
+        s0 * s1 * gamma.sin() / den
+    } else {
+        0.0
+    }
+}
+
+/// Safety bin of world angle `phi`: `round(phi / (2 pi / A)) mod A`.
+pub fn safety_bin(phi: f32, bins: usize) -> usize {
+    let step = std::f32::consts::TAU / bins as f32;
+    ((phi / step).round() as i64).rem_euclid(bins as i64) as usize
+}
+
+/// CPU mirror of `shaders/field.wgsl`'s `evaluate` at world point `p` (eq. 9-14).
+pub fn evaluate(params: &FieldParams, inputs: &FieldInputs, p: Vec2) -> FieldValue {
+    let d = p - params.robot;
+    let rho = d.length();
+    let phi = d.y.atan2(d.x);
+    let d_of = (p - params.goal).length();
+    let d_o = inputs
+        .obstacles
+        .iter()
+        .map(|q| (p - *q).length())
+        .fold(1e30_f32, f32::min)
+        .max(1e-4);
+    let revisited = inputs
+        .earlier
+        .iter()
+        .any(|q| (p - *q).length() < params.r_d);
+    let c = if revisited {
+        params.revisit_penalty
+    } else {
+        1.0
+    };
+    let inside =
+        !inputs.ranges.is_empty() && rho < dp_edge_radius(&inputs.ranges, params.theta0, phi);
+    let safe = !inputs.free_len.is_empty()
+        && rho <= inputs.free_len[safety_bin(phi, inputs.free_len.len())];
+    FieldValue {
+        f_finite: d_of + params.alpha / d_o + params.alpha * c,
+        blocked: !(inside && safe),
+        revisited,
+    }
+}
+
+/// GPU layout of the field's uniform block (`FieldUniform` in `shaders/field.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct FieldUniform {
+    /// `u_R`.
+    pub robot: [f32; 2],
+    /// Goal.
+    pub goal: [f32; 2],
+    /// `r_d`.
+    pub r_d: f32,
+    /// `T`.
+    pub revisit_penalty: f32,
+    /// `alpha`.
+    pub alpha: f32,
+    /// Angle of ray 0.
+    pub theta0: f32,
+    /// Colour range start.
+    pub f_min: f32,
+    /// Colour range end.
+    pub f_max: f32,
+    /// Iso-line spacing.
+    pub iso_spacing: f32,
+    /// Opacity.
+    pub opacity: f32,
+    /// Region rectangle min, world.
+    pub rect_min: [f32; 2],
+    /// Region rectangle max, world.
+    pub rect_max: [f32; 2],
+    /// L.
+    pub n_obstacles: u32,
+    /// Earlier positions count.
+    pub n_earlier: u32,
+    /// K.
+    pub n_rays: u32,
+    /// A.
+    pub n_bins: u32,
+    /// 1 for a disk region.
+    pub region_is_disk: u32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 3],
+}
+
+impl FieldUniform {
+    /// Packs a layer's scalars and array lengths.
+    pub fn from_layer(layer: &FieldLayer) -> Self {
+        let p = &layer.params;
+        let (min, max, disk) = match layer.region {
+            FieldRegion::Disk => (
+                p.robot - Vec2::splat(p.r_d),
+                p.robot + Vec2::splat(p.r_d),
+                1,
+            ),
+            FieldRegion::Rect { min, max } => (min.min(max), min.max(max), 0),
+        };
+        Self {
+            robot: p.robot.to_array(),
+            goal: p.goal.to_array(),
+            r_d: p.r_d,
+            revisit_penalty: p.revisit_penalty,
+            alpha: p.alpha,
+            theta0: p.theta0,
+            f_min: p.f_range[0],
+            f_max: p.f_range[1],
+            iso_spacing: p.iso_spacing,
+            opacity: p.opacity,
+            rect_min: min.to_array(),
+            rect_max: max.to_array(),
+            n_obstacles: layer.inputs.obstacles.len() as u32,
+            n_earlier: layer.inputs.earlier.len() as u32,
+            n_rays: layer.inputs.ranges.len() as u32,
+            n_bins: layer.inputs.free_len.len() as u32,
+            region_is_disk: disk,
+            pad: [0; 3],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f32::consts::TAU;
+
+    #[test]
+    fn dp_edge_of_a_circle_is_close_to_its_radius() {
+        let ranges = vec![5.0; 360];
+        for i in 0..50 {
+            let phi = i as f32 * 0.37 - 3.0;
+            let r = dp_edge_radius(&ranges, 0.3, phi);
+            assert!(r <= 5.0 + 1e-4 && r > 5.0 * (TAU / 720.0).cos() - 1e-4);
+        }
+        // On a ray the edge is exactly that ray's range.
+        let mut ranges = vec![5.0; 8];
+        ranges[2] = 2.0;
+        let r = dp_edge_radius(&ranges, 0.0, 2.0 * TAU / 8.0);
+        assert!((r - 2.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn safety_bin_wraps() {
+        assert_eq!(safety_bin(0.0, 36), 0);
+        assert_eq!(safety_bin(-0.01, 36), 0);
+        assert_eq!(safety_bin(-TAU / 36.0, 36), 35);
+        assert_eq!(safety_bin(TAU / 36.0 * 35.6, 36), 0);
+    }
+
+    #[test]
+    fn evaluate_terms() {
+        let params = FieldParams {
+            robot: Vec2::ZERO,
+            goal: Vec2::new(10.0, 0.0),
+            r_d: 4.0,
+            revisit_penalty: 1000.0,
+            alpha: 1.0,
+            theta0: 0.0,
+            f_range: [0.0, 20.0],
+            iso_spacing: 1.0,
+            opacity: 0.8,
+        };
+        let inputs = FieldInputs {
+            obstacles: vec![Vec2::new(0.0, 5.0)],
+            earlier: vec![Vec2::new(-6.0, 0.0)],
+            ranges: vec![6.0; 90],
+            free_len: vec![6.0; 72],
+        };
+        let v = evaluate(&params, &inputs, Vec2::new(2.0, 0.0));
+        let expect = 8.0 + 1.0 / Vec2::new(2.0, -5.0).length() + 1.0;
+        assert!(!v.blocked && !v.revisited && (v.f() - expect).abs() < 1e-4);
+        let v = evaluate(&params, &inputs, Vec2::new(-3.0, 0.0));
+        assert!(v.revisited && v.f() > 1000.0);
+        let v = evaluate(&params, &inputs, Vec2::new(0.0, 6.5));
+        assert!(v.blocked && v.f().is_infinite());
+    }
+}

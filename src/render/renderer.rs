@@ -1,0 +1,461 @@
+//! The long-lived scene renderer: pipelines and GPU buffers only; per-frame content comes in
+//! as [`DrawData`].
+
+use egui_wgpu::wgpu;
+use glam::Vec2;
+
+use super::camera::Camera2D;
+use super::draw::{DrawData, Primitive};
+use super::field::{FieldLayer, FieldUniform};
+use super::tess::{DrawCmd, Mesh, ShapeVertex, tessellate};
+
+/// Source of `shaders/shapes.wgsl`.
+pub const SHAPES_WGSL: &str = include_str!("../../shaders/shapes.wgsl");
+/// Source of `shaders/field.wgsl`.
+pub const FIELD_WGSL: &str = include_str!("../../shaders/field.wgsl");
+
+/// Uniform block shared by both shaders (`Globals` in the WGSL files).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct Globals {
+    screen_to_clip: [[f32; 4]; 4],
+    view_proj: [[f32; 4]; 4],
+}
+
+/// A GPU buffer that grows (to the next power of two) when data outgrows it.
+struct GrowBuffer {
+    buffer: wgpu::Buffer,
+    usage: wgpu::BufferUsages,
+    label: &'static str,
+}
+
+impl GrowBuffer {
+    fn new(
+        device: &wgpu::Device,
+        label: &'static str,
+        usage: wgpu::BufferUsages,
+        size: u64,
+    ) -> Self {
+        let usage = usage | wgpu::BufferUsages::COPY_DST;
+        Self {
+            buffer: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage,
+                mapped_at_creation: false,
+            }),
+            usage,
+            label,
+        }
+    }
+
+    /// Uploads `bytes` (padded to 4 bytes); returns true when the buffer was reallocated.
+    fn write(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bytes: &[u8]) -> bool {
+        let needed = (bytes.len() as u64).next_multiple_of(4).max(16);
+        let mut grown = false;
+        if needed > self.buffer.size() {
+            self.buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(self.label),
+                size: needed.next_power_of_two(),
+                usage: self.usage,
+                mapped_at_creation: false,
+            });
+            grown = true;
+        }
+        if !bytes.is_empty() {
+            if bytes.len().is_multiple_of(4) {
+                queue.write_buffer(&self.buffer, 0, bytes);
+            } else {
+                let mut padded = bytes.to_vec();
+                padded.resize(bytes.len().next_multiple_of(4), 0);
+                queue.write_buffer(&self.buffer, 0, &padded);
+            }
+        }
+        grown
+    }
+}
+
+/// GPU state of the field layer.
+struct FieldGpu {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    uniform: wgpu::Buffer,
+    obstacles: GrowBuffer,
+    earlier: GrowBuffer,
+    ranges: GrowBuffer,
+    free_len: GrowBuffer,
+    bind_group: wgpu::BindGroup,
+}
+
+impl FieldGpu {
+    fn make_bind_group(&self, device: &wgpu::Device) -> wgpu::BindGroup {
+        let entries = [
+            self.uniform.as_entire_binding(),
+            self.obstacles.buffer.as_entire_binding(),
+            self.earlier.buffer.as_entire_binding(),
+            self.ranges.buffer.as_entire_binding(),
+            self.free_len.buffer.as_entire_binding(),
+        ];
+        let entries: Vec<wgpu::BindGroupEntry<'_>> = entries
+            .into_iter()
+            .enumerate()
+            .map(|(i, resource)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource,
+            })
+            .collect();
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("dpna field bind group"),
+            layout: &self.layout,
+            entries: &entries,
+        })
+    }
+}
+
+/// Draws [`DrawData`] scenes. Create once per device and target format; call
+/// [`Renderer::prepare`] then [`Renderer::paint`] every frame. Works the same inside an
+/// `egui_wgpu::CallbackTrait` (store it in `callback_resources`) and in headless code.
+///
+/// No MSAA: anti-aliasing is analytic in the shaders, so output is deterministic.
+pub struct Renderer {
+    shapes_pipeline: wgpu::RenderPipeline,
+    globals: wgpu::Buffer,
+    globals_bind_group: wgpu::BindGroup,
+    vertices: GrowBuffer,
+    indices: GrowBuffer,
+    field: FieldGpu,
+    mesh: Mesh,
+    viewport: [u32; 2],
+    target_format: wgpu::TextureFormat,
+}
+
+fn premultiplied_target(format: wgpu::TextureFormat) -> [Option<wgpu::ColorTargetState>; 1] {
+    [Some(wgpu::ColorTargetState {
+        format,
+        blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+        write_mask: wgpu::ColorWrites::ALL,
+    })]
+}
+
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl Renderer {
+    /// Creates pipelines for drawing into targets of `target_format` (use a non-sRGB format,
+    /// e.g. `Rgba8Unorm` or `Bgra8Unorm`, for colours to match egui and the PNGs).
+    pub fn new(device: &wgpu::Device, target_format: wgpu::TextureFormat) -> Self {
+        let shapes_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("dpna shapes.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHAPES_WGSL.into()),
+        });
+        let field_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("dpna field.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(FIELD_WGSL.into()),
+        });
+
+        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("dpna globals layout"),
+            entries: &[uniform_entry(
+                0,
+                wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+            )],
+        });
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("dpna globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("dpna globals bind group"),
+            layout: &globals_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+
+        let shapes_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("dpna shapes pipeline layout"),
+            bind_group_layouts: &[Some(&globals_layout)],
+            immediate_size: 0,
+        });
+        let attributes = wgpu::vertex_attr_array![
+            0 => Float32x2, 1 => Float32x2, 2 => Unorm8x4, 3 => Unorm8x4, 4 => Float32x4, 5 => Uint32
+        ];
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<ShapeVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        };
+        let primitive = wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            cull_mode: None,
+            ..Default::default()
+        };
+        let targets = premultiplied_target(target_format);
+        let shapes_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("dpna shapes pipeline"),
+            layout: Some(&shapes_layout),
+            vertex: wgpu::VertexState {
+                module: &shapes_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout)],
+            },
+            primitive,
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shapes_module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+
+        let field_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("dpna field layout"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT),
+                storage_entry(1),
+                storage_entry(2),
+                storage_entry(3),
+                storage_entry(4),
+            ],
+        });
+        let field_pipeline_layout =
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("dpna field pipeline layout"),
+                bind_group_layouts: &[Some(&globals_layout), Some(&field_layout)],
+                immediate_size: 0,
+            });
+        let field_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("dpna field pipeline"),
+            layout: Some(&field_pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &field_module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive,
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &field_module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let storage = wgpu::BufferUsages::STORAGE;
+        let field_uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("dpna field uniform"),
+            size: std::mem::size_of::<FieldUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let obstacles = GrowBuffer::new(device, "dpna field obstacles", storage, 256);
+        let earlier = GrowBuffer::new(device, "dpna field earlier", storage, 256);
+        let ranges = GrowBuffer::new(device, "dpna field ranges", storage, 256);
+        let free_len = GrowBuffer::new(device, "dpna field free_len", storage, 256);
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("dpna field bind group"),
+            layout: &field_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: field_uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: obstacles.buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: earlier.buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: ranges.buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: free_len.buffer.as_entire_binding(),
+                },
+            ],
+        });
+        let field = FieldGpu {
+            pipeline: field_pipeline,
+            layout: field_layout,
+            uniform: field_uniform,
+            obstacles,
+            earlier,
+            ranges,
+            free_len,
+            bind_group,
+        };
+
+        Self {
+            shapes_pipeline,
+            globals,
+            globals_bind_group,
+            vertices: GrowBuffer::new(device, "dpna vertices", wgpu::BufferUsages::VERTEX, 1 << 16),
+            indices: GrowBuffer::new(device, "dpna indices", wgpu::BufferUsages::INDEX, 1 << 14),
+            field,
+            mesh: Mesh::default(),
+            viewport: [1, 1],
+            target_format,
+        }
+    }
+
+    /// The colour format this renderer's pipelines draw into.
+    pub fn target_format(&self) -> wgpu::TextureFormat {
+        self.target_format
+    }
+
+    /// Tessellates `data` for `camera` and uploads it (buffers grow as needed). The camera's
+    /// `viewport` must be the size, in pixels, of the viewport `paint` will draw into.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        data: &DrawData,
+        camera: &Camera2D,
+    ) {
+        let globals = Globals {
+            screen_to_clip: camera.screen_to_clip().to_cols_array_2d(),
+            view_proj: camera.view_proj().to_cols_array_2d(),
+        };
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+
+        tessellate(data, camera, &mut self.mesh);
+        self.vertices
+            .write(device, queue, bytemuck::cast_slice(&self.mesh.vertices));
+        self.indices
+            .write(device, queue, bytemuck::cast_slice(&self.mesh.indices));
+        self.viewport = [
+            camera.viewport.x.round().max(1.0) as u32,
+            camera.viewport.y.round().max(1.0) as u32,
+        ];
+
+        let layer = data.items.iter().find_map(|p| match p {
+            Primitive::Field(layer) => Some(layer.as_ref()),
+            _ => None,
+        });
+        if let Some(layer) = layer {
+            self.upload_field(device, queue, layer);
+        }
+    }
+
+    fn upload_field(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, layer: &FieldLayer) {
+        let f = &mut self.field;
+        let uniform = FieldUniform::from_layer(layer);
+        queue.write_buffer(&f.uniform, 0, bytemuck::bytes_of(&uniform));
+        let vec2s = |v: &[Vec2]| -> Vec<[f32; 2]> { v.iter().map(|p| p.to_array()).collect() };
+        let mut grown = false;
+        grown |= f.obstacles.write(
+            device,
+            queue,
+            bytemuck::cast_slice(&vec2s(&layer.inputs.obstacles)),
+        );
+        grown |= f.earlier.write(
+            device,
+            queue,
+            bytemuck::cast_slice(&vec2s(&layer.inputs.earlier)),
+        );
+        grown |= f
+            .ranges
+            .write(device, queue, bytemuck::cast_slice(&layer.inputs.ranges));
+        grown |= f
+            .free_len
+            .write(device, queue, bytemuck::cast_slice(&layer.inputs.free_len));
+        if grown {
+            f.bind_group = f.make_bind_group(device);
+        }
+    }
+
+    /// Records the draw calls of the last prepared frame into `pass`, whose viewport starts
+    /// at the target's origin (headless, or a full-window scene).
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
+        self.paint_at(pass, [0, 0]);
+    }
+
+    /// Like [`Self::paint`] for a pass whose viewport starts at `origin_px` of the target
+    /// (e.g. an egui paint callback: `info.viewport_in_pixels()`), so clip rectangles land in
+    /// the right place. The target must contain `origin_px + camera.viewport`.
+    pub fn paint_at(&self, pass: &mut wgpu::RenderPass<'_>, origin_px: [u32; 2]) {
+        let [vw, vh] = self.viewport;
+        let scissor = |pass: &mut wgpu::RenderPass<'_>, clip: &Option<[Vec2; 2]>| -> bool {
+            let (x0, y0, x1, y1) = match clip {
+                None => (0, 0, vw, vh),
+                Some([a, b]) => {
+                    let lo = a.min(*b).max(Vec2::ZERO);
+                    let hi = a.max(*b).min(Vec2::new(vw as f32, vh as f32));
+                    (
+                        lo.x.floor() as u32,
+                        lo.y.floor() as u32,
+                        hi.x.ceil().max(0.0) as u32,
+                        hi.y.ceil().max(0.0) as u32,
+                    )
+                }
+            };
+            if x1 <= x0 || y1 <= y0 {
+                return false;
+            }
+            pass.set_scissor_rect(origin_px[0] + x0, origin_px[1] + y0, x1 - x0, y1 - y0);
+            true
+        };
+        pass.set_bind_group(0, &self.globals_bind_group, &[]);
+        for cmd in &self.mesh.cmds {
+            match cmd {
+                DrawCmd::Shapes { indices, clip } => {
+                    if indices.is_empty() || !scissor(pass, clip) {
+                        continue;
+                    }
+                    pass.set_pipeline(&self.shapes_pipeline);
+                    pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
+                    pass.set_index_buffer(self.indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(indices.clone(), 0, 0..1);
+                }
+                DrawCmd::Field { clip } => {
+                    if !scissor(pass, clip) {
+                        continue;
+                    }
+                    pass.set_pipeline(&self.field.pipeline);
+                    pass.set_bind_group(1, &self.field.bind_group, &[]);
+                    pass.draw(0..3, 0..1);
+                }
+            }
+        }
+        scissor(pass, &None);
+    }
+}

@@ -1,0 +1,226 @@
+#![cfg(feature = "render")]
+//! Renders a tiny frame headless (CPU adapter is fine) and checks a few pixel colours.
+
+use dpna::headless::{HeadlessRenderer, encode_png};
+use dpna::render::field::{FieldInputs, FieldLayer, FieldParams, FieldRegion};
+use dpna::render::{Camera2D, DrawData, MarkerShape, Radius, Stroke};
+use glam::Vec2;
+
+fn scene() -> (DrawData, Camera2D) {
+    let cam = Camera2D::fit(
+        Vec2::ZERO,
+        Vec2::new(16.0, 12.0),
+        Vec2::new(160.0, 120.0),
+        0.0,
+    );
+    let mut dd = DrawData::new();
+    // Red opaque rectangle on the left.
+    dd.rect(
+        Vec2::new(1.0, 1.0),
+        Vec2::new(5.0, 11.0),
+        [1.0, 0.0, 0.0, 1.0],
+        None,
+    );
+    // Half-transparent blue disc over white.
+    dd.disc(
+        Vec2::new(12.0, 9.0),
+        Radius::World(2.0),
+        [0.0, 0.0, 1.0, 0.5],
+        None,
+    );
+    // Black thick line along y = 2 from x = 8 to 15.
+    dd.line(
+        Vec2::new(8.0, 2.0),
+        Vec2::new(15.0, 2.0),
+        Stroke::solid(6.0, [0.0, 0.0, 0.0, 1.0]),
+    );
+    // Field in a rectangle, alpha = 0 and no obstacles: F = distance to goal.
+    dd.field(FieldLayer {
+        params: FieldParams {
+            robot: Vec2::new(11.0, 5.5),
+            goal: Vec2::new(11.0, 5.5),
+            r_d: 1.0,
+            revisit_penalty: 100.0,
+            alpha: 0.0,
+            theta0: 0.0,
+            f_range: [0.0, 10.0],
+            iso_spacing: 0.0,
+            opacity: 1.0,
+        },
+        inputs: FieldInputs {
+            obstacles: vec![],
+            earlier: vec![],
+            ranges: vec![5.0; 16],
+            free_len: vec![5.0; 16],
+        },
+        region: FieldRegion::Disk,
+    });
+    dd.marker(
+        Vec2::new(3.0, 6.0),
+        MarkerShape::Square,
+        10.0,
+        [0.0, 1.0, 0.0, 1.0],
+        None,
+    );
+    (dd, cam)
+}
+
+#[test]
+fn tiny_frame_pixels_and_determinism() {
+    let mut h = match HeadlessRenderer::new() {
+        Ok(h) => h,
+        Err(e) => panic!("headless renderer needs an adapter (lavapipe is fine): {e}"),
+    };
+    let (dd, cam) = scene();
+    let img = h.render(&dd, &cam, &[], 160, 120).unwrap();
+    let px = |x: f32, y: f32| {
+        let s = cam.world_to_screen(Vec2::new(x, y));
+        *img.get_pixel(s.x as u32, s.y as u32)
+    };
+    // Background white.
+    assert_eq!(px(7.0, 11.0).0, [255, 255, 255, 255]);
+    // Opaque red rectangle.
+    assert_eq!(px(2.0, 3.0).0, [255, 0, 0, 255]);
+    // Green square marker on top of the red rectangle.
+    assert_eq!(px(3.0, 6.0).0, [0, 255, 0, 255]);
+    // 50 % blue over white in gamma space: (127/128, 127/128, 255).
+    let b = px(12.0, 9.0).0;
+    assert!((126..=129).contains(&b[0]) && b[2] == 255, "{b:?}");
+    // Black line.
+    assert_eq!(px(11.5, 2.0).0, [0, 0, 0, 255]);
+    // Field centre: F ~ 0 -> viridis(0) = (68, 1, 84).
+    let f = px(11.0, 5.5).0;
+    assert!(
+        f[0].abs_diff(68) <= 3 && f[1] <= 6 && f[2].abs_diff(84) <= 3,
+        "{f:?}"
+    );
+    // Outside the field disk: white.
+    assert_eq!(px(11.0, 7.0).0, [255, 255, 255, 255]);
+
+    // Same input, same bytes.
+    let again = h.render(&dd, &cam, &[], 160, 120).unwrap();
+    assert_eq!(encode_png(&img).unwrap(), encode_png(&again).unwrap());
+}
+
+#[test]
+fn gif_writer_makes_a_looping_animation() {
+    use dpna::headless::write_gif;
+    let a = image::RgbaImage::from_pixel(8, 6, image::Rgba([255, 0, 0, 255]));
+    let b = image::RgbaImage::from_pixel(8, 6, image::Rgba([0, 0, 255, 255]));
+    let mut bytes = Vec::new();
+    write_gif(&mut bytes, &[a, b], 10).unwrap();
+    assert_eq!(&bytes[..6], b"GIF89a");
+    // NETSCAPE2.0 application extension = looping.
+    assert!(bytes.windows(11).any(|w| w == b"NETSCAPE2.0"));
+    use image::AnimationDecoder;
+    let dec = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(bytes)).unwrap();
+    let frames = dec.into_frames().collect_frames().unwrap();
+    assert_eq!(frames.len(), 2);
+    assert_eq!(frames[0].delay().numer_denom_ms(), (100, 1));
+}
+
+/// The GPU field (shaders/field.wgsl) agrees with its CPU mirror (`field::evaluate`).
+#[test]
+fn field_shader_matches_cpu_mirror() {
+    use dpna::render::colormap;
+    use dpna::render::field::evaluate;
+    let mut h = HeadlessRenderer::new().expect("adapter");
+    let (w, hgt) = (96u32, 96u32);
+    let cam = Camera2D::fit(
+        Vec2::splat(-5.0),
+        Vec2::splat(5.0),
+        Vec2::new(96.0, 96.0),
+        0.0,
+    );
+    // A lopsided DP (some short rays), a safety table with a blocked sector, one obstacle
+    // point, one earlier position.
+    let k = 36;
+    let ranges: Vec<f32> = (0..k)
+        .map(|i| if (5..9).contains(&i) { 2.0 } else { 4.5 })
+        .collect();
+    let free_len: Vec<f32> = (0..72)
+        .map(|b| if (40..48).contains(&b) { 1.0 } else { 9.0 })
+        .collect();
+    let params = FieldParams {
+        robot: Vec2::ZERO,
+        goal: Vec2::new(8.0, 3.0),
+        r_d: 3.0,
+        revisit_penalty: 50.0,
+        alpha: 1.0,
+        theta0: 0.3,
+        f_range: [4.0, 14.0],
+        iso_spacing: 0.0,
+        opacity: 1.0,
+    };
+    let inputs = FieldInputs {
+        obstacles: vec![Vec2::new(1.0, 2.5), Vec2::new(-3.0, -3.0)],
+        earlier: vec![Vec2::new(-4.5, 1.0)],
+        ranges,
+        free_len,
+    };
+    let mut dd = DrawData::new();
+    dd.field(FieldLayer {
+        params,
+        inputs: inputs.clone(),
+        region: FieldRegion::Rect {
+            min: Vec2::splat(-5.0),
+            max: Vec2::splat(5.0),
+        },
+    });
+    let img = h.render(&dd, &cam, &[], w, hgt).unwrap();
+    let class = |p: Vec2| {
+        let v = evaluate(&params, &inputs, p);
+        (v.blocked, v.revisited)
+    };
+    let (mut checked, mut colored, mut grey, mut blocked) = (0, 0, 0, 0);
+    for y in (2..hgt - 2).step_by(3) {
+        for x in (2..w - 2).step_by(3) {
+            let s = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+            let p = cam.screen_to_world(s);
+            let c = class(p);
+            // Skip pixels next to a region boundary.
+            let step = 1.5 / cam.scale;
+            if [Vec2::X, -Vec2::X, Vec2::Y, -Vec2::Y]
+                .iter()
+                .any(|d| class(p + *d * step) != c)
+            {
+                continue;
+            }
+            let got = img.get_pixel(x, y).0;
+            let v = evaluate(&params, &inputs, p);
+            checked += 1;
+            match c {
+                (true, _) => {
+                    // Hatch or background: grey levels only.
+                    blocked += 1;
+                    assert!(
+                        got[0] == got[1] && got[1] == got[2],
+                        "blocked {p:?}: {got:?}"
+                    );
+                }
+                (false, true) => {
+                    grey += 1;
+                    assert!(
+                        got[0].abs_diff(got[1]) <= 1 && got[1].abs_diff(got[2]) <= 1,
+                        "revisited {p:?}: {got:?}"
+                    );
+                }
+                (false, false) => {
+                    colored += 1;
+                    let t = (v.f_finite - 4.0) / 10.0;
+                    let e = colormap(t).map(|c| (c * 255.0).round() as i32);
+                    for i in 0..3 {
+                        assert!(
+                            (got[i] as i32 - e[i]).abs() <= 4,
+                            "F at {p:?}: got {got:?}, expected {e:?} (t = {t})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        checked > 500 && colored > 100 && grey > 20 && blocked > 50,
+        "{checked} {colored} {grey} {blocked}"
+    );
+}
