@@ -12,7 +12,7 @@
 //   eq. 13    B = 0 if p is inside the delimiting polygon DP and safe, +inf otherwise;
 //             "inside DP" interpolates the two neighbouring scan rays (star-shaped polygon);
 //             "safe": rho <= free_len[bin(phi)], the CPU's per-direction safety table
-//   eq. 14    C = T if |p - u_R(l)| < r_d for an earlier position u_R(l), else 1
+//   eq. 14    C = T * (number of earlier positions u_R(l) with |p - u_R(l)| < r_d), or 1 if none
 //
 // Keep this the only copy of F on the GPU; `render::field::evaluate` is its CPU mirror.
 //
@@ -41,7 +41,7 @@ struct FieldUniform {
     n_rays: u32,             // K
     n_bins: u32,             // A, safety table bins
     region_is_disk: u32,     // 1: clip to |p - u_R| <= r_d
-    _pad0: u32,
+    revisit_radius: f32,     // radius of C around earlier positions (the configured r_d)
     _pad1: u32,
     _pad2: u32,
 };
@@ -90,6 +90,7 @@ fn colormap(t_in: f32) -> vec3<f32> {
 
 struct FieldValue {
     f_finite: f32,   // d_of + alpha/d_O + alpha*C (F without B)
+    f_plain: f32,    // d_of + alpha/d_O + alpha (C = 1), for the colour and iso-lines
     blocked: bool,   // B = +inf
     revisited: bool, // C = T
 };
@@ -122,13 +123,15 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
     }
     let d_o = max(sqrt(d_o2), 1e-4);
 
-    // eq. 14
-    var revisited = false;
+    // eq. 14, T once per earlier position within the revisit radius
+    var visits = 0u;
+    let rr = field.revisit_radius * field.revisit_radius;
     for (var i = 0u; i < n_earlier; i = i + 1u) {
         let e = p - earlier[i];
-        revisited = revisited | (dot(e, e) < field.r_d * field.r_d);
+        visits = visits + select(0u, 1u, dot(e, e) < rr);
     }
-    let c = select(1.0, field.revisit_penalty, revisited);
+    let revisited = visits > 0u;
+    let c = select(1.0, field.revisit_penalty * f32(visits), revisited);
 
     // eq. 13: inside the star-shaped DP, by the two neighbouring rays.
     var inside = false;
@@ -157,6 +160,7 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
 
     var v: FieldValue;
     v.f_finite = d_of + field.alpha / d_o + field.alpha * c;
+    v.f_plain = d_of + field.alpha / d_o + field.alpha;
     v.blocked = !(inside & safe);
     v.revisited = revisited;
     return v;
@@ -169,7 +173,7 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
     let v = evaluate(in.world, world_per_px);
     // Iso-lines of the finite part; with the penalty removed so that lines continue across
     // the revisited region's edge.
-    let f_plain = v.f_finite - select(0.0, field.alpha * (field.revisit_penalty - 1.0), v.revisited);
+    let f_plain = select(v.f_finite, v.f_plain, v.revisited);
     let spacing = max(field.iso_spacing, 1e-6);
     let iso = f_plain / spacing;
     let iso_w = fwidth(iso);

@@ -68,6 +68,16 @@ impl HeadlessRenderer {
     /// Opens a device: a real GPU when there is one, otherwise the CPU adapter (lavapipe /
     /// llvmpipe). `WGPU_BACKEND` (e.g. `vulkan`, `gl`) restricts the backends.
     pub fn new() -> Result<Self, HeadlessError> {
+        Self::open(false)
+    }
+
+    /// Opens a device on the CPU adapter (lavapipe) when there is one, else on whatever there
+    /// is: what tests use, so reference images do not depend on the machine's GPU.
+    pub fn new_cpu() -> Result<Self, HeadlessError> {
+        Self::open(true)
+    }
+
+    fn open(cpu_first: bool) -> Result<Self, HeadlessError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
@@ -79,6 +89,13 @@ impl HeadlessRenderer {
             wgpu::DeviceType::VirtualGpu => 2,
             wgpu::DeviceType::Other => 3,
             wgpu::DeviceType::Cpu => 4,
+        };
+        let rank = |t: wgpu::DeviceType| {
+            if cpu_first && t == wgpu::DeviceType::Cpu {
+                -1
+            } else {
+                rank(t)
+            }
         };
         let backend_rank = |b: wgpu::Backend| match b {
             wgpu::Backend::Vulkan => 0,
@@ -343,18 +360,42 @@ pub fn save_png(img: &image::RgbaImage, path: &std::path::Path) -> Result<(), He
     Ok(())
 }
 
+/// An animated GIF being written frame by frame (repeats forever).
+pub struct GifWriter<W: Write> {
+    encoder: image::codecs::gif::GifEncoder<W>,
+    delay: image::Delay,
+}
+
+impl<W: Write> GifWriter<W> {
+    /// Starts a GIF on `writer` at `fps` frames per second.
+    pub fn new(writer: W, fps: f64) -> Result<Self, HeadlessError> {
+        use image::codecs::gif::{GifEncoder, Repeat};
+        let mut encoder = GifEncoder::new_with_speed(writer, 10);
+        encoder.set_repeat(Repeat::Infinite)?;
+        let ms = (1000.0 / fps.max(0.01)).round().max(1.0) as u32;
+        Ok(Self {
+            encoder,
+            delay: image::Delay::from_numer_denom_ms(ms, 1),
+        })
+    }
+
+    /// Appends one frame.
+    pub fn push(&mut self, frame: image::RgbaImage) -> Result<(), HeadlessError> {
+        self.encoder
+            .encode_frame(image::Frame::from_parts(frame, 0, 0, self.delay))?;
+        Ok(())
+    }
+}
+
 /// Writes `frames` as an animated GIF to `writer`, `fps` frames per second, repeating forever.
 pub fn write_gif<W: Write>(
     writer: W,
     frames: &[image::RgbaImage],
     fps: u32,
 ) -> Result<(), HeadlessError> {
-    use image::codecs::gif::{GifEncoder, Repeat};
-    let mut enc = GifEncoder::new_with_speed(writer, 10);
-    enc.set_repeat(Repeat::Infinite)?;
-    let delay = image::Delay::from_numer_denom_ms(1000, fps.max(1));
+    let mut gif = GifWriter::new(writer, fps as f64)?;
     for f in frames {
-        enc.encode_frame(image::Frame::from_parts(f.clone(), 0, 0, delay))?;
+        gif.push(f.clone())?;
     }
     Ok(())
 }

@@ -6,6 +6,8 @@
 //! dependency and builds for `wasm32-unknown-unknown`.
 
 pub mod control;
+#[cfg(all(feature = "render", not(target_arch = "wasm32")))]
+pub mod export;
 pub mod geom;
 #[cfg(feature = "render")]
 pub mod headless;

@@ -42,6 +42,32 @@ enum Command {
         #[arg(long)]
         no_trajectory: bool,
     },
+    /// Render a run headless to PNG frames (and a GIF), without a display or a GPU.
+    Render {
+        /// World file.
+        world: PathBuf,
+        /// Directory for frame_0000.png, frame_0001.png, ...
+        #[arg(long)]
+        out: PathBuf,
+        /// Frame size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// One frame per displacement, or the motion over time.
+        #[arg(long, default_value = "displacements", value_parser = ["displacements", "time"])]
+        frames: String,
+        /// Frames per second for --frames time and for the GIF.
+        #[arg(long, default_value_t = 10.0, value_parser = parse_fps)]
+        fps: f64,
+        /// Also write an animated GIF.
+        #[arg(long)]
+        gif: Option<PathBuf>,
+        /// Comma-separated layers (`all`, `-name` removes one); default depends on --frames.
+        #[arg(long, value_parser = parse_layers)]
+        layers: Option<dpna::render::scene::Layers>,
+        /// dpna or dpna-ga.
+        #[arg(long, default_value = "dpna", value_parser = parse_planner)]
+        planner: PlannerKind,
+    },
     /// Validate world files.
     Check {
         /// World files.
@@ -61,11 +87,62 @@ enum Command {
     },
 }
 
+/// lavapipe warns on every start when XDG_RUNTIME_DIR is unset (as in CI and containers):
+/// point it at a private directory of our own before any thread exists.
+fn quiet_lavapipe() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("dpna-runtime-{}", std::process::id()));
+    if std::fs::create_dir_all(&dir).is_ok() {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+        }
+        // SAFETY: called first thing in main, before any other thread is started.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+    }
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size `{s}` is not WIDTHxHEIGHT (e.g. 1280x720)"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in `{s}`"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in `{s}`"))?;
+    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+        return Err(format!("size `{s}`: each side must be between 16 and 8192"));
+    }
+    Ok((w, h))
+}
+
+fn parse_fps(s: &str) -> Result<f64, String> {
+    let f: f64 = s
+        .parse()
+        .map_err(|_| format!("fps `{s}` is not a number"))?;
+    if !(0.1..=240.0).contains(&f) {
+        return Err(format!("fps must be between 0.1 and 240, got {f}"));
+    }
+    Ok(f)
+}
+
+fn parse_layers(s: &str) -> Result<dpna::render::scene::Layers, String> {
+    dpna::render::scene::Layers::parse(s)
+}
+
 fn parse_planner(s: &str) -> Result<PlannerKind, String> {
     PlannerKind::parse(s).ok_or_else(|| format!("unknown planner `{s}` (expected dpna or dpna-ga)"))
 }
 
 fn main() -> ExitCode {
+    quiet_lavapipe();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -106,6 +183,57 @@ fn run(cli: Cli) -> Result<ExitCode> {
             } else {
                 print_summary(&report);
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Render {
+            world,
+            out,
+            size,
+            frames,
+            fps,
+            gif,
+            layers,
+            planner,
+        }) => {
+            let w = load_world(&world)?;
+            let run = dpna::sim::simulate(&w, planner);
+            let mut renderer = dpna::headless::HeadlessRenderer::new()?;
+            let opts = dpna::export::ExportOptions {
+                width: size.0,
+                height: size.1,
+                mode: if frames == "time" {
+                    dpna::export::FrameMode::Time
+                } else {
+                    dpna::export::FrameMode::Displacements
+                },
+                fps,
+                layers,
+                out_dir: Some(out.clone()),
+                gif: gif.clone(),
+            };
+            let bar = indicatif::ProgressBar::new(0);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {elapsed}")
+                    .expect("valid template"),
+            );
+            let stats = dpna::export::export(&mut renderer, &run, &opts, &mut |done, total| {
+                bar.set_length(total as u64);
+                bar.set_position(done as u64);
+            })?;
+            bar.finish_and_clear();
+            let adapter = renderer.adapter_info();
+            eprintln!(
+                "wrote {} frames to {}{} in {:.2} s ({:.1} frames/s; render+readback {:.1} ms/frame, encoding {:.1} ms/frame in parallel) on {} ({:?})",
+                stats.frames,
+                out.display(),
+                gif.map_or(String::new(), |g| format!(" and {}", g.display())),
+                stats.wall_s,
+                stats.frames as f64 / stats.wall_s.max(1e-9),
+                stats.render_s * 1e3 / stats.frames.max(1) as f64,
+                stats.encode_s * 1e3 / stats.frames.max(1) as f64,
+                adapter.name,
+                adapter.backend,
+            );
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Check { worlds }) => {

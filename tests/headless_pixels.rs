@@ -40,6 +40,7 @@ fn scene() -> (DrawData, Camera2D) {
             robot: Vec2::new(11.0, 5.5),
             goal: Vec2::new(11.0, 5.5),
             r_d: 1.0,
+            revisit_radius: 1.0,
             revisit_penalty: 100.0,
             alpha: 0.0,
             theta0: 0.0,
@@ -67,7 +68,7 @@ fn scene() -> (DrawData, Camera2D) {
 
 #[test]
 fn tiny_frame_pixels_and_determinism() {
-    let mut h = match HeadlessRenderer::new() {
+    let mut h = match HeadlessRenderer::new_cpu() {
         Ok(h) => h,
         Err(e) => panic!("headless renderer needs an adapter (lavapipe is fine): {e}"),
     };
@@ -124,7 +125,7 @@ fn gif_writer_makes_a_looping_animation() {
 fn field_shader_matches_cpu_mirror() {
     use dpna::render::colormap;
     use dpna::render::field::evaluate;
-    let mut h = HeadlessRenderer::new().expect("adapter");
+    let mut h = HeadlessRenderer::new_cpu().expect("adapter");
     let (w, hgt) = (96u32, 96u32);
     let cam = Camera2D::fit(
         Vec2::splat(-5.0),
@@ -145,6 +146,7 @@ fn field_shader_matches_cpu_mirror() {
         robot: Vec2::ZERO,
         goal: Vec2::new(8.0, 3.0),
         r_d: 3.0,
+        revisit_radius: 3.0,
         revisit_penalty: 50.0,
         alpha: 1.0,
         theta0: 0.3,

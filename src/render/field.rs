@@ -21,9 +21,12 @@ pub struct FieldParams {
     pub robot: Vec2,
     /// Goal `u_of`, world.
     pub goal: Vec2,
-    /// Search radius `r_d`, world units.
+    /// Radius of the drawn disk: the candidate disk in force (r_d, grown by the planner's
+    /// escape rule), world units.
     pub r_d: f32,
-    /// Revisit penalty `T`.
+    /// Radius of the revisit penalty around each earlier position (the configured r_d).
+    pub revisit_radius: f32,
+    /// Revisit penalty `T` (once per earlier position within `revisit_radius`).
     pub revisit_penalty: f32,
     /// `alpha`: 1 if there are obstacle points (L > 0), else 0.
     pub alpha: f32,
@@ -138,12 +141,14 @@ pub fn evaluate(params: &FieldParams, inputs: &FieldInputs, p: Vec2) -> FieldVal
         .map(|q| (p - *q).length())
         .fold(1e30_f32, f32::min)
         .max(1e-4);
-    let revisited = inputs
+    let visits = inputs
         .earlier
         .iter()
-        .any(|q| (p - *q).length() < params.r_d);
+        .filter(|q| (p - **q).length() < params.revisit_radius)
+        .count();
+    let revisited = visits > 0;
     let c = if revisited {
-        params.revisit_penalty
+        params.revisit_penalty * visits as f32
     } else {
         1.0
     };
@@ -196,8 +201,10 @@ pub struct FieldUniform {
     pub n_bins: u32,
     /// 1 for a disk region.
     pub region_is_disk: u32,
+    /// Revisit radius.
+    pub revisit_radius: f32,
     /// Padding to 16 bytes.
-    pub pad: [u32; 3],
+    pub pad: [u32; 2],
 }
 
 impl FieldUniform {
@@ -230,7 +237,8 @@ impl FieldUniform {
             n_rays: layer.inputs.ranges.len() as u32,
             n_bins: layer.inputs.free_len.len() as u32,
             region_is_disk: disk,
-            pad: [0; 3],
+            revisit_radius: p.revisit_radius,
+            pad: [0; 2],
         }
     }
 }
@@ -269,6 +277,7 @@ mod tests {
             robot: Vec2::ZERO,
             goal: Vec2::new(10.0, 0.0),
             r_d: 4.0,
+            revisit_radius: 4.0,
             revisit_penalty: 1000.0,
             alpha: 1.0,
             theta0: 0.0,

@@ -18,6 +18,7 @@ pub mod draw;
 pub mod field;
 pub mod overlay;
 pub mod renderer;
+pub mod scene;
 pub mod tess;
 
 pub use camera::Camera2D;

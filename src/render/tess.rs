@@ -583,6 +583,7 @@ mod tests {
                 robot: Vec2::ZERO,
                 goal: Vec2::ONE,
                 r_d: 1.0,
+                revisit_radius: 1.0,
                 revisit_penalty: 10.0,
                 alpha: 0.0,
                 theta0: 0.0,

@@ -1,0 +1,168 @@
+//! `dpna render`: a run's frames, rendered headless and written as numbered PNGs (and,
+//! optionally, an animated GIF). Encoding runs on a second thread while the next frame renders.
+
+use crate::headless::{GifWriter, HeadlessError, HeadlessRenderer, encode_png};
+use crate::render::scene::{Frame, Layers, build_scene, fit_camera, time_frames};
+use crate::sim::Run;
+use glam::Vec2;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+
+/// Which frames to write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameMode {
+    /// One frame per displacement, showing its internals.
+    Displacements,
+    /// The SMC-tracked motion at a fixed frame rate.
+    Time,
+}
+
+/// What to export.
+#[derive(Debug, Clone)]
+pub struct ExportOptions {
+    /// Frame size, px.
+    pub width: u32,
+    /// Frame height, px.
+    pub height: u32,
+    /// Displacements or time.
+    pub mode: FrameMode,
+    /// Frames per second (time mode, and the GIF's rate).
+    pub fps: f64,
+    /// Layers (None: the mode's default).
+    pub layers: Option<Layers>,
+    /// Directory for frame_0000.png, ... (None: no PNGs).
+    pub out_dir: Option<PathBuf>,
+    /// Animated GIF to write.
+    pub gif: Option<PathBuf>,
+}
+
+/// Time spent, for `dpna bench` figures and the CLI's summary.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ExportStats {
+    /// Frames written.
+    pub frames: usize,
+    /// Scene building + render + readback, s (render thread).
+    pub render_s: f64,
+    /// PNG/GIF encoding and writing, s (encoder thread, overlapped with rendering).
+    pub encode_s: f64,
+    /// Wall clock, s.
+    pub wall_s: f64,
+}
+
+/// What can go wrong while exporting.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// Rendering or encoding failed.
+    #[error(transparent)]
+    Headless(#[from] HeadlessError),
+    /// Writing a file failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
+    move |source| ExportError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The frames of `mode` for `run`.
+pub fn frames_of(run: &Run, mode: FrameMode, fps: f64) -> Vec<Frame> {
+    match mode {
+        FrameMode::Displacements => (0..run.displacements.len())
+            .map(Frame::Displacement)
+            .collect(),
+        FrameMode::Time => time_frames(run, fps).into_iter().map(Frame::Time).collect(),
+    }
+}
+
+/// Renders and writes every frame; `progress(done, total)` is called after each.
+pub fn export(
+    renderer: &mut HeadlessRenderer,
+    run: &Run,
+    opts: &ExportOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<ExportStats, ExportError> {
+    let started = web_time::Instant::now();
+    if let Some(dir) = &opts.out_dir {
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    }
+    let layers = opts.layers.unwrap_or(match opts.mode {
+        FrameMode::Displacements => Layers::displacement_default(),
+        FrameMode::Time => Layers::motion_default(),
+    });
+    let frames = frames_of(run, opts.mode, opts.fps);
+    let size = Vec2::new(opts.width as f32, opts.height as f32);
+    let camera = fit_camera(run, layers, size);
+    let (tx, rx) = mpsc::sync_channel::<(usize, image::RgbaImage)>(3);
+    let out_dir = opts.out_dir.clone();
+    let gif_path = opts.gif.clone();
+    let fps = opts.fps;
+    let encoder = std::thread::spawn(move || -> Result<f64, ExportError> {
+        let mut busy = 0.0;
+        let mut gif = match &gif_path {
+            Some(p) => {
+                let file = std::fs::File::create(p).map_err(io_err(p))?;
+                Some(GifWriter::new(std::io::BufWriter::new(file), fps)?)
+            }
+            None => None,
+        };
+        for (i, img) in rx {
+            let t = web_time::Instant::now();
+            if let Some(dir) = &out_dir {
+                let path = dir.join(format!("frame_{i:04}.png"));
+                std::fs::write(&path, encode_png(&img)?).map_err(io_err(&path))?;
+            }
+            if let Some(g) = gif.as_mut() {
+                g.push(img)?;
+            }
+            busy += t.elapsed().as_secs_f64();
+        }
+        Ok(busy)
+    });
+    let mut render_s = 0.0;
+    let total = frames.len();
+    let mut failure = None;
+    for (i, frame) in frames.into_iter().enumerate() {
+        let t = web_time::Instant::now();
+        let scene = build_scene(run, frame, layers, size, Some(camera));
+        let img = match renderer.render_with(
+            &scene.data,
+            &scene.camera,
+            &[],
+            opts.width,
+            opts.height,
+            &mut |p| scene.paint_overlay(p),
+        ) {
+            Ok(img) => img,
+            Err(e) => {
+                failure = Some(e.into());
+                break;
+            }
+        };
+        render_s += t.elapsed().as_secs_f64();
+        if tx.send((i, img)).is_err() {
+            break; // the encoder stopped: its error is reported below
+        }
+        progress(i + 1, total);
+    }
+    drop(tx);
+    let encode_s = encoder.join().map_err(|_| {
+        ExportError::Headless(HeadlessError::Readback("encoder thread panicked".into()))
+    })??;
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    Ok(ExportStats {
+        frames: total,
+        render_s,
+        encode_s,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
