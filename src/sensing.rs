@@ -103,9 +103,18 @@ impl Scan {
         self.origin + self.direction(k) * self.ranges[k]
     }
 
+    /// Unit directions of all K rays, in order (one sin/cos, then exact rotations in f64).
+    pub fn directions(&self) -> Vec<Vec2> {
+        unit_circle(self.theta0 as f64, self.gamma as f64, self.len())
+    }
+
     /// All DP vertices in ray order.
     pub fn dp_points(&self) -> Vec<Vec2> {
-        (0..self.len()).map(|k| self.dp_point(k)).collect()
+        self.directions()
+            .iter()
+            .zip(&self.ranges)
+            .map(|(d, s)| self.origin + *d * *s)
+            .collect()
     }
 
     /// Whether ray k hit something before d_max.
@@ -211,21 +220,33 @@ impl SensorWorld {
             })
             .collect();
         let gamma = std::f32::consts::TAU / rays as f32;
-        let ranges = (0..rays)
-            .map(|k| {
-                let a = heading + k as f32 * gamma;
-                let ray = Ray::new(origin, Vec2::new(a.cos(), a.sin()));
-                self.cast(&ray, max_range, &moving)
-            })
+        let theta0 = crate::geom::wrap_2pi(heading);
+        let ranges = unit_circle(theta0 as f64, gamma as f64, rays)
+            .into_iter()
+            .map(|dir| self.cast(&Ray::new(origin, dir), max_range, &moving))
             .collect();
         Scan {
             origin,
-            theta0: crate::geom::wrap_2pi(heading),
+            theta0,
             gamma,
             max_range,
             ranges,
         }
     }
+}
+
+/// `n` unit vectors at angles `start + i*step`, by repeated rotation in f64 (about 1e-13
+/// drift over 10^4 steps, far below f32 resolution): no trigonometry per element.
+pub fn unit_circle(start: f64, step: f64, n: usize) -> Vec<Vec2> {
+    let (s, c) = step.sin_cos();
+    let (mut y, mut x) = start.sin_cos();
+    (0..n)
+        .map(|_| {
+            let v = Vec2::new(x as f32, y as f32);
+            (x, y) = (x * c - y * s, x * s + y * c);
+            v
+        })
+        .collect()
 }
 
 /// Distance along a ray (unit `dir`) from `origin` inside the box to the box's boundary.

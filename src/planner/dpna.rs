@@ -11,19 +11,21 @@ use glam::Vec2;
 const GOLDEN_ANGLE: f32 = 2.399_963_2;
 
 /// N candidate offsets from u_R in the disk of radius `r_d` (eq. 8), in polar form
-/// `(rho, phi)` (world angle).
+/// `(rho, phi, unit direction of phi)` (world angle).
 ///
 /// Sunflower: point j at radius r_d sqrt((j + 0.5)/N), angle j*golden + rotation, where the
 /// rotation depends on the seed and m (so successive displacements sample different angles).
 /// Uniform: seeded uniform points in the disk.
-pub fn sample_disk(n: usize, r_d: f32, params: &PlannerParams, m: usize) -> Vec<(f32, f32)> {
+pub fn sample_disk(n: usize, r_d: f32, params: &PlannerParams, m: usize) -> Vec<(f32, f32, Vec2)> {
     let mut rng = Rng::new(params.seed, m as u64 + 1);
     match params.sampler {
         Sampler::Sunflower => {
             let rotation = rng.next_f32() as f64 * std::f64::consts::TAU;
+            let dirs = crate::sensing::unit_circle(rotation, GOLDEN_ANGLE as f64, n);
             let mut angle = rotation;
-            (0..n)
-                .map(|j| {
+            dirs.into_iter()
+                .enumerate()
+                .map(|(j, dir)| {
                     let r = r_d * ((j as f32 + 0.5) / n as f32).sqrt();
                     let a = angle as f32;
                     // Step by the golden angle, wrapped by subtraction (f64: exact enough for
@@ -32,7 +34,7 @@ pub fn sample_disk(n: usize, r_d: f32, params: &PlannerParams, m: usize) -> Vec<
                     if angle >= std::f64::consts::TAU {
                         angle -= std::f64::consts::TAU;
                     }
-                    (r, a)
+                    (r, a, dir)
                 })
                 .collect()
         }
@@ -40,7 +42,7 @@ pub fn sample_disk(n: usize, r_d: f32, params: &PlannerParams, m: usize) -> Vec<
             .map(|_| {
                 let r = r_d * rng.next_f32().sqrt();
                 let a = rng.next_f32() * std::f32::consts::TAU;
-                (r, a)
+                (r, a, Vec2::new(a.cos(), a.sin()))
             })
             .collect(),
     }
@@ -57,8 +59,8 @@ pub fn choose(
     let origin = e.origin();
     let mut candidates: Vec<Candidate> = sample_disk(n, e.search_radius(), params, m)
         .into_iter()
-        .map(|(rho, phi)| {
-            let point = origin + Vec2::new(rho * phi.cos(), rho * phi.sin());
+        .map(|(rho, phi, dir)| {
+            let point = origin + dir * rho;
             Candidate {
                 point,
                 terms: e.evaluate_polar(point, rho, phi),
@@ -98,8 +100,12 @@ mod tests {
             let params = PlannerParams { sampler, ..p };
             let s = sample_disk(500, 2.0, &params, 3);
             assert_eq!(s.len(), 500);
-            assert!(s.iter().all(|(r, _)| *r <= 2.0 + 1e-5));
-            let far = s.iter().filter(|(r, _)| *r > 1.5).count();
+            assert!(s.iter().all(|(r, _, _)| *r <= 2.0 + 1e-5));
+            assert!(
+                s.iter()
+                    .all(|(_, a, d)| (d.x - a.cos()).abs() < 1e-4 && (d.y - a.sin()).abs() < 1e-4)
+            );
+            let far = s.iter().filter(|(r, _, _)| *r > 1.5).count();
             assert!(
                 far > 100 && far < 250,
                 "about 44% of the area is beyond 1.5: {far}"

@@ -281,12 +281,8 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
     let origin = scan.origin;
     let reach = r_d + radius + margin + h + slack;
     let gamma = scan.gamma;
-    let bin_dirs: Vec<Vec2> = (0..bins)
-        .map(|b| {
-            let a = b as f32 * delta;
-            Vec2::new(a.cos(), a.sin())
-        })
-        .collect();
+    let bin_dirs = crate::sensing::unit_circle(0.0, delta as f64, bins);
+    let ray_dirs = scan.directions();
 
     let mut constrain = |o: Vec2, inflation: f32| {
         let w = o - origin;
@@ -341,7 +337,7 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
     };
     for w in 0..k {
         let r = wedge_radius(w);
-        let a0 = scan.theta0 + w as f32 * gamma;
+        let (d0, d1) = (ray_dirs[w], ray_dirs[(w + 1) % k]);
         let near = r - radius - 2.0 * r * gamma <= reach + h;
         let arc_pieces = if near {
             (r * gamma / h * 4.0).ceil().max(1.0) as usize
@@ -349,9 +345,9 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
             1
         };
         for s in 0..arc_pieces {
-            let a = a0 + gamma * (s as f32 + 0.5) / arc_pieces as f32;
+            let f = (s as f32 + 0.5) / arc_pieces as f32;
             emit(
-                origin + Vec2::new(a.cos(), a.sin()) * r,
+                origin + d0.lerp(d1, f).normalize_or_zero() * r,
                 r * gamma / arc_pieces as f32,
                 &mut constrain,
             );
@@ -359,8 +355,7 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
         let next = wedge_radius((w + 1) % k);
         let (lo, hi) = (r.min(next), r.max(next).min(reach + radius + h));
         if hi > lo {
-            let a = a0 + gamma;
-            let dir = Vec2::new(a.cos(), a.sin());
+            let dir = d1;
             let pieces = ((hi - lo) / h * 4.0).ceil().max(1.0) as usize;
             let spacing = (hi - lo) / pieces as f32;
             for s in 1..=pieces {

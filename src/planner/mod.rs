@@ -179,9 +179,13 @@ pub fn plan(
 ) -> Displacement {
     let started = web_time::Instant::now();
     let r_pv = params.virtual_radius();
-    let obstacle_points: Vec<Vec2> = (0..input.scan.len())
-        .filter(|&k| input.scan.ranges[k] <= r_pv)
-        .map(|k| input.scan.dp_point(k))
+    let obstacle_points: Vec<Vec2> = input
+        .scan
+        .dp_points()
+        .into_iter()
+        .zip(&input.scan.ranges)
+        .filter(|(_, s)| **s <= r_pv)
+        .map(|(p, _)| p)
         .collect();
     let mut r_d = params.search_radius;
     let mut n = params.candidates as usize;
