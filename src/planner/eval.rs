@@ -277,7 +277,7 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
     let delta = std::f32::consts::TAU / bins as f32;
     let slack = r_d * (delta * 0.5).sin();
     let mut free_len = vec![FREE; bins];
-    let h = (radius * 0.25).max(1e-6);
+    let h = (radius * 0.0625).max(1e-6);
     let origin = scan.origin;
     let reach = r_d + radius + margin + h + slack;
     let gamma = scan.gamma;
