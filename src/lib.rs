@@ -5,6 +5,7 @@
 //! The core (world, sensing, planner, control, sim, metrics, report) has no GUI or GPU
 //! dependency and builds for `wasm32-unknown-unknown`.
 
+pub mod bench;
 pub mod control;
 pub mod geom;
 #[cfg(feature = "render")]

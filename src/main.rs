@@ -4,7 +4,7 @@
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use dpna::planner::PlannerKind;
-use dpna::world::{World, WorldError, load_world};
+use dpna::world::{WorldError, load_world};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -55,9 +55,16 @@ enum Command {
         /// Print JSON.
         #[arg(long)]
         json: bool,
-        /// Repeats per world and planner (the median is reported).
+        /// Repeats per world and planner, or per sweep point (the median is reported).
         #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
         repeats: u32,
+        /// Scaling sweeps instead of worlds: time per displacement against N, K and the
+        /// number of obstacles (generated worlds).
+        #[arg(long, conflicts_with = "worlds")]
+        sweep: bool,
+        /// With --sweep: also write the log-log scaling plot to this PNG.
+        #[arg(long, requires = "sweep", value_name = "FILE.png")]
+        plot: Option<PathBuf>,
     },
 }
 
@@ -132,9 +139,35 @@ fn run(cli: Cli) -> Result<ExitCode> {
             })
         }
         Some(Command::Bench {
+            sweep: true,
+            json,
+            repeats,
+            plot,
+            ..
+        }) => {
+            let cfg = dpna::bench::SweepConfig {
+                repeats: repeats as usize,
+                ..Default::default()
+            };
+            let report = dpna::bench::run_sweeps(&cfg, &mut |p, v| {
+                eprintln!("sweep {} = {v}", p.symbol());
+            });
+            if let Some(path) = plot {
+                write_plot(&report, &path)?;
+                eprintln!("wrote {}", path.display());
+            }
+            if json {
+                println!("{}", serde_json::to_string(&report)?);
+            } else {
+                print_sweeps(&report);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Bench {
             worlds,
             json,
             repeats,
+            ..
         }) => {
             let paths = if worlds.is_empty() {
                 default_worlds()?
@@ -145,11 +178,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
             for p in &paths {
                 loaded.push(load_world(p)?);
             }
-            let report = bench(&loaded, repeats as usize);
+            let n = loaded.len();
+            let report = dpna::bench::compare(&loaded, repeats as usize, &mut |i, name| {
+                eprintln!("[{}/{n}] {name}", i + 1);
+            });
             if json {
                 println!("{}", serde_json::to_string(&report)?);
             } else {
                 print_bench(&report);
+                print_bench_summary(&report);
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -170,29 +207,6 @@ fn default_worlds() -> Result<Vec<PathBuf>> {
         .collect();
     v.sort();
     Ok(v)
-}
-
-/// Both planners on every world, alternating, after one warm-up run each.
-fn bench(worlds: &[World], repeats: usize) -> dpna::report::BenchReport {
-    let kinds = [PlannerKind::Dpna, PlannerKind::DpnaGa];
-    let mut results = Vec::new();
-    for w in worlds {
-        let mut runs: Vec<Option<dpna::sim::Run>> = vec![None, None];
-        let mut times = [Vec::new(), Vec::new()];
-        for (i, k) in kinds.iter().enumerate() {
-            runs[i] = Some(dpna::sim::simulate(w, *k));
-        }
-        for _ in 0..repeats {
-            for (i, k) in kinds.iter().enumerate() {
-                times[i].push(dpna::sim::simulate(w, *k).planning_time_s());
-            }
-        }
-        for i in 0..kinds.len() {
-            let run = runs[i].take().expect("warm-up run");
-            results.push(dpna::report::bench_row(&run, &mut times[i]));
-        }
-    }
-    dpna::report::BenchReport { results }
 }
 
 fn fmt_opt(x: Option<f64>) -> String {
@@ -234,4 +248,84 @@ fn print_bench(r: &dpna::report::BenchReport) {
             row.repeats
         );
     }
+}
+
+fn print_bench_summary(r: &dpna::report::BenchReport) {
+    println!();
+    println!(
+        "summary (success: final goal distance <= {} and min clearance >= 0)",
+        dpna::bench::SUCCESS_GOAL_DISTANCE
+    );
+    println!(
+        "{:<8} {:>6} {:>8} {:>7} {:>6} {:>10} {:>10} {:>6} {:>8} {:>6}",
+        "planner",
+        "worlds",
+        "success",
+        "rate",
+        "coll",
+        "mean len",
+        "mean ms",
+        "stuck",
+        "max_disp",
+        "other"
+    );
+    for s in &r.summary {
+        println!(
+            "{:<8} {:>6} {:>8} {:>6.1}% {:>6} {:>10} {:>10} {:>6} {:>8} {:>6}",
+            s.planner,
+            s.worlds,
+            s.successes,
+            100.0 * s.success_rate,
+            s.collisions,
+            fmt_opt(s.mean_path_length),
+            fmt_opt(s.mean_planning_time_ms),
+            s.failures.stuck,
+            s.failures.max_displacements,
+            s.failures.collision + s.failures.other
+        );
+    }
+}
+
+fn print_sweeps(r: &dpna::bench::SweepReport) {
+    println!(
+        "time per displacement, us (median of {} repeats, mean over {} positions)",
+        r.config.repeats, r.config.positions
+    );
+    for s in &r.sweeps {
+        println!();
+        println!(
+            "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>11} {:>10} {:>11} {:>8}",
+            s.symbol, "N", "K", "obstacles", "L", "scan", "safety", "eval", "plan", "plan GA"
+        );
+        for p in &s.points {
+            println!(
+                "{:>9} {:>6} {:>6} {:>9} {:>8.1} {:>10.1} {:>11.1} {:>10.1} {:>11.1} {:>8.1}",
+                p.value,
+                p.candidates,
+                p.rays,
+                p.obstacles,
+                p.obstacle_points,
+                p.scan_us,
+                p.safety_us,
+                p.evaluation_us,
+                p.plan_us,
+                p.plan_ga_us
+            );
+        }
+        let sl = s.slopes;
+        println!(
+            "log-log slope vs {}: scan {:.2}, safety {:.2}, eval {:.2}, plan {:.2}, plan GA {:.2}",
+            s.symbol, sl.scan, sl.safety, sl.evaluation, sl.plan, sl.plan_ga
+        );
+    }
+}
+
+fn write_plot(r: &dpna::bench::SweepReport, path: &Path) -> Result<()> {
+    let (w, h) = (1600, 620);
+    let (data, camera) = dpna::bench::plot::scaling_plot(r, w, h);
+    let mut renderer = dpna::headless::HeadlessRenderer::new()
+        .context("no GPU adapter for the plot (headless rendering)")?;
+    let img = renderer.render(&data, &camera, &[], w, h)?;
+    dpna::headless::save_png(&img, path)?;
+    Ok(())
 }

@@ -113,11 +113,50 @@ pub struct BenchRow {
     pub time_per_displacement_us: f64,
 }
 
+/// Why runs failed BARN's criterion, by cause.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct FailureCounts {
+    /// Status `stuck` (no candidate had a finite F) and not within the goal distance.
+    pub stuck: usize,
+    /// Status `max_displacements`, not within the goal distance.
+    pub max_displacements: usize,
+    /// Reached, but touched an obstacle on the way (min clearance < 0).
+    pub collision: usize,
+    /// Anything else (reached, yet farther than the goal distance).
+    pub other: usize,
+}
+
+/// One planner's figures over every world of a `dpna bench` run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlannerSummary {
+    /// `dpna` or `dpna-ga`.
+    pub planner: &'static str,
+    /// Worlds run.
+    pub worlds: usize,
+    /// Runs meeting the criterion: final goal distance <= `success_goal_distance` and
+    /// min clearance >= 0.
+    pub successes: usize,
+    /// successes / worlds.
+    pub success_rate: f64,
+    /// Runs with min clearance < 0 (should be zero).
+    pub collisions: usize,
+    /// Mean tracked path length over the successes (null when none).
+    pub mean_path_length: Option<f64>,
+    /// Mean of the median planning times over the successes, ms (null when none).
+    pub mean_planning_time_ms: Option<f64>,
+    /// The criterion's goal distance, world units (1 m in BARN).
+    pub success_goal_distance: f64,
+    /// Failures by cause.
+    pub failures: FailureCounts,
+}
+
 /// `dpna bench --json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchReport {
     /// One row per world and planner.
     pub results: Vec<BenchRow>,
+    /// One summary per planner over all the rows.
+    pub summary: Vec<PlannerSummary>,
 }
 
 /// Median of `v` (0 when empty).
