@@ -1,5 +1,5 @@
-//! Criterion benchmarks: a whole plan per world (DPNA and DPNA-GA), and one displacement at
-//! K = 360, N = 1000.
+//! Criterion benchmarks: a whole plan per world (DPNA and DPNA-GA), one displacement at
+//! K = 360, N = 1000, and one displacement against N and K (`scaling`).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use dpna::planner::{PlanInput, PlannerKind, plan};
@@ -75,5 +75,48 @@ fn one_displacement(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, one_displacement, whole_plan);
+/// One displacement from S1's start against N (K = 360) and against K (N = 1000): the
+/// criterion counterpart of `dpna bench --sweep`.
+fn scaling(c: &mut Criterion) {
+    let base = load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml")).unwrap();
+    let sensors = SensorWorld::new(&base);
+    let here = glam::Vec2::new(10.0, 18.0);
+    let mut group = c.benchmark_group("scaling");
+    group.sample_size(20);
+    let mut run = |label: &str, value: usize, p: dpna::world::PlannerParams| {
+        let scan = sensors.scan(here, 0.5, 0.0, 0.0, p.rays(), p.max_range);
+        group.bench_with_input(BenchmarkId::new(label, value), &scan, |b, scan| {
+            b.iter(|| {
+                let input = PlanInput {
+                    index: 0,
+                    time: 0.0,
+                    heading: 0.5,
+                    goal: base.final_goal(),
+                    goal_index: 0,
+                    earlier_positions: &[],
+                    scan: scan.clone(),
+                };
+                black_box(plan(PlannerKind::Dpna, input, &p, &base.robot))
+            })
+        });
+    };
+    for n in [100, 1000, 10000] {
+        let p = dpna::world::PlannerParams {
+            candidates: n,
+            ..base.planner
+        };
+        run("n", n as usize, p);
+    }
+    for k in [36u32, 360, 3600] {
+        let p = dpna::world::PlannerParams {
+            sensors: 4,
+            rotations: k / 4,
+            ..base.planner
+        };
+        run("k", k as usize, p);
+    }
+    group.finish();
+}
+
+criterion_group!(benches, one_displacement, scaling, whole_plan);
 criterion_main!(benches);

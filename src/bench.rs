@@ -9,7 +9,7 @@
 //! whole [`crate::planner::plan`] (DPNA and DPNA-GA) on the same prepared scan.
 //!
 //! All timings are wall clock, taken sequentially in one process, after warm-up passes; each
-//! figure is the median over repeats of the mean over the probe positions.
+//! figure is the mean over the probe positions of the median over repeats at that position.
 
 #[cfg(feature = "render")]
 pub mod plot;
@@ -89,7 +89,7 @@ impl Default for SweepConfig {
             base_rays: 360,
             base_obstacles: 1000,
             world_size: 320.0,
-            positions: 8,
+            positions: 16,
             repeats: 5,
             warmup: 1,
             seed: 1,
@@ -254,11 +254,12 @@ fn measure_point(
     let offsets = sunflower(params.candidates as usize, params.search_radius);
     let r_pv = params.virtual_radius();
     let per = probes.len().max(1) as f64;
-    let mut samples: [Vec<f64>; 5] = Default::default();
+    // samples[piece][probe]: one time per timed pass, s.
+    let mut samples: Vec<[Vec<f64>; 5]> = vec![Default::default(); probes.len()];
     let mut l_total = 0.0;
     for pass in 0..cfg.warmup + cfg.repeats {
-        let mut sums = [0.0f64; 5];
-        for p in probes {
+        for (pi, p) in probes.iter().enumerate() {
+            let mut t_piece = [0.0f64; 5];
             let t = Instant::now();
             let scan = sensors.scan(
                 p.position,
@@ -268,7 +269,7 @@ fn measure_point(
                 params.rays(),
                 params.max_range,
             );
-            sums[0] += t.elapsed().as_secs_f64();
+            t_piece[0] = t.elapsed().as_secs_f64();
             let u_o: Vec<Vec2> = (0..scan.len())
                 .filter(|&k| scan.ranges[k] <= r_pv)
                 .map(|k| scan.dp_point(k))
@@ -286,7 +287,7 @@ fn measure_point(
                 &robot,
                 params.search_radius,
             );
-            sums[1] += t.elapsed().as_secs_f64();
+            t_piece[1] = t.elapsed().as_secs_f64();
             let t = Instant::now();
             let origin = e.origin();
             let mut best = f32::INFINITY;
@@ -298,7 +299,7 @@ fn measure_point(
                 }
             }
             black_box(best);
-            sums[2] += t.elapsed().as_secs_f64();
+            t_piece[2] = t.elapsed().as_secs_f64();
             for (slot, kind) in [(3, PlannerKind::Dpna), (4, PlannerKind::DpnaGa)] {
                 let input = PlanInput {
                     index: 0,
@@ -311,25 +312,24 @@ fn measure_point(
                 };
                 let t = Instant::now();
                 let d = planner::plan(kind, input, params, &robot);
-                sums[slot] += t.elapsed().as_secs_f64();
+                t_piece[slot] = t.elapsed().as_secs_f64();
                 black_box(d);
             }
-        }
-        if pass >= cfg.warmup {
-            for (s, v) in samples.iter_mut().zip(sums) {
-                s.push(v / per * 1e6);
+            if pass >= cfg.warmup {
+                for (s, v) in samples[pi].iter_mut().zip(t_piece) {
+                    s.push(v);
+                }
             }
         }
     }
-    let m = |v: &mut Vec<f64>| report::median(v);
-    [
-        l_total / per,
-        m(&mut samples[0]),
-        m(&mut samples[1]),
-        m(&mut samples[2]),
-        m(&mut samples[3]),
-        m(&mut samples[4]),
-    ]
+    // Per piece: the median over the repeats at each probe, then the mean over the probes, us.
+    let mut out = [l_total / per, 0.0, 0.0, 0.0, 0.0, 0.0];
+    for probe in &mut samples {
+        for (piece, v) in probe.iter_mut().enumerate() {
+            out[piece + 1] += report::median(v) * 1e6 / per;
+        }
+    }
+    out
 }
 
 /// Least-squares slope of log(y) against log(x) over the pairs with x, y > 0 (0 when fewer
@@ -369,7 +369,7 @@ fn slopes(points: &[SweepPoint]) -> Slopes {
 
 /// K as n*q: 4 sensors when 4 divides K, else one sensor with K positions.
 fn params_for(n: usize, k: usize) -> PlannerParams {
-    let (sensors, rotations) = if k % 4 == 0 { (4, k / 4) } else { (1, k) };
+    let (sensors, rotations) = if k.is_multiple_of(4) { (4, k / 4) } else { (1, k) };
     PlannerParams {
         candidates: n as u32,
         sensors: sensors as u32,

@@ -281,7 +281,10 @@ pub fn scaling_plot(report: &SweepReport, width: u32, height: u32) -> (DrawData,
     );
     let c = &report.config;
     let notes = [
-        format!("{} probe positions, {} repeats", c.positions, c.repeats),
+        format!(
+            "{} probe positions, median of {} passes",
+            c.positions, c.repeats
+        ),
         format!("(+{} warm-up), sequential", c.warmup),
         format!("world {0} x {0}, discs r = 0.2..0.6", c.world_size),
         "r_d = 4, d_max = 10, robot r = 2.75".to_owned(),
