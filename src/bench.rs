@@ -146,8 +146,11 @@ pub struct Sweep {
     pub symbol: &'static str,
     /// The points, sorted by value.
     pub points: Vec<SweepPoint>,
-    /// Log-log slopes over the points.
+    /// Log-log slopes over all the points.
     pub slopes: Slopes,
+    /// Log-log slopes over the upper half of the points (the asymptotic growth, once fixed
+    /// per-displacement costs no longer dominate).
+    pub tail_slopes: Slopes,
 }
 
 /// `dpna bench --sweep --json`.
@@ -369,7 +372,11 @@ fn slopes(points: &[SweepPoint]) -> Slopes {
 
 /// K as n*q: 4 sensors when 4 divides K, else one sensor with K positions.
 fn params_for(n: usize, k: usize) -> PlannerParams {
-    let (sensors, rotations) = if k.is_multiple_of(4) { (4, k / 4) } else { (1, k) };
+    let (sensors, rotations) = if k.is_multiple_of(4) {
+        (4, k / 4)
+    } else {
+        (1, k)
+    };
     PlannerParams {
         candidates: n as u32,
         sensors: sensors as u32,
@@ -433,6 +440,7 @@ pub fn run_sweeps(
             parameter,
             symbol: parameter.symbol(),
             slopes: slopes(&points),
+            tail_slopes: slopes(&points[points.len() / 2..]),
             points,
         });
     }
@@ -567,6 +575,8 @@ mod tests {
                     assert!(v.is_finite() && v >= 0.0, "{p:?}");
                 }
             }
+            let sl = s.tail_slopes;
+            assert!(sl.plan.is_finite());
             let sl = s.slopes;
             for v in [sl.scan, sl.safety, sl.evaluation, sl.plan, sl.plan_ga] {
                 assert!(v.is_finite());

@@ -317,6 +317,11 @@ fn print_sweeps(r: &dpna::bench::SweepReport) {
             "log-log slope vs {}: scan {:.2}, safety {:.2}, eval {:.2}, plan {:.2}, plan GA {:.2}",
             s.symbol, sl.scan, sl.safety, sl.evaluation, sl.plan, sl.plan_ga
         );
+        let sl = s.tail_slopes;
+        println!(
+            "  upper half of {}:      scan {:.2}, safety {:.2}, eval {:.2}, plan {:.2}, plan GA {:.2}",
+            s.symbol, sl.scan, sl.safety, sl.evaluation, sl.plan, sl.plan_ga
+        );
     }
 }
 

@@ -135,7 +135,7 @@ pub fn scaling_plot(report: &SweepReport, width: u32, height: u32) -> (DrawData,
 
     dd.label(
         LabelPos::Screen(Vec2::new((left + vp.x - legend_w) * 0.5, 14.0 * k)),
-        "DPNA planning time per displacement, log-log (medians of repeats)",
+        "Time per displacement against N, K and obstacle count, log-log (per probe median of repeats, mean over probes)",
         font * 1.3,
         INK,
         Anchor::CenterTop,
@@ -231,6 +231,19 @@ pub fn scaling_plot(report: &SweepReport, width: u32, height: u32) -> (DrawData,
             format!(
                 "log-log slope: plan {:.2}, eval {:.2}, safety {:.2}, scan {:.2}",
                 s.slopes.plan, s.slopes.evaluation, s.slopes.safety, s.slopes.scan
+            ),
+            font * 0.85,
+            INK,
+            Anchor::LeftTop,
+        );
+        dd.label(
+            LabelPos::Screen(Vec2::new(x0 + 8.0 * k, top + 8.0 * k + font * 1.2)),
+            format!(
+                "upper half: plan {:.2}, eval {:.2}, safety {:.2}, scan {:.2}",
+                s.tail_slopes.plan,
+                s.tail_slopes.evaluation,
+                s.tail_slopes.safety,
+                s.tail_slopes.scan
             ),
             font * 0.85,
             INK,
