@@ -150,7 +150,7 @@ fn check_run(world: &dpna::world::World, kind: PlannerKind) -> Result<(), TestCa
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 100_000, ..ProptestConfig::default() })]
 
     #[test]
     fn random_worlds_never_collide(

@@ -260,110 +260,92 @@ unsafe fn nearest_squared_avx2(xs: &[f32], ys: &[f32], p: Vec2) -> f32 {
 /// What the scan proves free: along each ray k, the segment up to s_k. Between two neighbouring
 /// rays (a wedge), an obstacle may reach nearer than either hit only with a corner poking in
 /// between them. So the free region is taken as the star of wedges, wedge k spanning rays k and
-/// k+1 out to `r_k = min(s_k, s_k+1)`, with the boundary pulled in by `2 r_k gamma`, which
-/// covers any corner of 53 degrees or more (a corner of angle theta between two rays at
-/// distance d sits at most `d gamma cot(theta/2)` nearer than the hits on its faces). A wedge
-/// whose far ray saw nothing is bounded at d_max: the robot's body stays inside what was seen.
+/// k+1 out to `r_k = min(s_k, s_k+1)`, with a corner allowance of `2 r_k gamma`, which covers
+/// any corner of 53 degrees or more (a corner of angle theta between two rays at distance d sits
+/// at most `d gamma cot(theta/2)` nearer than the hits on its faces). A wedge whose rays saw
+/// nothing is bounded at d_max: the robot's body stays inside what was seen.
 ///
-/// The boundary (each wedge's arc, and the radial steps between wedges of different radii) is
-/// sampled every `h = R/4` to `5h/4` of its length, each sample inflated by 0.65 h plus the corner
-/// allowance. The disc of radius `R + inflation + margin` must stay clear of every sample along
-/// the bin's centre ray; the margin is soft (never more than a quarter margin nearer than the
-/// robot already is), and a slack of `r_d sin(delta/2)` covers every direction inside a bin of
-/// width delta.
+/// The boundary of that star is made of arcs (each wedge at its radius) and radial steps (along
+/// ray k+1, between the radii of wedges k and k+1). The disc of radius
+/// `c = R + allowance + slack + margin` must stay clear of it; both pieces are handled exactly:
+/// inside an arc's angular span the first contact is at `r - c`; a radial step is a capsule of
+/// radius c around a segment pointing away from u_R, hit first by its side or its near end
+/// (its far end never comes first). The margin is soft (never more than a quarter margin nearer
+/// than the robot already is), and a slack of `r_d sin(delta/2)` covers every direction inside
+/// a bin of width delta.
 fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> SafetyTable {
     let k = scan.len();
     let bins = k.max(360);
     let delta = std::f32::consts::TAU / bins as f32;
     let slack = r_d * (delta * 0.5).sin();
     let mut free_len = vec![FREE; bins];
-    let h = (radius * 0.0625).max(1e-6);
-    let origin = scan.origin;
-    let reach = r_d + radius + margin + h + slack;
     let gamma = scan.gamma;
     let bin_dirs = crate::sensing::unit_circle(0.0, delta as f64, bins);
     let ray_dirs = scan.directions();
-
-    let mut constrain = |o: Vec2, inflation: f32| {
-        let w = o - origin;
-        let dist = w.length();
-        let hard = radius + inflation + slack;
+    // Required clearance for boundary at distance `dist` (soft margin, never more than we have).
+    let clearance = |dist: f32| {
+        let hard = radius + 2.0 * dist * gamma + slack;
         let soft = hard + margin;
-        if dist - hard > reach {
-            return;
+        (soft.min(dist - 0.25 * margin)).max(hard.min(dist))
+    };
+    // Bin index range (unwrapped) whose centres lie within [a, b] (radians, a <= b).
+    let bin_range = |a: f32, b: f32| ((a / delta).ceil() as i64, (b / delta).floor() as i64);
+    let wedge_radius = |w: usize| scan.ranges[w].min(scan.ranges[(w + 1) % k]);
+
+    for w in 0..k {
+        let r = wedge_radius(w);
+        let a0 = scan.theta0 + w as f32 * gamma;
+        // The arc: first contact at r - c for every bin inside the wedge's span.
+        let c = clearance(r);
+        let t_arc = (r - c).max(0.0);
+        if t_arc <= r_d {
+            let (first, last) = bin_range(a0, a0 + gamma);
+            for i in first..=last {
+                let b = i.rem_euclid(bins as i64) as usize;
+                free_len[b] = free_len[b].min(t_arc);
+            }
         }
-        let c = (soft.min(dist - 0.25 * margin)).max(hard.min(dist));
-        let beta = w.y.atan2(w.x);
-        let half_width = if dist > c {
-            (c / dist).asin()
+        // The radial step along ray w+1, from the nearer wedge radius to the farther.
+        let next = wedge_radius((w + 1) % k);
+        let lo = r.min(next);
+        let hi = r.max(next);
+        let c = clearance(lo);
+        if lo - c > r_d {
+            continue;
+        }
+        let u = ray_dirs[(w + 1) % k];
+        let half_width = if lo > c {
+            (c / lo).asin()
         } else {
             std::f32::consts::FRAC_PI_2
         };
+        let beta = a0 + gamma;
         let first = ((beta - half_width) / delta).floor() as i64;
         let last = ((beta + half_width) / delta).ceil() as i64;
         for i in first..=last {
             let b = i.rem_euclid(bins as i64) as usize;
-            let u = bin_dirs[b];
-            let along = w.dot(u);
-            if along <= 0.0 {
+            let v = bin_dirs[b];
+            let cos = v.dot(u);
+            if cos <= 0.0 {
                 continue;
             }
-            let perp = w.perp_dot(u).abs();
-            if perp >= c {
-                continue;
+            let sin = v.perp_dot(u).abs();
+            // Near end: the circle of radius c around lo*u.
+            let perp0 = lo * sin;
+            let mut t0 = FREE;
+            if perp0 < c {
+                t0 = (lo * cos - (c * c - perp0 * perp0).sqrt()).max(0.0);
             }
-            let t0 = if dist > c {
-                (along - (c * c - perp * perp).sqrt()).max(0.0)
-            } else {
-                0.0
-            };
+            // Side: distance t*sin = c while the projection t*cos lies within [lo, hi].
+            if sin > 0.0 {
+                let t_side = c / sin;
+                let along = t_side * cos;
+                if along >= lo && along <= hi {
+                    t0 = t0.min(t_side);
+                }
+            }
             if t0 < free_len[b] {
                 free_len[b] = t0;
-            }
-        }
-    };
-
-    // Walk the boundary (each wedge's arc, then the radial step to the next wedge) and drop
-    // a sample every h of path length; every boundary point is then within h/2 of a sample.
-    let wedge_radius = |w: usize| scan.ranges[w].min(scan.ranges[(w + 1) % k]);
-    let mut since_last = h;
-    let mut emit = |p: Vec2, piece_len: f32, constrain: &mut dyn FnMut(Vec2, f32)| {
-        since_last += piece_len;
-        if since_last >= h {
-            since_last = 0.0;
-            let d = (p - origin).length();
-            constrain(p, 0.65 * h + 2.0 * d * gamma);
-        }
-    };
-    for w in 0..k {
-        let r = wedge_radius(w);
-        let (d0, d1) = (ray_dirs[w], ray_dirs[(w + 1) % k]);
-        let near = r - radius - 2.0 * r * gamma <= reach + h;
-        let arc_pieces = if near {
-            (r * gamma / h * 4.0).ceil().max(1.0) as usize
-        } else {
-            1
-        };
-        for s in 0..arc_pieces {
-            let f = (s as f32 + 0.5) / arc_pieces as f32;
-            emit(
-                origin + d0.lerp(d1, f).normalize_or_zero() * r,
-                r * gamma / arc_pieces as f32,
-                &mut constrain,
-            );
-        }
-        let next = wedge_radius((w + 1) % k);
-        let (lo, hi) = (r.min(next), r.max(next).min(reach + radius + h));
-        if hi > lo {
-            let dir = d1;
-            let pieces = ((hi - lo) / h * 4.0).ceil().max(1.0) as usize;
-            let spacing = (hi - lo) / pieces as f32;
-            for s in 1..=pieces {
-                emit(
-                    origin + dir * (lo + spacing * s as f32),
-                    spacing,
-                    &mut constrain,
-                );
             }
         }
     }
