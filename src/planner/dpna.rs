@@ -11,41 +11,41 @@ use glam::Vec2;
 const GOLDEN_ANGLE: f32 = 2.399_963_2;
 
 /// N candidate offsets from u_R in the disk of radius `r_d` (eq. 8), in polar form
-/// `(rho, phi, unit direction of phi)` (world angle).
+/// `(rho, phi, unit direction of phi)` (world angle), generated lazily.
 ///
 /// Sunflower: point j at radius r_d sqrt((j + 0.5)/N), angle j*golden + rotation, where the
 /// rotation depends on the seed and m (so successive displacements sample different angles).
 /// Uniform: seeded uniform points in the disk.
-pub fn sample_disk(n: usize, r_d: f32, params: &PlannerParams, m: usize) -> Vec<(f32, f32, Vec2)> {
+pub fn sample_disk(
+    n: usize,
+    r_d: f32,
+    params: &PlannerParams,
+    m: usize,
+) -> impl Iterator<Item = (f32, f32, Vec2)> {
     let mut rng = Rng::new(params.seed, m as u64 + 1);
-    match params.sampler {
-        Sampler::Sunflower => {
-            let rotation = rng.next_f32() as f64 * std::f64::consts::TAU;
-            let dirs = crate::sensing::unit_circle(rotation, GOLDEN_ANGLE as f64, n);
-            let mut angle = rotation;
-            dirs.into_iter()
-                .enumerate()
-                .map(|(j, dir)| {
-                    let r = r_d * ((j as f32 + 0.5) / n as f32).sqrt();
-                    let a = angle as f32;
-                    // Step by the golden angle, wrapped by subtraction (f64: exact enough for
-                    // any N, and no fmod).
-                    angle += GOLDEN_ANGLE as f64;
-                    if angle >= std::f64::consts::TAU {
-                        angle -= std::f64::consts::TAU;
-                    }
-                    (r, a, dir)
-                })
-                .collect()
+    let sunflower = params.sampler == Sampler::Sunflower;
+    let rotation = rng.next_f32() as f64 * std::f64::consts::TAU;
+    let (step_sin, step_cos) = (GOLDEN_ANGLE as f64).sin_cos();
+    let (mut y, mut x) = rotation.sin_cos();
+    let mut angle = rotation;
+    (0..n).map(move |j| {
+        if sunflower {
+            let r = r_d * ((j as f32 + 0.5) / n as f32).sqrt();
+            let sample = (r, angle as f32, Vec2::new(x as f32, y as f32));
+            // Step by the golden angle: the direction by an exact rotation in f64, the angle
+            // wrapped by subtraction (no trigonometry or fmod per point).
+            (x, y) = (x * step_cos - y * step_sin, x * step_sin + y * step_cos);
+            angle += GOLDEN_ANGLE as f64;
+            if angle >= std::f64::consts::TAU {
+                angle -= std::f64::consts::TAU;
+            }
+            sample
+        } else {
+            let r = r_d * rng.next_f32().sqrt();
+            let a = rng.next_f32() * std::f32::consts::TAU;
+            (r, a, Vec2::new(a.cos(), a.sin()))
         }
-        Sampler::Uniform => (0..n)
-            .map(|_| {
-                let r = r_d * rng.next_f32().sqrt();
-                let a = rng.next_f32() * std::f32::consts::TAU;
-                (r, a, Vec2::new(a.cos(), a.sin()))
-            })
-            .collect(),
-    }
+    })
 }
 
 /// Evaluates the N samples (plus the goal when it lies within r_d) and returns them with the
@@ -57,16 +57,16 @@ pub fn choose(
     m: usize,
 ) -> (Vec<Candidate>, Option<usize>) {
     let origin = e.origin();
-    let mut candidates: Vec<Candidate> = sample_disk(n, e.search_radius(), params, m)
-        .into_iter()
-        .map(|(rho, phi, dir)| {
+    let mut candidates: Vec<Candidate> = Vec::with_capacity(n + 1);
+    candidates.extend(
+        sample_disk(n, e.search_radius(), params, m).map(|(rho, phi, dir)| {
             let point = origin + dir * rho;
             Candidate {
                 point,
                 terms: e.evaluate_polar(point, rho, phi),
             }
-        })
-        .collect();
+        }),
+    );
     if (e.goal() - origin).length() <= e.search_radius() {
         candidates.push(Candidate {
             point: e.goal(),
@@ -98,7 +98,7 @@ mod tests {
         let p = PlannerParams::default();
         for sampler in [Sampler::Sunflower, Sampler::Uniform] {
             let params = PlannerParams { sampler, ..p };
-            let s = sample_disk(500, 2.0, &params, 3);
+            let s: Vec<_> = sample_disk(500, 2.0, &params, 3).collect();
             assert_eq!(s.len(), 500);
             assert!(s.iter().all(|(r, _, _)| *r <= 2.0 + 1e-5));
             assert!(
@@ -110,7 +110,8 @@ mod tests {
                 far > 100 && far < 250,
                 "about 44% of the area is beyond 1.5: {far}"
             );
-            assert_eq!(s, sample_disk(500, 2.0, &params, 3), "seeded");
+            let again: Vec<_> = sample_disk(500, 2.0, &params, 3).collect();
+            assert_eq!(s, again, "seeded");
         }
     }
 }

@@ -81,7 +81,8 @@ pub struct Evaluator {
     obstacle_x: Vec<f32>,
     obstacle_y: Vec<f32>,
     near_earlier: Vec<Vec2>,
-    scan: Scan,
+    theta0: f32,
+    gamma: f32,
     dp: Vec<Vec2>,
     safety: SafetyTable,
 }
@@ -115,8 +116,9 @@ impl Evaluator {
             obstacle_y: u_o.iter().map(|p| p.y).collect(),
             near_earlier,
             dp: scan.dp_points(),
+            theta0: scan.theta0,
+            gamma: scan.gamma,
             safety: build_safety_table(scan, robot.radius, params.margin(robot.radius), r_d),
-            scan: scan.clone(),
         }
     }
 
@@ -155,8 +157,8 @@ impl Evaluator {
 
     fn inside_dp(&self, d: Vec2, phi: f32) -> bool {
         let k = self.dp.len();
-        let rel = crate::geom::wrap_2pi(phi - self.scan.theta0);
-        let k0 = ((rel / self.scan.gamma) as usize).min(k - 1);
+        let rel = crate::geom::wrap_2pi(phi - self.theta0);
+        let k0 = ((rel / self.gamma) as usize).min(k - 1);
         let a = self.dp[k0] - self.origin;
         let b = self.dp[(k0 + 1) % k] - self.origin;
         let edge = b - a;
@@ -314,11 +316,20 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
             continue;
         }
         let u = ray_dirs[(w + 1) % k];
-        let half_width = if lo > c {
+        let mut half_width = if lo > c {
             (c / lo).asin()
         } else {
             std::f32::consts::FRAC_PI_2
         };
+        if lo > c && (lo * lo - c * c).sqrt() > r_d {
+            // The tangent point lies beyond r_d: only directions whose first r_d of travel end
+            // within c of the near end can matter.
+            let cos_min = (lo * lo + r_d * r_d - c * c) / (2.0 * lo * r_d);
+            if cos_min >= 1.0 {
+                continue;
+            }
+            half_width = half_width.min(cos_min.max(-1.0).acos());
+        }
         let beta = a0 + gamma;
         let first = ((beta - half_width) / delta).floor() as i64;
         let last = ((beta + half_width) / delta).ceil() as i64;
