@@ -5,6 +5,8 @@
 //! The core (world, sensing, planner, control, sim, metrics, report) has no GUI or GPU
 //! dependency and builds for `wasm32-unknown-unknown`.
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod control;
 #[cfg(all(feature = "render", not(target_arch = "wasm32")))]
 pub mod export;

@@ -1,7 +1,7 @@
 //! The `dpna` command line (DESIGN.md section 3). Argument handling only: the work is in the
 //! library.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use dpna::planner::PlannerKind;
 use dpna::world::{World, WorldError, load_world};
@@ -163,12 +163,28 @@ fn main() -> ExitCode {
     }
 }
 
+#[cfg(feature = "gui")]
+fn open_gui(world: Option<PathBuf>) -> Result<ExitCode> {
+    let opened = match world {
+        Some(p) => Some((load_world(&p)?, p)),
+        None => None,
+    };
+    dpna::app::run_native(opened).map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(not(feature = "gui"))]
+fn open_gui(world: Option<PathBuf>) -> Result<ExitCode> {
+    let _ = world;
+    anyhow::bail!(
+        "this build has no GUI (feature `gui` off): use `dpna plan WORLD` (see README.md)"
+    );
+}
+
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        None | Some(Command::Gui { .. }) => {
-            let _ = cli.world;
-            bail!("this build has no GUI yet: use `dpna plan WORLD` (see README.md)");
-        }
+        None => open_gui(cli.world),
+        Some(Command::Gui { world }) => open_gui(world.or(cli.world)),
         Some(Command::Plan {
             world,
             planner,

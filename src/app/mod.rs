@@ -1,0 +1,1038 @@
+//! The interactive desktop application (feature `gui`): a world view drawn by the shared
+//! [`crate::render::Renderer`] inside an egui paint callback, a timeline over the run, an
+//! inspector of the displacement on screen, the parameters, editing tools with undo, files,
+//! plots and a teaching panel.
+//!
+//! Frames: the world is y up in world units; the view's [`Camera2D`] maps it to physical
+//! pixels (y down) of the view rectangle; egui points are pixels / `pixels_per_point`.
+//!
+//! Stepping through a run is indexing into the [`Run`]: any edit replans at once with
+//! [`simulate`] (milliseconds for the paper's worlds).
+
+mod files;
+mod panels;
+mod plots;
+mod teach;
+mod view;
+
+use std::path::PathBuf;
+
+use glam::Vec2;
+
+use crate::planner::PlannerKind;
+use crate::render::Camera2D;
+use crate::render::scene::{Frame, Layer, Layers};
+use crate::sim::{Run, replan_from, simulate};
+use crate::world::{World, WorldError, parse_world, world_to_toml};
+
+pub use files::recovery_path;
+
+/// The built-in default world (the paper's S1).
+pub const DEFAULT_WORLD: &str = include_str!("../../worlds/s1.toml");
+
+/// The application id used for eframe's storage directory.
+pub const APP_ID: &str = "dpna";
+
+/// Editing and navigation tools of the world view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Tool {
+    /// Click an obstacle or a candidate to select it.
+    Select,
+    /// Drag to pan the view.
+    Pan,
+    /// Drag a rectangle obstacle.
+    Rect,
+    /// Drag a circle obstacle from its centre.
+    Circle,
+    /// Click the corners of a polygon obstacle; Enter or double-click closes it.
+    Polygon,
+    /// Click or drag to place the start.
+    Start,
+    /// Click or drag to place the (final) goal.
+    Goal,
+}
+
+impl Tool {
+    /// Every tool, in toolbar order.
+    pub const ALL: [Tool; 7] = [
+        Tool::Select,
+        Tool::Pan,
+        Tool::Rect,
+        Tool::Circle,
+        Tool::Polygon,
+        Tool::Start,
+        Tool::Goal,
+    ];
+
+    /// Label shown in the toolbar.
+    pub fn label(self) -> &'static str {
+        match self {
+            Tool::Select => "Select",
+            Tool::Pan => "Pan",
+            Tool::Rect => "Rect",
+            Tool::Circle => "Circle",
+            Tool::Polygon => "Polygon",
+            Tool::Start => "Start",
+            Tool::Goal => "Goal",
+        }
+    }
+
+    /// Keyboard shortcut of the tool.
+    pub fn key(self) -> egui::Key {
+        match self {
+            Tool::Select => egui::Key::S,
+            Tool::Pan => egui::Key::H,
+            Tool::Rect => egui::Key::R,
+            Tool::Circle => egui::Key::C,
+            Tool::Polygon => egui::Key::P,
+            Tool::Start => egui::Key::B,
+            Tool::Goal => egui::Key::G,
+        }
+    }
+}
+
+/// Which panel the right-hand column shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum SideTab {
+    /// Figures of the displacement and the candidate table.
+    Inspector,
+    /// Planner, controller and robot parameters.
+    Parameters,
+    /// Plain-language explanation with the paper's equations.
+    Teach,
+}
+
+/// What the view shows: one displacement's planning, or the tracked motion at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ViewFrame {
+    /// Displacement m at its scan.
+    Displacement,
+    /// The motion at the timeline's time.
+    Time,
+}
+
+/// An action that would lose unsaved changes and waits for the user's answer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pending {
+    /// Start a new, empty world.
+    New,
+    /// Open this file.
+    Open(PathBuf),
+    /// Show the open-path dialog.
+    OpenDialog,
+    /// Close the window.
+    Quit,
+}
+
+/// What is kept between sessions with eframe's storage.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Persisted {
+    /// Names of the layers switched on.
+    pub layers: Vec<String>,
+    /// The world file last opened or saved.
+    pub last_path: Option<PathBuf>,
+    /// The planner in use.
+    pub planner: String,
+    /// Playback speed (simulated seconds per second).
+    pub speed: f32,
+    /// Right-hand panel tab.
+    pub tab: SideTab,
+    /// Whether the plots panel is shown.
+    pub show_plots: bool,
+    /// Tool in use.
+    pub tool: Tool,
+}
+
+impl Default for Persisted {
+    fn default() -> Self {
+        Self {
+            layers: layer_names(Layers::displacement_default()),
+            last_path: None,
+            planner: PlannerKind::Dpna.name().to_owned(),
+            speed: 1.0,
+            tab: SideTab::Inspector,
+            show_plots: true,
+            tool: Tool::Select,
+        }
+    }
+}
+
+fn layer_names(layers: Layers) -> Vec<String> {
+    Layer::ALL
+        .iter()
+        .filter(|l| layers.has(**l))
+        .map(|l| l.name().to_owned())
+        .collect()
+}
+
+fn layers_from_names(names: &[String]) -> Layers {
+    Layer::ALL
+        .iter()
+        .filter(|l| names.iter().any(|n| n == l.name()))
+        .fold(Layers::NONE, |s, l| s.with(*l))
+}
+
+/// An in-progress mouse gesture in the view.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Gesture {
+    /// Dragging out a rectangle or circle from the first world point to the second.
+    Shape(Vec2, Vec2),
+    /// Dragging the start.
+    Start,
+    /// Dragging the goal.
+    Goal,
+}
+
+/// The whole application state. Build it with [`DpnaApp::new`]; draw it with
+/// [`DpnaApp::show`] (what [`eframe::App::ui`] calls, and what tests drive).
+pub struct DpnaApp {
+    /// The world being edited and simulated.
+    pub world: World,
+    /// The file it came from or was last saved to.
+    pub path: Option<PathBuf>,
+    /// Unsaved changes exist.
+    pub dirty: bool,
+    /// Planner in use.
+    pub planner: PlannerKind,
+    /// The current run of `world` with `planner`.
+    pub run: Run,
+    /// Layers drawn in the view.
+    pub layers: Layers,
+    /// Displacement index on screen.
+    pub displacement: usize,
+    /// Time on the timeline, s.
+    pub time: f64,
+    /// Displacement or motion frame.
+    pub frame: ViewFrame,
+    /// Playing the motion.
+    pub playing: bool,
+    /// Playback speed.
+    pub speed: f32,
+    /// Active tool.
+    pub tool: Tool,
+    /// Selected static obstacle.
+    pub selected_obstacle: Option<usize>,
+    /// Selected candidate of the displacement on screen.
+    pub selected_candidate: Option<usize>,
+    /// Candidate under the cursor.
+    pub hovered_candidate: Option<usize>,
+    /// World snapshots before each edit.
+    pub undo: Vec<World>,
+    /// World snapshots undone.
+    pub redo: Vec<World>,
+    /// Last rejected edit or failed file operation, shown in red.
+    pub error: Option<String>,
+    /// Last informational message.
+    pub info: Option<String>,
+    /// Right-hand panel tab.
+    pub tab: SideTab,
+    /// Plots panel shown.
+    pub show_plots: bool,
+    /// Shortcut overlay shown.
+    pub show_help: bool,
+    /// Candidate table sort column and direction (ascending).
+    pub sort: (usize, bool),
+    /// Action waiting for the save/discard answer.
+    pub pending: Option<Pending>,
+    /// Text of the open/save path dialog, when shown, and whether it saves.
+    pub path_dialog: Option<(String, bool)>,
+    /// A recovered world offered at start.
+    pub recovery_offer: Option<World>,
+    /// Where the autosave goes (None: no autosave).
+    pub recovery_file: Option<PathBuf>,
+    /// The view's rectangle in egui points, as last drawn.
+    pub view_rect: Option<egui::Rect>,
+    pub(crate) camera: Option<Camera2D>,
+    pub(crate) fit_request: bool,
+    pub(crate) gesture: Option<Gesture>,
+    pub(crate) polygon: Vec<Vec2>,
+    pub(crate) coalesce: Option<&'static str>,
+    pub(crate) last_autosave: f64,
+    pub(crate) allow_close: bool,
+    pub(crate) cursor_world: Option<Vec2>,
+}
+
+impl DpnaApp {
+    /// A new application on `world` (loaded from `path`, if any). `recovery_file` is where
+    /// unsaved work is autosaved; an existing readable one there is offered back.
+    pub fn new(world: World, path: Option<PathBuf>, recovery_file: Option<PathBuf>) -> Self {
+        let planner = PlannerKind::Dpna;
+        let run = simulate(&world, planner);
+        let recovery_offer = recovery_file
+            .as_ref()
+            .and_then(|p| std::fs::read_to_string(p).ok())
+            .and_then(|t| parse_world(&t, "recovery").ok());
+        let mut app = Self {
+            world,
+            path,
+            dirty: false,
+            planner,
+            run,
+            layers: Layers::displacement_default(),
+            displacement: 0,
+            time: 0.0,
+            frame: ViewFrame::Displacement,
+            playing: false,
+            speed: 1.0,
+            tool: Tool::Select,
+            selected_obstacle: None,
+            selected_candidate: None,
+            hovered_candidate: None,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            error: None,
+            info: None,
+            tab: SideTab::Inspector,
+            show_plots: true,
+            show_help: false,
+            sort: (0, true),
+            pending: None,
+            path_dialog: None,
+            recovery_offer,
+            recovery_file,
+            view_rect: None,
+            camera: None,
+            fit_request: true,
+            gesture: None,
+            polygon: Vec::new(),
+            coalesce: None,
+            last_autosave: 0.0,
+            allow_close: false,
+            cursor_world: None,
+        };
+        app.clamp_timeline();
+        app
+    }
+
+    /// Where world point `w` is on screen (egui points), once the view has been drawn.
+    pub fn world_to_screen(&self, ctx: &egui::Context, w: Vec2) -> Option<egui::Pos2> {
+        let rect = self.view_rect?;
+        let s = self.camera?.world_to_screen(w) / ctx.pixels_per_point();
+        Some(rect.min + egui::vec2(s.x, s.y))
+    }
+
+    /// Saves the world to `path` (atomically) and makes it the current file.
+    pub fn save_to(&mut self, path: PathBuf) {
+        files::save_to(self, path);
+    }
+
+    /// Opens the world file `path` without asking (errors are shown in the status bar).
+    pub fn open_path(&mut self, path: PathBuf) {
+        files::open(self, path);
+    }
+
+    /// The built-in S1 world.
+    pub fn default_world() -> World {
+        parse_world(DEFAULT_WORLD, "worlds/s1.toml").expect("the built-in world is valid")
+    }
+
+    /// Applies what was persisted last time.
+    pub fn restore(&mut self, p: &Persisted) {
+        self.layers = layers_from_names(&p.layers);
+        if let Some(k) = PlannerKind::parse(&p.planner)
+            && k != self.planner
+        {
+            self.planner = k;
+            self.replan();
+        }
+        self.speed = p.speed.clamp(0.1, 20.0);
+        self.tab = p.tab;
+        self.show_plots = p.show_plots;
+        self.tool = p.tool;
+    }
+
+    /// What to persist.
+    pub fn persisted(&self) -> Persisted {
+        Persisted {
+            layers: layer_names(self.layers),
+            last_path: self.path.clone(),
+            planner: self.planner.name().to_owned(),
+            speed: self.speed,
+            tab: self.tab,
+            show_plots: self.show_plots,
+            tool: self.tool,
+        }
+    }
+
+    /// Re-runs the planner on the current world.
+    pub fn replan(&mut self) {
+        self.run = simulate(&self.world, self.planner);
+        self.clamp_timeline();
+    }
+
+    fn clamp_timeline(&mut self) {
+        let n = self.run.displacements.len();
+        self.displacement = self.displacement.min(n.saturating_sub(1));
+        self.time = self.time.clamp(0.0, self.run.duration());
+        if let Some(c) = self.selected_candidate
+            && self
+                .run
+                .displacements
+                .get(self.displacement)
+                .is_none_or(|d| c >= d.candidates.len())
+        {
+            self.selected_candidate = None;
+        }
+        if self
+            .selected_obstacle
+            .is_some_and(|i| i >= self.world.obstacles.len())
+        {
+            self.selected_obstacle = None;
+        }
+    }
+
+    /// The frame the view draws.
+    pub fn scene_frame(&self) -> Frame {
+        match self.frame {
+            ViewFrame::Displacement => Frame::Displacement(self.displacement),
+            ViewFrame::Time => Frame::Time(self.time),
+        }
+    }
+
+    /// Checks `world` by writing it as TOML and parsing it back (the rules of a world file).
+    pub fn validate(world: &World) -> Result<World, WorldError> {
+        parse_world(&world_to_toml(world), "edit")
+    }
+
+    /// Applies an edit: validated, recorded for undo (consecutive edits with the same
+    /// `coalesce` key, e.g. one drag, make one undo step), then replanned. An invalid edit
+    /// leaves the world as it was and shows why.
+    pub fn apply_edit(&mut self, new: World, coalesce: Option<&'static str>) -> bool {
+        match Self::validate(&new) {
+            Ok(w) => {
+                if w == self.world {
+                    return true;
+                }
+                if coalesce.is_none() || coalesce != self.coalesce {
+                    self.undo.push(self.world.clone());
+                    if self.undo.len() > 200 {
+                        self.undo.remove(0);
+                    }
+                }
+                self.coalesce = coalesce;
+                self.redo.clear();
+                self.world = w;
+                self.dirty = true;
+                self.error = None;
+                self.replan();
+                true
+            }
+            Err(e) => {
+                self.error = Some(format!("edit rejected: {}", e.message));
+                false
+            }
+        }
+    }
+
+    /// Ends the current coalesced edit (e.g. the mouse was released).
+    pub fn end_edit(&mut self) {
+        self.coalesce = None;
+    }
+
+    /// Undoes the last edit.
+    pub fn undo(&mut self) {
+        if let Some(w) = self.undo.pop() {
+            self.redo.push(std::mem::replace(&mut self.world, w));
+            self.after_history();
+        }
+    }
+
+    /// Redoes the last undone edit.
+    pub fn redo(&mut self) {
+        if let Some(w) = self.redo.pop() {
+            self.undo.push(std::mem::replace(&mut self.world, w));
+            self.after_history();
+        }
+    }
+
+    fn after_history(&mut self) {
+        self.coalesce = None;
+        self.dirty = true;
+        self.error = None;
+        self.replan();
+    }
+
+    /// Moves the final goal to `p`. While the motion plays, the robot replans from where it
+    /// is now ([`replan_from`]); otherwise the whole run is replanned.
+    pub fn move_goal(&mut self, p: Vec2) {
+        let mut w = self.world.clone();
+        if let Some(g) = w.goals.last_mut() {
+            *g = p;
+        }
+        if self.playing && self.frame == ViewFrame::Time && self.time > 0.0 {
+            match Self::validate(&w) {
+                Ok(w) => {
+                    if self.coalesce != Some("goal") {
+                        self.undo.push(self.world.clone());
+                    }
+                    self.coalesce = Some("goal");
+                    self.redo.clear();
+                    let goals = w.goals.clone();
+                    self.world = w;
+                    self.dirty = true;
+                    self.error = None;
+                    self.run = replan_from(&self.run, self.time, goals).run();
+                    self.clamp_timeline();
+                }
+                Err(e) => self.error = Some(format!("edit rejected: {}", e.message)),
+            }
+        } else {
+            self.apply_edit(w, Some("goal"));
+        }
+    }
+
+    /// Shows displacement `m` (clamped).
+    pub fn go_to_displacement(&mut self, m: usize) {
+        let n = self.run.displacements.len();
+        self.displacement = m.min(n.saturating_sub(1));
+        self.frame = ViewFrame::Displacement;
+        self.playing = false;
+        self.selected_candidate = None;
+        if let Some(d) = self.run.displacements.get(self.displacement) {
+            self.time = d.time;
+        }
+    }
+
+    /// Starts or pauses the motion.
+    pub fn toggle_play(&mut self) {
+        self.playing = !self.playing;
+        if self.playing {
+            if self.frame == ViewFrame::Displacement
+                && let Some(d) = self.run.displacements.get(self.displacement)
+            {
+                self.time = d.time;
+            }
+            if self.time >= self.run.duration() {
+                self.time = 0.0;
+            }
+            self.frame = ViewFrame::Time;
+        }
+    }
+
+    /// Advances the playback clock by `dt` seconds of wall time.
+    pub fn advance(&mut self, dt: f64) {
+        if !self.playing {
+            return;
+        }
+        self.time += dt * self.speed as f64;
+        if self.time >= self.run.duration() {
+            self.time = self.run.duration();
+            self.playing = false;
+        }
+        self.sync_displacement_to_time();
+    }
+
+    /// Makes the displacement index follow the timeline's time.
+    pub fn sync_displacement_to_time(&mut self) {
+        let i = self.run.sample_index_at(self.time);
+        if let Some(s) = self.run.trajectory.get(i) {
+            let n = self.run.displacements.len();
+            self.displacement = (s.displacement as usize).min(n.saturating_sub(1));
+        }
+    }
+
+    /// Selects a planner and replans.
+    pub fn set_planner(&mut self, k: PlannerKind) {
+        if k != self.planner {
+            self.planner = k;
+            self.replan();
+        }
+    }
+
+    /// Removes the selected obstacle.
+    pub fn delete_selected(&mut self) {
+        if let Some(i) = self.selected_obstacle
+            && i < self.world.obstacles.len()
+        {
+            let mut w = self.world.clone();
+            w.obstacles.remove(i);
+            if self.apply_edit(w, None) {
+                self.selected_obstacle = None;
+            }
+        }
+    }
+
+    /// Draws the whole application into `ui` (the window's root).
+    pub fn show(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        self.handle_keys(&ctx);
+        if self.playing {
+            let dt = ctx.input(|i| i.stable_dt).min(0.1) as f64;
+            self.advance(dt);
+            ctx.request_repaint();
+        }
+        self.handle_dropped_files(&ctx);
+        self.autosave(&ctx);
+        self.handle_close(&ctx);
+
+        self.menu_bar(ui);
+        self.status_bar(ui);
+        self.timeline(ui);
+        if self.show_plots {
+            egui::Panel::bottom("plots")
+                .resizable(true)
+                .default_size(190.0)
+                .min_size(120.0)
+                .show(ui, |ui| plots::plots(self, ui));
+        }
+        egui::Panel::left("tools")
+            .resizable(true)
+            .default_size(170.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| panels::tools_panel(self, ui));
+            });
+        egui::Panel::right("side")
+            .resizable(true)
+            .default_size(360.0)
+            .min_size(280.0)
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.selectable_value(&mut self.tab, SideTab::Inspector, "Inspector");
+                    ui.selectable_value(&mut self.tab, SideTab::Parameters, "Parameters");
+                    ui.selectable_value(&mut self.tab, SideTab::Teach, "Teach");
+                });
+                ui.separator();
+                egui::ScrollArea::vertical().show(ui, |ui| match self.tab {
+                    SideTab::Inspector => panels::inspector(self, ui),
+                    SideTab::Parameters => panels::parameters(self, ui),
+                    SideTab::Teach => teach::teach(self, ui),
+                });
+            });
+        egui::CentralPanel::no_frame().show(ui, |ui| view::world_view(self, ui));
+
+        files::dialogs(self, &ctx);
+        if self.show_help {
+            panels::help_overlay(self, &ctx);
+        }
+    }
+
+    fn handle_keys(&mut self, ctx: &egui::Context) {
+        use egui::{Key, Modifiers};
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let cmd = Modifiers::COMMAND;
+        let cmd_shift = Modifiers::COMMAND | Modifiers::SHIFT;
+        let mut actions = Vec::new();
+        ctx.input_mut(|i| {
+            for (m, k, a) in [
+                (cmd_shift, Key::Z, "redo"),
+                (cmd, Key::Z, "undo"),
+                (cmd, Key::Y, "redo"),
+                (cmd_shift, Key::S, "save-as"),
+                (cmd, Key::S, "save"),
+                (cmd, Key::O, "open"),
+                (cmd, Key::N, "new"),
+                (Modifiers::NONE, Key::ArrowLeft, "prev"),
+                (Modifiers::NONE, Key::ArrowRight, "next"),
+                (Modifiers::NONE, Key::Home, "first"),
+                (Modifiers::NONE, Key::End, "last"),
+                (Modifiers::NONE, Key::Space, "play"),
+                (Modifiers::NONE, Key::F, "fit"),
+                (Modifiers::NONE, Key::Delete, "delete"),
+                (Modifiers::NONE, Key::Backspace, "delete"),
+                (Modifiers::NONE, Key::Enter, "close-polygon"),
+                (Modifiers::NONE, Key::Escape, "escape"),
+                (Modifiers::NONE, Key::F1, "help"),
+                (Modifiers::SHIFT, Key::Questionmark, "help"),
+                (Modifiers::NONE, Key::Questionmark, "help"),
+                (Modifiers::NONE, Key::L, "plots"),
+                (Modifiers::NONE, Key::D, "planner"),
+            ] {
+                if i.consume_key(m, k) {
+                    actions.push(a);
+                }
+            }
+            for t in Tool::ALL {
+                if i.consume_key(Modifiers::NONE, t.key()) {
+                    self.tool = t;
+                    self.polygon.clear();
+                }
+            }
+        });
+        for a in actions {
+            match a {
+                "undo" => self.undo(),
+                "redo" => self.redo(),
+                "save" => files::save(self),
+                "save-as" => self.path_dialog = Some((self.default_path_text(), true)),
+                "open" => self.request(Pending::OpenDialog),
+                "new" => self.request(Pending::New),
+                "prev" => self.go_to_displacement(self.displacement.saturating_sub(1)),
+                "next" => self.go_to_displacement(self.displacement + 1),
+                "first" => self.go_to_displacement(0),
+                "last" => self.go_to_displacement(usize::MAX),
+                "play" => self.toggle_play(),
+                "fit" => self.fit_request = true,
+                "delete" => self.delete_selected(),
+                "close-polygon" => view::close_polygon(self),
+                "escape" => {
+                    self.polygon.clear();
+                    self.gesture = None;
+                    self.show_help = false;
+                    self.selected_obstacle = None;
+                    self.selected_candidate = None;
+                }
+                "help" => self.show_help = !self.show_help,
+                "plots" => self.show_plots = !self.show_plots,
+                "planner" => self.set_planner(match self.planner {
+                    PlannerKind::Dpna => PlannerKind::DpnaGa,
+                    PlannerKind::DpnaGa => PlannerKind::Dpna,
+                }),
+                _ => {}
+            }
+        }
+    }
+
+    pub(crate) fn default_path_text(&self) -> String {
+        self.path
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "world.toml".to_owned())
+    }
+
+    /// Runs `action` now, or asks first when there are unsaved changes.
+    pub fn request(&mut self, action: Pending) {
+        if self.dirty && action != Pending::OpenDialog {
+            self.pending = Some(action);
+        } else {
+            self.perform(action);
+        }
+    }
+
+    /// Runs `action` without asking.
+    pub fn perform(&mut self, action: Pending) {
+        match action {
+            Pending::New => {
+                let mut w = Self::default_world();
+                w.name = "untitled".into();
+                w.description = None;
+                w.obstacles.clear();
+                w.moving_obstacles.clear();
+                self.load(w, None);
+            }
+            Pending::Open(p) => files::open(self, p),
+            Pending::OpenDialog => {
+                if self.dirty {
+                    self.pending = Some(Pending::OpenDialog);
+                } else {
+                    self.path_dialog = Some((self.default_path_text(), false));
+                }
+            }
+            Pending::Quit => self.allow_close = true,
+        }
+    }
+
+    /// Replaces the world (a file opened, a new world), clearing history.
+    pub fn load(&mut self, world: World, path: Option<PathBuf>) {
+        self.world = world;
+        self.path = path;
+        self.dirty = false;
+        self.undo.clear();
+        self.redo.clear();
+        self.polygon.clear();
+        self.selected_obstacle = None;
+        self.selected_candidate = None;
+        self.playing = false;
+        self.displacement = 0;
+        self.time = 0.0;
+        self.frame = ViewFrame::Displacement;
+        self.error = None;
+        self.fit_request = true;
+        self.replan();
+        files::clear_recovery(self);
+    }
+
+    fn handle_dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        if let Some(p) = dropped.into_iter().next() {
+            self.request(Pending::Open(p));
+        }
+    }
+
+    fn autosave(&mut self, ctx: &egui::Context) {
+        let now = ctx.input(|i| i.time);
+        if self.dirty && now - self.last_autosave > 5.0 {
+            self.last_autosave = now;
+            files::write_recovery(self);
+        }
+    }
+
+    fn handle_close(&mut self, ctx: &egui::Context) {
+        if self.allow_close {
+            self.allow_close = false;
+            self.dirty = false;
+            files::clear_recovery(self);
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            return;
+        }
+        if ctx.input(|i| i.viewport().close_requested()) && self.dirty {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.pending = Some(Pending::Quit);
+        }
+    }
+
+    fn menu_bar(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::top("menu").show(ui, |ui| {
+            egui::MenuBar::new().ui(ui, |ui| {
+                ui.menu_button("File", |ui| {
+                    if ui.button("New        Ctrl+N").clicked() {
+                        self.request(Pending::New);
+                    }
+                    if ui.button("Open…      Ctrl+O").clicked() {
+                        self.request(Pending::OpenDialog);
+                    }
+                    if ui.button("Save        Ctrl+S").clicked() {
+                        files::save(self);
+                    }
+                    if ui.button("Save As…  Ctrl+Shift+S").clicked() {
+                        self.path_dialog = Some((self.default_path_text(), true));
+                    }
+                    ui.separator();
+                    if ui.button("Quit").clicked() {
+                        ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                });
+                ui.menu_button("Edit", |ui| {
+                    if ui
+                        .add_enabled(!self.undo.is_empty(), egui::Button::new("Undo  Ctrl+Z"))
+                        .clicked()
+                    {
+                        self.undo();
+                    }
+                    if ui
+                        .add_enabled(!self.redo.is_empty(), egui::Button::new("Redo  Ctrl+Y"))
+                        .clicked()
+                    {
+                        self.redo();
+                    }
+                    if ui
+                        .add_enabled(
+                            self.selected_obstacle.is_some(),
+                            egui::Button::new("Delete obstacle  Del"),
+                        )
+                        .clicked()
+                    {
+                        self.delete_selected();
+                    }
+                });
+                ui.menu_button("View", |ui| {
+                    if ui.button("Fit view  F").clicked() {
+                        self.fit_request = true;
+                    }
+                    ui.checkbox(&mut self.show_plots, "Plots  L");
+                });
+                ui.menu_button("Help", |ui| {
+                    if ui.button("Shortcuts  F1").clicked() {
+                        self.show_help = true;
+                    }
+                });
+                ui.separator();
+                let name = self
+                    .path
+                    .as_ref()
+                    .and_then(|p| p.file_name())
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "(built-in)".into());
+                ui.label(
+                    egui::RichText::new(format!(
+                        "{}{} — {}",
+                        self.world.name,
+                        if self.dirty { " •" } else { "" },
+                        name
+                    ))
+                    .strong(),
+                );
+            });
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                if let Some(e) = &self.error {
+                    ui.colored_label(egui::Color32::from_rgb(200, 30, 30), e);
+                } else if let Some(i) = &self.info {
+                    ui.label(i);
+                } else {
+                    ui.label(format!(
+                        "{} · {} · M = {} · {:.2} s · planning {:.2} ms",
+                        self.run.planner.name(),
+                        self.run.status.name(),
+                        self.run.displacement_count(),
+                        self.run.duration(),
+                        self.run.planning_time_s() * 1e3
+                    ));
+                }
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    ui.label("F1: shortcuts");
+                    if let Some(p) = self.cursor_world {
+                        ui.monospace(format!("x {:8.2}  y {:8.2}", p.x, p.y));
+                    }
+                });
+            });
+        });
+    }
+
+    fn timeline(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::bottom("timeline").show(ui, |ui| {
+            ui.add_space(2.0);
+            ui.horizontal(|ui| {
+                let n = self.run.displacements.len();
+                if ui.button("⏮").on_hover_text("First (Home)").clicked() {
+                    self.go_to_displacement(0);
+                }
+                if ui
+                    .button("◀ Prev")
+                    .on_hover_text("Previous displacement (←)")
+                    .clicked()
+                {
+                    self.go_to_displacement(self.displacement.saturating_sub(1));
+                }
+                let play = if self.playing {
+                    "⏸ Pause"
+                } else {
+                    "▶ Play"
+                };
+                if ui
+                    .button(play)
+                    .on_hover_text("Play the tracked motion (Space)")
+                    .clicked()
+                {
+                    self.toggle_play();
+                }
+                if ui
+                    .button("Next ▶")
+                    .on_hover_text("Next displacement (→)")
+                    .clicked()
+                {
+                    self.go_to_displacement(self.displacement + 1);
+                }
+                if ui.button("⏭").on_hover_text("Last (End)").clicked() {
+                    self.go_to_displacement(usize::MAX);
+                }
+                ui.separator();
+                ui.label(
+                    egui::RichText::new(format!(
+                        "m = {} / {}",
+                        self.displacement,
+                        n.saturating_sub(1)
+                    ))
+                    .monospace()
+                    .strong(),
+                );
+                let mut m = self.displacement;
+                let r = ui.add(
+                    egui::Slider::new(&mut m, 0..=n.saturating_sub(1))
+                        .show_value(false)
+                        .text("displacement"),
+                );
+                if r.changed() {
+                    self.go_to_displacement(m);
+                }
+                ui.separator();
+                let mut t = self.time;
+                let dur = self.run.duration().max(1e-6);
+                let r = ui.add(
+                    egui::Slider::new(&mut t, 0.0..=dur)
+                        .show_value(false)
+                        .text(format!("t = {:6.2} s", self.time)),
+                );
+                if r.changed() {
+                    self.time = t;
+                    self.frame = ViewFrame::Time;
+                    self.sync_displacement_to_time();
+                }
+                ui.separator();
+                ui.label("speed");
+                ui.add(
+                    egui::DragValue::new(&mut self.speed)
+                        .range(0.1..=20.0)
+                        .speed(0.05)
+                        .suffix("×"),
+                );
+                ui.separator();
+                ui.label(match self.frame {
+                    ViewFrame::Displacement => "showing: planning of m",
+                    ViewFrame::Time => "showing: motion at t",
+                });
+            });
+            ui.add_space(2.0);
+        });
+    }
+}
+
+impl eframe::App for DpnaApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, APP_ID, &self.persisted());
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+}
+
+/// Puts the shared scene [`crate::render::Renderer`] into egui-wgpu's callback resources, so
+/// that [`crate::render::callback::SceneCallback`] finds it.
+pub fn install_renderer(render_state: &egui_wgpu::RenderState) {
+    let renderer = crate::render::Renderer::new(&render_state.device, render_state.target_format);
+    render_state
+        .renderer
+        .write()
+        .callback_resources
+        .insert(renderer);
+}
+
+/// Opens the application window and runs until it closes. `opened` is the world given on the
+/// command line with its path; without it the last world of the previous session is reopened
+/// when it still loads, else the built-in S1.
+pub fn run_native(opened: Option<(World, PathBuf)>) -> eframe::Result {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("dpna — DPNA planner with sliding mode tracking")
+            .with_inner_size([1400.0, 860.0])
+            .with_min_inner_size([800.0, 500.0])
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native(
+        APP_ID,
+        options,
+        Box::new(move |cc| {
+            let rs = cc
+                .wgpu_render_state
+                .as_ref()
+                .ok_or("eframe started without a wgpu render state")?;
+            install_renderer(rs);
+            let persisted = cc
+                .storage
+                .and_then(|s| eframe::get_value::<Persisted>(s, APP_ID));
+            let (world, path) = match opened {
+                Some((w, p)) => (w, Some(p)),
+                None => persisted
+                    .as_ref()
+                    .and_then(|p| p.last_path.clone())
+                    .and_then(|p| crate::world::load_world(&p).ok().map(|w| (w, Some(p))))
+                    .unwrap_or_else(|| (DpnaApp::default_world(), None)),
+            };
+            let mut app = DpnaApp::new(world, path, recovery_path());
+            if let Some(p) = &persisted {
+                app.restore(p);
+            }
+            Ok(Box::new(app))
+        }),
+    )
+}

@@ -1,0 +1,73 @@
+//! Time plots of the tracked run (the paper's Figs. 13 and 15), with a cursor at the
+//! timeline's time.
+
+use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+
+use super::DpnaApp;
+use crate::sim::TrackSample;
+
+/// At most this many points per curve.
+const MAX_POINTS: usize = 1500;
+
+fn series(samples: &[TrackSample], f: impl Fn(&TrackSample) -> f64) -> PlotPoints<'static> {
+    let step = samples.len().div_ceil(MAX_POINTS).max(1);
+    samples.iter().step_by(step).map(|s| [s.t, f(s)]).collect()
+}
+
+/// The plots panel: tracking errors, velocities, coordinates.
+pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
+    let tr = &app.run.trajectory;
+    let t = app.time;
+    let link = egui::Id::unique("plots_x");
+    let w = (ui.available_width() - 16.0) / 3.0;
+    let h = ui.available_height();
+    ui.horizontal(|ui| {
+        Plot::new("errors")
+            .width(w)
+            .height(h)
+            .legend(Legend::default())
+            .link_axis(link, [true, false])
+            .x_axis_label("t [s]")
+            .show(ui, |p| {
+                p.line(Line::new("x_e", series(tr, |s| s.control.error.x)));
+                p.line(Line::new("y_e", series(tr, |s| s.control.error.y)));
+                p.line(Line::new("α_e", series(tr, |s| s.control.error.alpha)));
+                p.vline(VLine::new("t", t));
+            });
+        Plot::new("speeds")
+            .width(w)
+            .height(h)
+            .legend(Legend::default())
+            .link_axis(link, [true, false])
+            .x_axis_label("t [s]")
+            .show(ui, |p| {
+                p.line(Line::new("v", series(tr, |s| s.control.v)));
+                p.line(Line::new("ω", series(tr, |s| s.control.w)));
+                p.line(Line::new("V_R", series(tr, |s| s.control.v_right)));
+                p.line(Line::new("V_L", series(tr, |s| s.control.v_left)));
+                p.vline(VLine::new("t", t));
+            });
+        let moving = &app.run.world.moving_obstacles;
+        Plot::new("coords")
+            .width(w)
+            .height(h)
+            .legend(Legend::default())
+            .link_axis(link, [true, false])
+            .x_axis_label("t [s]")
+            .show(ui, |p| {
+                p.line(Line::new("robot x", series(tr, |s| s.pose.x)));
+                p.line(Line::new("robot y", series(tr, |s| s.pose.y)));
+                for (i, m) in moving.iter().enumerate() {
+                    p.line(Line::new(
+                        format!("obstacle {} x", i + 1),
+                        series(tr, |s| m.position_at(s.t).x as f64),
+                    ));
+                    p.line(Line::new(
+                        format!("obstacle {} y", i + 1),
+                        series(tr, |s| m.position_at(s.t).y as f64),
+                    ));
+                }
+                p.vline(VLine::new("t", t));
+            });
+    });
+}

@@ -1,0 +1,142 @@
+//! The teaching panel: what happens in the displacement on screen, in plain sentences, with
+//! the paper's equation numbers and the numbers that go into them.
+
+use egui::RichText;
+
+use super::DpnaApp;
+use super::view::fmt_f;
+use crate::planner::Displacement;
+use crate::world::World;
+
+/// The explanation of displacement `d` of a run of `world`, one paragraph per step.
+pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
+    let p = &world.planner;
+    let k = d.scan.ranges.len();
+    let l = d.obstacle_points.len();
+    let n = d.candidates.len();
+    let alpha = if l > 0 { 1.0 } else { 0.0 };
+    let mut out = vec![
+        (
+            "1. Scan (eq. 1-3)".to_owned(),
+            format!(
+                "The robot stands at u_R = ({:.2}, {:.2}) and turns its n = {} sensors q = {} times: \
+                 K = n·q = {} rays of range d_max = {:.2}. Their end points s_k = min(d_k, d_max) \
+                 outline the delimiting polygon DP, the free space it can see.",
+                d.position.x, d.position.y, p.sensors, p.rotations, k, p.max_range
+            ),
+        ),
+        (
+            "2. Virtual polygon and obstacle points (eq. 4-6)".to_owned(),
+            format!(
+                "r_pv = d_max·(1 − ε) = {:.2}·(1 − {:.2}) = {:.2}. Rays shorter than r_pv hit \
+                 something: their end points are the L = {} obstacle points u^O, so α = {}.",
+                p.max_range, p.epsilon, d.virtual_radius, l, alpha
+            ),
+        ),
+        (
+            "3. Candidates (eq. 7-8)".to_owned(),
+            format!(
+                "N = {} points are spread over the disk of radius r_d = {:.2} around u_R{}.",
+                n,
+                d.search_radius,
+                if d.escape_steps > 0 {
+                    format!(
+                        " (grown {} times by 1.5× because every safe point was a revisit)",
+                        d.escape_steps
+                    )
+                } else {
+                    String::new()
+                }
+            ),
+        ),
+    ];
+    let infinite = d
+        .candidates
+        .iter()
+        .filter(|c| !c.terms.b.is_finite())
+        .count();
+    let revisits = d.candidates.iter().filter(|c| c.terms.revisited).count();
+    out.push((
+        "4. Evaluation (eq. 9-14)".to_owned(),
+        format!(
+            "Each candidate gets F = d^of + α/d^O + α·C + B: the distance to the goal ({:.2}, {:.2}), \
+             a repulsion from the nearest obstacle point, C = T = {} near an earlier position \
+             (else 1), and B = ∞ outside the DP or on an unsafe path. Here {} candidates have \
+             B = ∞ and {} are revisits.",
+            d.goal.x, d.goal.y, p.revisit_penalty, infinite, revisits
+        ),
+    ));
+    match d.chosen_candidate() {
+        Some(c) => {
+            let t = c.terms;
+            let cval = if alpha > 0.0 { t.revisit / alpha } else { 1.0 };
+            let d_o = if t.d_o.is_finite() {
+                format!("{:.2}", t.d_o)
+            } else {
+                "∞".into()
+            };
+            out.push((
+                "5. Choice (eq. 9)".to_owned(),
+                format!(
+                    "u_lo = argmin F = ({:.2}, {:.2}): F = {:.2} + {}/{} + {}·{} + {} = {} \
+                     for the chosen point.",
+                    c.point.x,
+                    c.point.y,
+                    t.d_of,
+                    alpha,
+                    d_o,
+                    alpha,
+                    if cval == 1.0 {
+                        "1".to_owned()
+                    } else {
+                        format!("{cval:.0}")
+                    },
+                    if t.b == 0.0 {
+                        "0".to_owned()
+                    } else {
+                        fmt_f(t.b)
+                    },
+                    fmt_f(t.f)
+                ),
+            ));
+            out.push((
+                "6. Motion (eq. 16-23)".to_owned(),
+                format!(
+                    "A reference runs from u_R to u_lo at v_r = {:.2}; the sliding mode controller \
+                     (k1 = {}, k2 = {}, φ = {}) turns the tracking error (x_e, y_e, α_e) into v and ω, \
+                     then wheel speeds V_R, V_L (L = {}). Outcome: {:?}.",
+                    world.controller.reference_speed,
+                    world.controller.k1,
+                    world.controller.k2,
+                    world.controller.boundary_layer,
+                    world.robot.wheel_base,
+                    d.motion_end
+                ),
+            ));
+        }
+        None => out.push((
+            "5. Choice".to_owned(),
+            format!(
+                "No local objective: the goal is within ξ = {} (eq. 15) or no candidate is safe.",
+                p.tolerance
+            ),
+        )),
+    }
+    out
+}
+
+/// Right panel, Teach tab.
+pub(super) fn teach(app: &mut DpnaApp, ui: &mut egui::Ui) {
+    let Some(d) = app.run.displacements.get(app.displacement) else {
+        ui.label("No displacement.");
+        return;
+    };
+    ui.heading(format!("What happens in displacement m = {}", d.index));
+    for (title, text) in explain(&app.run.world, d) {
+        ui.add_space(4.0);
+        ui.label(RichText::new(title).strong());
+        ui.label(text);
+    }
+    ui.add_space(8.0);
+    ui.small("Step with ← / →; F1 lists every key.");
+}

@@ -1,0 +1,388 @@
+//! The world view: the run's scene drawn by the shared renderer in an egui paint callback,
+//! with pan, zoom, picking and the editing tools on top.
+//!
+//! Frames: `rect` is in egui points; the camera works in physical pixels of the view
+//! (`(pos - rect.min) * pixels_per_point`); the world is y up.
+
+use std::sync::Arc;
+
+use egui::{Color32, PointerButton, Pos2, Sense, Stroke};
+use glam::Vec2;
+
+use super::{DpnaApp, Gesture, Tool, ViewFrame};
+use crate::render::callback::SceneCallback;
+use crate::render::draw::to_color32;
+use crate::render::scene::{Layer, build_scene, fit_camera};
+use crate::render::{Camera2D, LabelPos, overlay};
+use crate::world::Shape;
+
+/// Pick radius for candidates and handles, in points.
+const PICK_PT: f32 = 7.0;
+const HIGHLIGHT: Color32 = Color32::from_rgb(255, 170, 0);
+const PREVIEW: Color32 = Color32::from_rgb(20, 110, 220);
+
+/// Maps between egui points of the view and the camera's pixels.
+#[derive(Clone, Copy)]
+struct ViewMap {
+    rect: egui::Rect,
+    ppp: f32,
+    cam: Camera2D,
+}
+
+impl ViewMap {
+    fn to_px(self, p: Pos2) -> Vec2 {
+        Vec2::new(
+            (p.x - self.rect.min.x) * self.ppp,
+            (p.y - self.rect.min.y) * self.ppp,
+        )
+    }
+    fn px_to_pt(self, s: Vec2) -> Pos2 {
+        egui::pos2(
+            self.rect.min.x + s.x / self.ppp,
+            self.rect.min.y + s.y / self.ppp,
+        )
+    }
+    fn world(self, p: Pos2) -> Vec2 {
+        self.cam.screen_to_world(self.to_px(p))
+    }
+    fn pt(self, w: Vec2) -> Pos2 {
+        self.px_to_pt(self.cam.world_to_screen(w))
+    }
+    /// A world length in points.
+    fn len_pt(self, l: f32) -> f32 {
+        self.cam.world_len_to_px(l) / self.ppp
+    }
+}
+
+/// Closes the polygon being drawn, if it has at least three corners.
+pub(super) fn close_polygon(app: &mut DpnaApp) {
+    let mut pts = std::mem::take(&mut app.polygon);
+    pts.dedup_by(|a, b| (*a - *b).length() < 1e-4);
+    if pts.len() >= 3 {
+        let mut w = app.world.clone();
+        w.obstacles.push(Shape::Polygon(pts));
+        if app.apply_edit(w, None) {
+            app.selected_obstacle = Some(app.world.obstacles.len() - 1);
+        }
+    } else if !pts.is_empty() {
+        app.error = Some("a polygon needs at least 3 corners".into());
+    }
+}
+
+/// Index of the candidate nearest to `pos` within the pick radius.
+fn pick_candidate(app: &DpnaApp, map: ViewMap, pos: Pos2) -> Option<usize> {
+    if app.frame != ViewFrame::Displacement || !app.layers.has(Layer::Candidates) {
+        return None;
+    }
+    let d = app.run.displacements.get(app.displacement)?;
+    d.candidates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (i, map.pt(c.point).distance(pos)))
+        .filter(|(_, dist)| *dist <= PICK_PT)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+}
+
+/// Index of the static obstacle under `pos` (inside, or within the pick radius).
+fn pick_obstacle(app: &DpnaApp, map: ViewMap, pos: Pos2) -> Option<usize> {
+    let p = map.world(pos);
+    let tol = PICK_PT / map.len_pt(1.0).max(1e-6);
+    app.world
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| (i, o.distance_to_point(p)))
+        .filter(|(_, d)| *d <= tol)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+}
+
+fn shape_from_drag(tool: Tool, a: Vec2, b: Vec2) -> Option<Shape> {
+    match tool {
+        Tool::Rect => {
+            let (min, max) = (a.min(b), a.max(b));
+            ((max - min).min_element() > 1e-3).then_some(Shape::Rect { min, max })
+        }
+        Tool::Circle => {
+            let r = (b - a).length();
+            (r > 1e-3).then_some(Shape::Circle {
+                center: a,
+                radius: r,
+            })
+        }
+        _ => None,
+    }
+}
+
+fn paint_shape(painter: &egui::Painter, map: ViewMap, shape: &Shape, stroke: Stroke) {
+    match shape {
+        Shape::Rect { min, max } => {
+            let r = egui::Rect::from_two_pos(map.pt(*min), map.pt(*max));
+            painter.rect_stroke(r, 0.0, stroke, egui::StrokeKind::Middle);
+        }
+        Shape::Circle { center, radius } => {
+            painter.circle_stroke(map.pt(*center), map.len_pt(*radius), stroke);
+        }
+        Shape::Polygon(v) => {
+            let pts: Vec<Pos2> = v.iter().map(|p| map.pt(*p)).collect();
+            painter.add(egui::Shape::closed_line(pts, stroke));
+        }
+    }
+}
+
+/// Draws the world view and handles its input.
+pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
+    let rect = ui.available_rect_before_wrap();
+    let response = ui.allocate_rect(rect, Sense::click_and_drag());
+    let ppp = ui.ctx().pixels_per_point();
+    let size_px = Vec2::new(rect.width() * ppp, rect.height() * ppp).max(Vec2::ONE);
+
+    let mut cam = match app.camera {
+        Some(c) if !app.fit_request => Camera2D {
+            viewport: size_px,
+            ..c
+        },
+        _ => fit_camera(&app.run, app.layers, size_px),
+    };
+    app.fit_request = false;
+
+    // Zoom about the cursor (wheel, pinch or Ctrl+wheel).
+    if let Some(pos) = response.hover_pos() {
+        let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+        let factor = zoom * (scroll * 0.002).exp();
+        if (factor - 1.0).abs() > 1e-4 {
+            let map = ViewMap { rect, ppp, cam };
+            cam.zoom_about(map.to_px(pos), factor);
+        }
+    }
+    // Pan with the middle or right button, or the pan tool.
+    let panning = response.dragged_by(PointerButton::Middle)
+        || response.dragged_by(PointerButton::Secondary)
+        || (app.tool == Tool::Pan && response.dragged_by(PointerButton::Primary));
+    if panning {
+        let d = response.drag_delta() * ppp;
+        cam.pan(Vec2::new(d.x, d.y));
+    }
+    app.camera = Some(cam);
+    app.view_rect = Some(rect);
+    let map = ViewMap { rect, ppp, cam };
+
+    let pointer = response.hover_pos().or(response.interact_pointer_pos());
+    app.cursor_world = pointer.map(|p| map.world(p));
+    app.hovered_candidate = response
+        .hover_pos()
+        .and_then(|p| pick_candidate(app, map, p));
+
+    handle_tool(app, &response, map);
+
+    // Draw: background, the scene through the shared renderer, then egui overlays.
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 0.0, Color32::WHITE);
+    let mut scene = build_scene(&app.run, app.scene_frame(), app.layers, size_px, Some(cam));
+    let labels = std::mem::take(&mut scene.data.labels);
+    painter.add(SceneCallback::paint_callback(
+        rect,
+        Arc::new(scene.data),
+        cam,
+    ));
+    for l in &labels {
+        let s = match l.pos {
+            LabelPos::World(w) => cam.world_to_screen(w),
+            LabelPos::Screen(s) => s,
+        };
+        if !s.is_finite() {
+            continue;
+        }
+        painter.text(
+            map.px_to_pt(s),
+            l.anchor.to_egui(),
+            &l.text,
+            egui::FontId::proportional(l.size_px / ppp),
+            to_color32(l.color),
+        );
+    }
+    if let Some(bar) = &scene.colorbar {
+        overlay::paint_colorbar(
+            &painter,
+            egui::Rect::from_min_max(map.px_to_pt(bar.rect[0]), map.px_to_pt(bar.rect[1])),
+            bar.range,
+            6,
+            &bar.title,
+            scene.font_px * 0.92 / ppp,
+        );
+    }
+    paint_overlays(app, &painter, map, pointer);
+
+    if let Some(i) = app.hovered_candidate
+        && let Some(c) = app
+            .run
+            .displacements
+            .get(app.displacement)
+            .and_then(|d| d.candidates.get(i))
+    {
+        let t = c.terms;
+        response.on_hover_ui_at_pointer(|ui| {
+            ui.label(egui::RichText::new(format!("candidate #{i}")).strong());
+            ui.monospace(format!("u = ({:.2}, {:.2})", c.point.x, c.point.y));
+            ui.monospace(format!("F      = {}", fmt_f(t.f)));
+            ui.monospace(format!("d^of   = {:.3}", t.d_of));
+            ui.monospace(format!("α/d^O  = {:.3}", t.repulsion));
+            ui.monospace(format!("α·C    = {:.3}", t.revisit));
+            ui.monospace(format!("B      = {}", fmt_f(t.b)));
+            if t.outside_dp {
+                ui.label("outside the DP (B = ∞)");
+            }
+            if t.unsafe_path {
+                ui.label("unsafe path for the body (B = ∞)");
+            }
+        });
+    } else if app.tool != Tool::Select && app.tool != Tool::Pan {
+        ui.ctx().set_cursor_icon(egui::CursorIcon::Crosshair);
+    } else if app.tool == Tool::Pan {
+        ui.ctx().set_cursor_icon(egui::CursorIcon::Grab);
+    }
+}
+
+/// F or B as text (∞ for infinite values).
+pub(super) fn fmt_f(v: f32) -> String {
+    if v.is_finite() {
+        format!("{v:.3}")
+    } else {
+        "∞".into()
+    }
+}
+
+fn handle_tool(app: &mut DpnaApp, response: &egui::Response, map: ViewMap) {
+    let primary_click = response.clicked_by(PointerButton::Primary);
+    let pos = response.interact_pointer_pos();
+    let near = |w: Vec2, p: Pos2| map.pt(w).distance(p) <= PICK_PT * 1.6;
+    match app.tool {
+        Tool::Select => {
+            if response.drag_started_by(PointerButton::Primary)
+                && let Some(p) = pos
+            {
+                if near(app.world.start.position, p) {
+                    app.gesture = Some(Gesture::Start);
+                } else if near(app.world.final_goal(), p) {
+                    app.gesture = Some(Gesture::Goal);
+                }
+            }
+            if primary_click && let Some(p) = pos {
+                if let Some(c) = pick_candidate(app, map, p) {
+                    app.selected_candidate = Some(c);
+                } else {
+                    app.selected_obstacle = pick_obstacle(app, map, p);
+                }
+            }
+        }
+        Tool::Rect | Tool::Circle => {
+            if response.drag_started_by(PointerButton::Primary)
+                && let Some(p) = pos
+            {
+                app.gesture = Some(Gesture::Shape(map.world(p), map.world(p)));
+            }
+            if let Some(Gesture::Shape(_, b)) = &mut app.gesture
+                && let Some(p) = pos
+            {
+                *b = map.world(p);
+            }
+            if response.drag_stopped_by(PointerButton::Primary)
+                && let Some(Gesture::Shape(a, b)) = app.gesture.take()
+                && let Some(shape) = shape_from_drag(app.tool, a, b)
+            {
+                let mut w = app.world.clone();
+                w.obstacles.push(shape);
+                if app.apply_edit(w, None) {
+                    app.selected_obstacle = Some(app.world.obstacles.len() - 1);
+                }
+            }
+        }
+        Tool::Polygon => {
+            if response.double_clicked_by(PointerButton::Primary) {
+                close_polygon(app);
+            } else if primary_click && let Some(p) = pos {
+                app.polygon.push(map.world(p));
+            }
+        }
+        Tool::Start => {
+            if (primary_click || response.dragged_by(PointerButton::Primary))
+                && let Some(p) = pos
+            {
+                app.gesture = Some(Gesture::Start);
+                move_start(app, map.world(p));
+            }
+        }
+        Tool::Goal => {
+            if (primary_click || response.dragged_by(PointerButton::Primary))
+                && let Some(p) = pos
+            {
+                app.gesture = Some(Gesture::Goal);
+                app.move_goal(map.world(p));
+            }
+        }
+        Tool::Pan => {}
+    }
+    if app.tool == Tool::Select
+        && response.dragged_by(PointerButton::Primary)
+        && let Some(p) = pos
+    {
+        match app.gesture {
+            Some(Gesture::Start) => move_start(app, map.world(p)),
+            Some(Gesture::Goal) => app.move_goal(map.world(p)),
+            _ => {}
+        }
+    }
+    if response.drag_stopped() || primary_click {
+        if !matches!(app.gesture, Some(Gesture::Shape(..))) {
+            app.gesture = None;
+        }
+        app.end_edit();
+    }
+}
+
+fn move_start(app: &mut DpnaApp, p: Vec2) {
+    let mut w = app.world.clone();
+    w.start.position = p;
+    app.apply_edit(w, Some("start"));
+}
+
+fn paint_overlays(app: &DpnaApp, painter: &egui::Painter, map: ViewMap, pointer: Option<Pos2>) {
+    if let Some(i) = app.selected_obstacle
+        && let Some(o) = app.world.obstacles.get(i)
+    {
+        paint_shape(painter, map, o, Stroke::new(3.0, HIGHLIGHT));
+    }
+    if let Some(Gesture::Shape(a, b)) = app.gesture
+        && let Some(s) = shape_from_drag(app.tool, a, b)
+    {
+        paint_shape(painter, map, &s, Stroke::new(2.0, PREVIEW));
+    }
+    if !app.polygon.is_empty() {
+        let mut pts: Vec<Pos2> = app.polygon.iter().map(|p| map.pt(*p)).collect();
+        if let Some(p) = pointer {
+            pts.push(p);
+        }
+        painter.add(egui::Shape::line(pts.clone(), Stroke::new(2.0, PREVIEW)));
+        for p in &pts[..app.polygon.len()] {
+            painter.circle_filled(*p, 3.5, PREVIEW);
+        }
+    }
+    if app.frame == ViewFrame::Displacement
+        && let Some(d) = app.run.displacements.get(app.displacement)
+    {
+        for (i, color) in [
+            (app.hovered_candidate, Color32::from_rgb(0, 0, 0)),
+            (app.selected_candidate, HIGHLIGHT),
+        ] {
+            if let Some(c) = i.and_then(|i| d.candidates.get(i)) {
+                painter.circle_stroke(map.pt(c.point), 6.0, Stroke::new(2.0, color));
+            }
+        }
+    }
+    if matches!(app.tool, Tool::Select | Tool::Start | Tool::Goal) {
+        for w in [app.world.start.position, app.world.final_goal()] {
+            painter.circle_stroke(map.pt(w), PICK_PT * 1.6, Stroke::new(1.0, Color32::GRAY));
+        }
+    }
+}
