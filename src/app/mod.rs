@@ -887,11 +887,11 @@ impl DpnaApp {
             ui.add_space(2.0);
             ui.horizontal(|ui| {
                 let n = self.run.displacements.len();
-                if ui.button("⏮").on_hover_text("First (Home)").clicked() {
+                if ui.button("|<").on_hover_text("First (Home)").clicked() {
                     self.go_to_displacement(0);
                 }
                 if ui
-                    .button("◀ Prev")
+                    .button("< Prev")
                     .on_hover_text("Previous displacement (←)")
                     .clicked()
                 {
@@ -910,13 +910,13 @@ impl DpnaApp {
                     self.toggle_play();
                 }
                 if ui
-                    .button("Next ▶")
+                    .button("Next >")
                     .on_hover_text("Next displacement (→)")
                     .clicked()
                 {
                     self.go_to_displacement(self.displacement + 1);
                 }
-                if ui.button("⏭").on_hover_text("Last (End)").clicked() {
+                if ui.button(">|").on_hover_text("Last (End)").clicked() {
                     self.go_to_displacement(usize::MAX);
                 }
                 ui.separator();

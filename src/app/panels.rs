@@ -95,18 +95,18 @@ pub(super) fn tools_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
     }
     ui.horizontal(|ui| {
         if ui
-            .add_enabled(!app.undo.is_empty(), egui::Button::new("↶ Undo"))
+            .add_enabled(!app.undo.is_empty(), egui::Button::new("Undo"))
             .clicked()
         {
             app.undo();
         }
         if ui
-            .add_enabled(!app.redo.is_empty(), egui::Button::new("↷ Redo"))
+            .add_enabled(!app.redo.is_empty(), egui::Button::new("Redo"))
             .clicked()
         {
             app.redo();
         }
-        if ui.button("⛶ Fit").on_hover_text("Fit view (F)").clicked() {
+        if ui.button("Fit").on_hover_text("Fit view (F)").clicked() {
             app.fit_request = true;
         }
     });
@@ -245,7 +245,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
         .show(ui, |ui| {
             for (i, h) in ["#", "F", "d^of", "α/d^O", "α·C", "B"].iter().enumerate() {
                 let arrow = if col == i {
-                    if asc { " ▲" } else { " ▼" }
+                    if asc { " ^" } else { " v" }
                 } else {
                     ""
                 };
