@@ -897,11 +897,7 @@ impl DpnaApp {
                 {
                     self.go_to_displacement(self.displacement.saturating_sub(1));
                 }
-                let play = if self.playing {
-                    "⏸ Pause"
-                } else {
-                    "▶ Play"
-                };
+                let play = if self.playing { "Pause" } else { "Play" };
                 if ui
                     .button(play)
                     .on_hover_text("Play the tracked motion (Space)")
