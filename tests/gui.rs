@@ -131,6 +131,7 @@ fn drag(h: &mut Harness<'static, DpnaApp>, a: Pos2, b: Pos2) {
 #[test]
 fn snapshot_main_window_s1() {
     let mut a = app();
+    a.show_timings = false;
     let mid = a.run.displacements.len() / 2;
     a.go_to_displacement(mid);
     let mut h = harness(a, true);

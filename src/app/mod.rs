@@ -199,6 +199,9 @@ pub struct DpnaApp {
     pub run: Run,
     /// Layers drawn in the view.
     pub layers: Layers,
+    /// Show measured wall-clock times (planning ms). Snapshot tests turn it off: timings
+    /// differ from run to run.
+    pub show_timings: bool,
     /// Displacement index on screen.
     pub displacement: usize,
     /// Time on the timeline, s.
@@ -270,6 +273,7 @@ impl DpnaApp {
             planner,
             run,
             layers: Layers::displacement_default(),
+            show_timings: true,
             displacement: 0,
             time: 0.0,
             frame: ViewFrame::Displacement,
@@ -863,13 +867,17 @@ impl DpnaApp {
                 } else if let Some(i) = &self.info {
                     ui.label(i);
                 } else {
+                    let timing = if self.show_timings {
+                        format!(" · planning {:.2} ms", self.run.planning_time_s() * 1e3)
+                    } else {
+                        String::new()
+                    };
                     ui.label(format!(
-                        "{} · {} · M = {} · {:.2} s · planning {:.2} ms",
+                        "{} · {} · M = {} · {:.2} s{timing}",
                         self.run.planner.name(),
                         self.run.status.name(),
                         self.run.displacement_count(),
                         self.run.duration(),
-                        self.run.planning_time_s() * 1e3
                     ));
                 }
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {

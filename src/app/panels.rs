@@ -146,6 +146,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
         return;
     };
     let w = &app.run.world;
+    let show_timings = app.show_timings;
     ui.heading(format!("Displacement m = {}", d.index));
     egui::Grid::new("disp_grid")
         .num_columns(2)
@@ -184,7 +185,9 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
                     .to_string(),
             );
             row("motion", format!("{:?}", d.motion_end));
-            row("planning", format!("{:.3} ms", d.planning_time_s * 1e3));
+            if show_timings {
+                row("planning", format!("{:.3} ms", d.planning_time_s * 1e3));
+            }
         });
     ui.add_space(6.0);
     match d.chosen_candidate() {
