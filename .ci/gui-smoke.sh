@@ -9,6 +9,7 @@ SHOT=${2:-target/gui-smoke.png}
 WAIT=${GUI_SMOKE_WAIT:-6}
 DISPLAY_NUM=${GUI_SMOKE_DISPLAY:-:99}
 mkdir -p "$(dirname "$SHOT")"
+LOG="$(dirname "$SHOT")/gui-smoke.log"
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
 chmod 700 "$XDG_RUNTIME_DIR"
 # A private config dir, so persisted state of a user session does not leak in.
@@ -25,12 +26,12 @@ trap cleanup EXIT
 export DISPLAY=$DISPLAY_NUM
 for _ in $(seq 50); do xdpyinfo >/dev/null 2>&1 && break; sleep 0.1; done
 
-"$BIN" gui ${GUI_SMOKE_WORLD:-} >target/gui-smoke.log 2>&1 &
+"$BIN" gui ${GUI_SMOKE_WORLD:-} >"$LOG" 2>&1 &
 APP=$!
 sleep "$WAIT"
 if ! kill -0 "$APP" 2>/dev/null; then
     echo "gui-smoke: the application exited early:" >&2
-    cat target/gui-smoke.log >&2
+    cat "$LOG" >&2
     exit 1
 fi
 import -window root "$SHOT"
