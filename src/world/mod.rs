@@ -265,7 +265,7 @@ impl Default for PlannerParams {
             max_range: 10.0,
             epsilon: 0.1,
             search_radius: 4.0,
-            candidates: 1000,
+            candidates: 500,
             revisit_penalty: 1000.0,
             tolerance: 0.2,
             max_displacements: 300,
