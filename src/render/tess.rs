@@ -251,14 +251,6 @@ pub fn dash_polyline(pts: &[Vec2], closed: bool, dash: f32, gap: f32) -> Vec<Vec
     out
 }
 
-/// Twice the signed area of a polygon (positive when counter-clockwise in a y-up frame).
-pub fn signed_area2(pts: &[Vec2]) -> f32 {
-    let n = pts.len();
-    (0..n)
-        .map(|i| pts[i].perp_dot(pts[(i + 1) % n]))
-        .sum::<f32>()
-}
-
 /// Ear-clipping triangulation of a simple polygon (either winding, concave allowed). Returns
 /// index triples into `pts`. Self-intersecting input does not panic: once no ear is found the
 /// rest is fanned.
@@ -269,7 +261,7 @@ pub fn triangulate(pts: &[Vec2]) -> Vec<[u32; 3]> {
         return tris;
     }
     let mut idx: Vec<usize> = (0..n).collect();
-    if signed_area2(pts) < 0.0 {
+    if crate::geom::polygon_signed_area(pts) < 0.0 {
         idx.reverse();
     }
     let cross = |o: Vec2, a: Vec2, b: Vec2| (a - o).perp_dot(b - o);
@@ -518,7 +510,7 @@ mod tests {
         .collect();
         let t = triangulate(&pts);
         assert_eq!(t.len(), pts.len() - 2);
-        let expect = (signed_area2(&pts) * 0.5).abs();
+        let expect = crate::geom::polygon_signed_area(&pts).abs();
         assert!((poly_area(&pts, &t) - expect).abs() < 1e-4);
     }
 
