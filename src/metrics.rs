@@ -3,12 +3,13 @@
 use crate::sim::Run;
 use glam::Vec2;
 
-/// Length of the tracked trajectory.
+/// Length of the tracked trajectory. (Folds from +0.0: `Iterator::sum` of no f64 gives -0.0,
+/// which would print as `-0`.)
 pub fn path_length(run: &Run) -> f64 {
     run.trajectory
         .windows(2)
         .map(|w| ((w[1].pose.x - w[0].pose.x).powi(2) + (w[1].pose.y - w[0].pose.y).powi(2)).sqrt())
-        .sum()
+        .fold(0.0, |a, b| a + b)
 }
 
 /// Length of the polyline through the waypoints u_R(0..M).
@@ -16,7 +17,7 @@ pub fn waypoint_length(run: &Run) -> f64 {
     run.waypoints
         .windows(2)
         .map(|w| (w[1] - w[0]).length() as f64)
-        .sum()
+        .fold(0.0, |a, b| a + b)
 }
 
 /// Minimum over the tracked trajectory of (distance to the nearest obstacle surface or wall,

@@ -81,7 +81,10 @@ impl Run {
 
     /// Total planner wall-clock time, s.
     pub fn planning_time_s(&self) -> f64 {
-        self.displacements.iter().map(|d| d.planning_time_s).sum()
+        self.displacements
+            .iter()
+            .map(|d| d.planning_time_s)
+            .fold(0.0, |a, b| a + b)
     }
 
     /// Time of the last sample, s.
