@@ -273,10 +273,7 @@ fn measure_point(
                 params.max_range,
             );
             t_piece[0] = t.elapsed().as_secs_f64();
-            let u_o: Vec<Vec2> = (0..scan.len())
-                .filter(|&k| scan.ranges[k] <= r_pv)
-                .map(|k| scan.dp_point(k))
-                .collect();
+            let u_o = scan.obstacle_points(r_pv);
             if pass == 0 {
                 l_total += u_o.len() as f64;
             }

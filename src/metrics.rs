@@ -12,14 +12,6 @@ pub fn path_length(run: &Run) -> f64 {
         .fold(0.0, |a, b| a + b)
 }
 
-/// Length of the polyline through the waypoints u_R(0..M).
-pub fn waypoint_length(run: &Run) -> f64 {
-    run.waypoints
-        .windows(2)
-        .map(|w| (w[1] - w[0]).length() as f64)
-        .fold(0.0, |a, b| a + b)
-}
-
 /// Minimum over the tracked trajectory of (distance to the nearest obstacle surface or wall,
 /// moving obstacles where they are at that time) minus the robot radius. Infinite when the
 /// world has nothing to hit. Negative means a collision.

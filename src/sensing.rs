@@ -126,20 +126,25 @@ impl Scan {
     /// the origin, so only the edge between the two rays around p's angle is tested: O(1).
     pub fn contains(&self, p: Vec2) -> bool {
         let d = p - self.origin;
-        if d.length_squared() == 0.0 {
-            return true;
-        }
-        let k = self.len();
-        let rel = crate::geom::wrap_2pi(d.y.atan2(d.x) - self.theta0);
-        let k0 = ((rel / self.gamma) as usize).min(k - 1);
-        let k1 = (k0 + 1) % k;
-        let a = self.dp_point(k0) - self.origin;
-        let b = self.dp_point(k1) - self.origin;
-        // p is inside iff it lies on the origin's side of the edge a-b.
-        let edge = b - a;
-        let side_p = edge.perp_dot(d - a);
-        let side_o = edge.perp_dot(-a);
-        side_p * side_o > 0.0
+        star_contains(
+            self.origin,
+            self.theta0,
+            self.gamma,
+            self.len(),
+            d,
+            d.y.atan2(d.x),
+            |k| self.dp_point(k),
+        )
+    }
+
+    /// u^O(m) (eq. 5-6): the DP points within `r_pv` of u_R, in ray order.
+    pub fn obstacle_points(&self, r_pv: f32) -> Vec<Vec2> {
+        self.dp_points()
+            .into_iter()
+            .zip(&self.ranges)
+            .filter(|(_, s)| **s <= r_pv)
+            .map(|(p, _)| p)
+            .collect()
     }
 }
 
@@ -233,6 +238,31 @@ impl SensorWorld {
             ranges,
         }
     }
+}
+
+/// Whether the point `origin + d` (world angle `phi` = atan2 of `d`, passed in because callers
+/// usually know it) lies strictly inside the star-shaped polygon around `origin` whose vertex k
+/// (`vertex(k)`, k < `rays`) lies on the ray at `theta0 + k*gamma`: only the edge between the
+/// two rays around that angle is tested, O(1).
+pub fn star_contains(
+    origin: Vec2,
+    theta0: f32,
+    gamma: f32,
+    rays: usize,
+    d: Vec2,
+    phi: f32,
+    vertex: impl Fn(usize) -> Vec2,
+) -> bool {
+    if d.length_squared() == 0.0 {
+        return true;
+    }
+    let rel = crate::geom::wrap_2pi(phi - theta0);
+    let k0 = ((rel / gamma) as usize).min(rays - 1);
+    let a = vertex(k0) - origin;
+    let b = vertex((k0 + 1) % rays) - origin;
+    // p is inside iff it lies on the origin's side of the edge a-b.
+    let edge = b - a;
+    edge.perp_dot(d - a) * edge.perp_dot(-a) > 0.0
 }
 
 /// `n` unit vectors at angles `start + i*step`, by repeated rotation in f64 (about 1e-13

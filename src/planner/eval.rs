@@ -155,16 +155,6 @@ impl Evaluator {
         nearest_squared(&self.obstacle_x, &self.obstacle_y, p).sqrt()
     }
 
-    fn inside_dp(&self, d: Vec2, phi: f32) -> bool {
-        let k = self.dp.len();
-        let rel = crate::geom::wrap_2pi(phi - self.theta0);
-        let k0 = ((rel / self.gamma) as usize).min(k - 1);
-        let a = self.dp[k0] - self.origin;
-        let b = self.dp[(k0 + 1) % k] - self.origin;
-        let edge = b - a;
-        edge.perp_dot(d - a) * edge.perp_dot(-a) > 0.0
-    }
-
     /// Every term of F at point `p` (eq. 9-14).
     pub fn evaluate(&self, p: Vec2) -> Terms {
         let d = p - self.origin;
@@ -198,7 +188,15 @@ impl Evaluator {
             1.0
         };
         let revisit = self.alpha * c;
-        let outside_dp = rho > 0.0 && !self.inside_dp(d, phi);
+        let outside_dp = !crate::sensing::star_contains(
+            self.origin,
+            self.theta0,
+            self.gamma,
+            self.dp.len(),
+            d,
+            phi,
+            |k| self.dp[k],
+        );
         let unsafe_path = rho > 0.0 && !self.safety.is_safe(phi, rho);
         let b = if outside_dp || unsafe_path {
             f32::INFINITY
@@ -393,10 +391,7 @@ mod tests {
             })
             .collect();
         let scan = ring_scan(ranges);
-        let u_o: Vec<Vec2> = (0..k)
-            .filter(|&i| scan.ranges[i] <= 9.0)
-            .map(|i| scan.dp_point(i))
-            .collect();
+        let u_o = scan.obstacle_points(9.0);
         let robot = RobotParams {
             radius: 0.5,
             ..Default::default()

@@ -179,14 +179,7 @@ pub fn plan(
 ) -> Displacement {
     let started = web_time::Instant::now();
     let r_pv = params.virtual_radius();
-    let obstacle_points: Vec<Vec2> = input
-        .scan
-        .dp_points()
-        .into_iter()
-        .zip(&input.scan.ranges)
-        .filter(|(_, s)| **s <= r_pv)
-        .map(|(p, _)| p)
-        .collect();
+    let obstacle_points = input.scan.obstacle_points(r_pv);
     let mut r_d = params.search_radius;
     let mut n = params.candidates as usize;
     let mut steps = 0;
