@@ -14,6 +14,10 @@
 //             "safe": rho <= free_len[bin(phi)], the CPU's per-direction safety table
 //   eq. 14    C = T * (number of earlier positions u_R(l) with |p - u_R(l)| < r_d), or 1 if none
 //
+// The eq. 11 and eq. 14 loops run over the pixel's grid cell only: `render::field::FieldGrid`
+// lists per cell the obstacle points that can be nearest in it and the earlier positions that
+// can be within the revisit radius (exact, not an approximation).
+//
 // Keep this the only copy of F on the GPU; `render::field::evaluate` is its CPU mirror.
 //
 // Derivatives (fwidth) are taken before any non-uniform branch or discard (WGSL uniformity).
@@ -36,20 +40,22 @@ struct FieldUniform {
     opacity: f32,            // 0..1
     rect_min: vec2<f32>,     // drawn region (world); the disk's bounding box for a disk
     rect_max: vec2<f32>,
-    n_obstacles: u32,        // L
-    n_earlier: u32,          // number of earlier positions
     n_rays: u32,             // K
     n_bins: u32,             // A, safety table bins
     region_is_disk: u32,     // 1: clip to |p - u_R| <= r_d
     revisit_radius: f32,     // radius of C around earlier positions (the configured r_d)
-    _pad1: u32,
-    _pad2: u32,
+    grid_dims: vec2<u32>,    // cells along x and y
+    grid_origin: vec2<f32>,  // world position of the grid's lower-left corner
+    grid_cell: vec2<f32>,    // cell size, world
+    _pad: vec2<u32>,
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
 @group(1) @binding(0) var<uniform> field: FieldUniform;
-@group(1) @binding(1) var<storage, read> obstacles: array<vec2<f32>>;
-@group(1) @binding(2) var<storage, read> earlier: array<vec2<f32>>;
+// Per cell: offset and count of its obstacle points in `cell_points`, then of its earlier
+// positions.
+@group(1) @binding(1) var<storage, read> cells: array<vec4<u32>>;
+@group(1) @binding(2) var<storage, read> cell_points: array<vec2<f32>>;
 @group(1) @binding(3) var<storage, read> ranges: array<f32>;
 @group(1) @binding(4) var<storage, read> free_len: array<f32>;
 
@@ -60,15 +66,31 @@ struct VsOut {
     @location(0) world: vec2<f32>,
 };
 
+// Sides of the polygon drawn around a disk region; the CPU draws 3 * DISK_SIDES vertices.
+const DISK_SIDES: u32 = 16u;
+
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32) -> VsOut {
-    // One triangle covering the region's world rectangle (t in [0,1]^2 inside it); a single
-    // triangle has no interior edge, so derivatives (fwidth) are seamless.
-    var corners = array<vec2<f32>, 3>(
-        vec2<f32>(0.0, 0.0), vec2<f32>(2.0, 0.0), vec2<f32>(0.0, 2.0),
-    );
-    let t = corners[vi];
-    let w = mix(field.rect_min, field.rect_max, t);
+    // A disk region is covered by a fan of DISK_SIDES triangles around u_R whose outer edges
+    // stay outside the disk grown by its anti-aliasing margin; a rectangle by two triangles
+    // (the later vertices collapse). world is affine in screen space on every triangle, so
+    // derivatives (fwidth) agree across their shared edges.
+    let tri = vi / 3u;
+    let corner = vi % 3u;
+    var w: vec2<f32>;
+    if field.region_is_disk == 1u {
+        let half = 3.14159265358979 / f32(DISK_SIDES);
+        let r = field.r_d * 1.02 / cos(half) + 1e-6;
+        let a = (f32(tri) + f32(corner) - 1.0) * 2.0 * half; // corners 1, 2: edge tri..tri+1
+        w = select(field.robot + r * vec2<f32>(cos(a), sin(a)), field.robot, corner == 0u);
+    } else {
+        var quad = array<vec2<f32>, 6>(
+            vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
+            vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0),
+        );
+        let t = select(vec2<f32>(0.0), quad[min(vi, 5u)], vi < 6u);
+        w = mix(field.rect_min, field.rect_max, t);
+    }
     var o: VsOut;
     o.clip = globals.view_proj * vec4<f32>(w, 0.0, 1.0);
     o.world = w;
@@ -106,8 +128,11 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
     // Pixels outside the region are discarded later; skip the loops for them (the loop bound
     // is then 0) without branching before the derivatives.
     let in_reg = in_region(p, margin);
-    let n_obstacles = select(0u, field.n_obstacles, in_reg);
-    let n_earlier = select(0u, field.n_earlier, in_reg);
+    let g = clamp(vec2<i32>(floor((p - field.grid_origin) / field.grid_cell)), vec2<i32>(0),
+        vec2<i32>(field.grid_dims) - 1);
+    let cell = cells[u32(g.y) * field.grid_dims.x + u32(g.x)];
+    let n_obstacles = select(0u, cell.y, in_reg);
+    let n_earlier = select(0u, cell.w, in_reg);
     let d = p - field.robot;
     let rho = length(d);
     let phi = atan2(d.y, d.x);
@@ -118,7 +143,7 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
     // eq. 11 (only used when alpha = 1)
     var d_o2 = 1e30;
     for (var i = 0u; i < n_obstacles; i = i + 1u) {
-        let e = p - obstacles[i];
+        let e = p - cell_points[cell.x + i];
         d_o2 = min(d_o2, dot(e, e));
     }
     let d_o = max(sqrt(d_o2), 1e-4);
@@ -127,7 +152,7 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
     var visits = 0u;
     let rr = field.revisit_radius * field.revisit_radius;
     for (var i = 0u; i < n_earlier; i = i + 1u) {
-        let e = p - earlier[i];
+        let e = p - cell_points[cell.z + i];
         visits = visits + select(0u, 1u, dot(e, e) < rr);
     }
     let revisited = visits > 0u;

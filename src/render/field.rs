@@ -11,6 +11,11 @@
 //!
 //! [`evaluate`] is the CPU mirror of the shader (same formula), for tests and for colouring
 //! candidates consistently with the field.
+//!
+//! The shader does not loop over every `u^O` and every earlier position per pixel: a
+//! [`FieldGrid`] built on the CPU lists, per cell of the drawn region, only the obstacle points
+//! that can be nearest to some point of the cell and the earlier positions within the revisit
+//! radius of it. Both lists are exact (no approximation of F), and short.
 
 use glam::Vec2;
 
@@ -163,6 +168,130 @@ pub fn evaluate(params: &FieldParams, inputs: &FieldInputs, p: Vec2) -> FieldVal
     }
 }
 
+/// Region the field is drawn over, as a world rectangle (a disk's bounding box).
+pub fn region_rect(layer: &FieldLayer) -> (Vec2, Vec2) {
+    match layer.region {
+        FieldRegion::Disk => {
+            let p = &layer.params;
+            (p.robot - Vec2::splat(p.r_d), p.robot + Vec2::splat(p.r_d))
+        }
+        FieldRegion::Rect { min, max } => (min.min(max), min.max(max)),
+    }
+}
+
+/// Sides of the polygon `shaders/field.wgsl` draws around a disk region (`DISK_SIDES` there).
+pub const DISK_SIDES: u32 = 16;
+
+/// Cells per side of a [`FieldGrid`] (at most; fewer when there are few points).
+pub const GRID_CELLS: u32 = 24;
+
+/// Per-cell candidate lists for the shader's eq. 11 (d_O) and eq. 14 (C) loops.
+///
+/// For a cell Q, with `maxd(Q, o)` / `mind(Q, o)` the largest / smallest distance from Q to a
+/// point o: the nearest obstacle point of any p in Q is within `U = min_i maxd(Q, u^O_i)` of
+/// p, so only the points with `mind(Q, u^O_i) <= U` are listed; an earlier position can be
+/// within the revisit radius R of some p in Q only if `mind(Q, u_R(l)) < R`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FieldGrid {
+    /// World position of the grid's lower-left corner.
+    pub origin: Vec2,
+    /// Cell size, world units.
+    pub cell: Vec2,
+    /// Cells along x and y.
+    pub dims: [u32; 2],
+    /// Per cell (row-major from the origin): offset and count of its obstacle points in
+    /// `points`, then offset and count of its earlier positions.
+    pub cells: Vec<[u32; 4]>,
+    /// The listed points, cell after cell.
+    pub points: Vec<Vec2>,
+}
+
+fn min_dist(lo: Vec2, hi: Vec2, q: Vec2) -> f32 {
+    (q.clamp(lo, hi) - q).length()
+}
+
+fn max_dist(lo: Vec2, hi: Vec2, q: Vec2) -> f32 {
+    (q - lo).abs().max((q - hi).abs()).length()
+}
+
+impl FieldGrid {
+    /// Builds the grid over `layer`'s region (grown by 2 % so that anti-aliasing pixels at its
+    /// edge still fall in a cell).
+    pub fn build(layer: &FieldLayer) -> Self {
+        let (lo, hi) = region_rect(layer);
+        let pad = (hi - lo) * 0.02 + Vec2::splat(1e-6);
+        let (lo, hi) = (lo - pad, hi + pad);
+        let inputs = &layer.inputs;
+        let n_points = inputs.obstacles.len() + inputs.earlier.len();
+        // Finer cells only pay off with many points; keep at least one cell.
+        let side = (((n_points as f32).sqrt() * 2.0).ceil() as u32).clamp(1, GRID_CELLS);
+        let dims = [side, side];
+        let cell = (hi - lo) / side as f32;
+        let rr = layer.params.revisit_radius;
+        let mut grid = FieldGrid {
+            origin: lo,
+            cell,
+            dims,
+            cells: Vec::with_capacity((side * side) as usize),
+            points: Vec::new(),
+        };
+        for iy in 0..side {
+            for ix in 0..side {
+                let c_lo = lo + cell * Vec2::new(ix as f32, iy as f32);
+                let c_hi = c_lo + cell;
+                let upper = inputs
+                    .obstacles
+                    .iter()
+                    .map(|q| max_dist(c_lo, c_hi, *q))
+                    .fold(f32::INFINITY, f32::min);
+                let obs_off = grid.points.len() as u32;
+                grid.points.extend(
+                    inputs
+                        .obstacles
+                        .iter()
+                        .filter(|q| min_dist(c_lo, c_hi, **q) <= upper),
+                );
+                let ear_off = grid.points.len() as u32;
+                grid.points.extend(
+                    inputs
+                        .earlier
+                        .iter()
+                        .filter(|q| min_dist(c_lo, c_hi, **q) < rr),
+                );
+                let end = grid.points.len() as u32;
+                grid.cells
+                    .push([obs_off, ear_off - obs_off, ear_off, end - ear_off]);
+            }
+        }
+        grid
+    }
+
+    /// Index into `cells` of the cell holding `p` (clamped to the grid).
+    pub fn cell_of(&self, p: Vec2) -> usize {
+        let t = ((p - self.origin) / self.cell).floor();
+        let ix = (t.x.max(0.0) as u32).min(self.dims[0] - 1);
+        let iy = (t.y.max(0.0) as u32).min(self.dims[1] - 1);
+        (iy * self.dims[0] + ix) as usize
+    }
+
+    /// `d_O(p)` (eq. 11) and the number of earlier positions within the revisit radius
+    /// (eq. 14), from `p`'s cell only, as the shader computes them.
+    pub fn nearest_and_visits(&self, p: Vec2, revisit_radius: f32) -> (f32, usize) {
+        let [o_off, o_n, e_off, e_n] = self.cells[self.cell_of(p)];
+        let obstacles = &self.points[o_off as usize..(o_off + o_n) as usize];
+        let earlier = &self.points[e_off as usize..(e_off + e_n) as usize];
+        let d_o = obstacles
+            .iter()
+            .map(|q| (p - *q).length())
+            .fold(1e30_f32, f32::min);
+        let visits = earlier
+            .iter()
+            .filter(|q| (p - **q).length() < revisit_radius)
+            .count();
+        (d_o, visits)
+    }
+}
+
 /// GPU layout of the field's uniform block (`FieldUniform` in `shaders/field.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
@@ -191,10 +320,6 @@ pub struct FieldUniform {
     pub rect_min: [f32; 2],
     /// Region rectangle max, world.
     pub rect_max: [f32; 2],
-    /// L.
-    pub n_obstacles: u32,
-    /// Earlier positions count.
-    pub n_earlier: u32,
     /// K.
     pub n_rays: u32,
     /// A.
@@ -203,22 +328,22 @@ pub struct FieldUniform {
     pub region_is_disk: u32,
     /// Revisit radius.
     pub revisit_radius: f32,
+    /// [`FieldGrid::dims`].
+    pub grid_dims: [u32; 2],
+    /// [`FieldGrid::origin`].
+    pub grid_origin: [f32; 2],
+    /// [`FieldGrid::cell`].
+    pub grid_cell: [f32; 2],
     /// Padding to 16 bytes.
     pub pad: [u32; 2],
 }
 
 impl FieldUniform {
-    /// Packs a layer's scalars and array lengths.
-    pub fn from_layer(layer: &FieldLayer) -> Self {
+    /// Packs a layer's scalars, array lengths and its grid's geometry.
+    pub fn from_layer(layer: &FieldLayer, grid: &FieldGrid) -> Self {
         let p = &layer.params;
-        let (min, max, disk) = match layer.region {
-            FieldRegion::Disk => (
-                p.robot - Vec2::splat(p.r_d),
-                p.robot + Vec2::splat(p.r_d),
-                1,
-            ),
-            FieldRegion::Rect { min, max } => (min.min(max), min.max(max), 0),
-        };
+        let (min, max) = region_rect(layer);
+        let disk = u32::from(matches!(layer.region, FieldRegion::Disk));
         Self {
             robot: p.robot.to_array(),
             goal: p.goal.to_array(),
@@ -232,12 +357,13 @@ impl FieldUniform {
             opacity: p.opacity,
             rect_min: min.to_array(),
             rect_max: max.to_array(),
-            n_obstacles: layer.inputs.obstacles.len() as u32,
-            n_earlier: layer.inputs.earlier.len() as u32,
             n_rays: layer.inputs.ranges.len() as u32,
             n_bins: layer.inputs.free_len.len() as u32,
             region_is_disk: disk,
             revisit_radius: p.revisit_radius,
+            grid_dims: grid.dims,
+            grid_origin: grid.origin.to_array(),
+            grid_cell: grid.cell.to_array(),
             pad: [0; 2],
         }
     }
@@ -298,5 +424,62 @@ mod tests {
         assert!(v.revisited && v.f() > 1000.0);
         let v = evaluate(&params, &inputs, Vec2::new(0.0, 6.5));
         assert!(v.blocked && v.f().is_infinite());
+    }
+
+    /// The grid's pruned lists give exactly the brute-force d_O and visit count everywhere
+    /// in the region, on a scattered layout with many points.
+    #[test]
+    fn grid_lists_are_exact() {
+        let mut rng = crate::rng::Rng::new(7, 0);
+        let mut u = |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();
+        let params = FieldParams {
+            robot: Vec2::new(1.0, -2.0),
+            goal: Vec2::new(10.0, 0.0),
+            r_d: 3.0,
+            revisit_radius: 0.7,
+            revisit_penalty: 1000.0,
+            alpha: 1.0,
+            theta0: 0.0,
+            f_range: [0.0, 20.0],
+            iso_spacing: 1.0,
+            opacity: 0.8,
+        };
+        let obstacles: Vec<Vec2> = (0..300)
+            .map(|_| Vec2::new(u(-4.0, 6.0), u(-7.0, 3.0)))
+            .collect();
+        let earlier: Vec<Vec2> = (0..40)
+            .map(|_| Vec2::new(u(-3.0, 5.0), u(-6.0, 2.0)))
+            .collect();
+        let layer = FieldLayer {
+            params,
+            inputs: FieldInputs {
+                obstacles,
+                earlier,
+                ranges: vec![],
+                free_len: vec![],
+            },
+            region: FieldRegion::Disk,
+        };
+        let grid = FieldGrid::build(&layer);
+        assert!(grid.dims[0] > 1, "many points give a real grid");
+        let listed = grid.points.len() as f32 / grid.cells.len() as f32;
+        assert!(listed < 60.0, "lists are short: {listed} points per cell");
+        for _ in 0..5000 {
+            let p = params.robot + Vec2::new(u(-3.05, 3.05), u(-3.05, 3.05));
+            let brute_d = layer
+                .inputs
+                .obstacles
+                .iter()
+                .map(|q| (p - *q).length())
+                .fold(1e30_f32, f32::min);
+            let brute_v = layer
+                .inputs
+                .earlier
+                .iter()
+                .filter(|q| (p - **q).length() < params.revisit_radius)
+                .count();
+            let (d, v) = grid.nearest_and_visits(p, params.revisit_radius);
+            assert_eq!((d, v), (brute_d, brute_v), "at {p}");
+        }
     }
 }

@@ -6,7 +6,7 @@ use glam::Vec2;
 
 use super::camera::Camera2D;
 use super::draw::{DrawData, Primitive};
-use super::field::{FieldLayer, FieldUniform};
+use super::field::{DISK_SIDES, FieldGrid, FieldLayer, FieldRegion, FieldUniform};
 use super::tess::{DrawCmd, Mesh, ShapeVertex, tessellate};
 
 /// Source of `shaders/shapes.wgsl`.
@@ -80,19 +80,21 @@ struct FieldGpu {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     uniform: wgpu::Buffer,
-    obstacles: GrowBuffer,
-    earlier: GrowBuffer,
+    cells: GrowBuffer,
+    cell_points: GrowBuffer,
     ranges: GrowBuffer,
     free_len: GrowBuffer,
     bind_group: wgpu::BindGroup,
+    /// Vertices of the region's cover: 3 * DISK_SIDES for a disk, 6 for a rectangle.
+    vertex_count: u32,
 }
 
 impl FieldGpu {
     fn make_bind_group(&self, device: &wgpu::Device) -> wgpu::BindGroup {
         let entries = [
             self.uniform.as_entire_binding(),
-            self.obstacles.buffer.as_entire_binding(),
-            self.earlier.buffer.as_entire_binding(),
+            self.cells.buffer.as_entire_binding(),
+            self.cell_points.buffer.as_entire_binding(),
             self.ranges.buffer.as_entire_binding(),
             self.free_len.buffer.as_entire_binding(),
         ];
@@ -283,8 +285,8 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let obstacles = GrowBuffer::new(device, "dpna field obstacles", storage, 256);
-        let earlier = GrowBuffer::new(device, "dpna field earlier", storage, 256);
+        let cells = GrowBuffer::new(device, "dpna field cells", storage, 256);
+        let cell_points = GrowBuffer::new(device, "dpna field cell points", storage, 256);
         let ranges = GrowBuffer::new(device, "dpna field ranges", storage, 256);
         let free_len = GrowBuffer::new(device, "dpna field free_len", storage, 256);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -297,11 +299,11 @@ impl Renderer {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: obstacles.buffer.as_entire_binding(),
+                    resource: cells.buffer.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: earlier.buffer.as_entire_binding(),
+                    resource: cell_points.buffer.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
@@ -317,8 +319,9 @@ impl Renderer {
             pipeline: field_pipeline,
             layout: field_layout,
             uniform: field_uniform,
-            obstacles,
-            earlier,
+            cells,
+            cell_points,
+            vertex_count: 0,
             ranges,
             free_len,
             bind_group,
@@ -378,20 +381,21 @@ impl Renderer {
 
     fn upload_field(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, layer: &FieldLayer) {
         let f = &mut self.field;
-        let uniform = FieldUniform::from_layer(layer);
+        let grid = FieldGrid::build(layer);
+        let uniform = FieldUniform::from_layer(layer, &grid);
         queue.write_buffer(&f.uniform, 0, bytemuck::bytes_of(&uniform));
-        let vec2s = |v: &[Vec2]| -> Vec<[f32; 2]> { v.iter().map(|p| p.to_array()).collect() };
+        f.vertex_count = match layer.region {
+            FieldRegion::Disk => 3 * DISK_SIDES,
+            FieldRegion::Rect { .. } => 6,
+        };
+        let points: Vec<[f32; 2]> = grid.points.iter().map(|p| p.to_array()).collect();
         let mut grown = false;
-        grown |= f.obstacles.write(
-            device,
-            queue,
-            bytemuck::cast_slice(&vec2s(&layer.inputs.obstacles)),
-        );
-        grown |= f.earlier.write(
-            device,
-            queue,
-            bytemuck::cast_slice(&vec2s(&layer.inputs.earlier)),
-        );
+        grown |= f
+            .cells
+            .write(device, queue, bytemuck::cast_slice(&grid.cells));
+        grown |= f
+            .cell_points
+            .write(device, queue, bytemuck::cast_slice(&points));
         grown |= f
             .ranges
             .write(device, queue, bytemuck::cast_slice(&layer.inputs.ranges));
@@ -452,7 +456,7 @@ impl Renderer {
                     }
                     pass.set_pipeline(&self.field.pipeline);
                     pass.set_bind_group(1, &self.field.bind_group, &[]);
-                    pass.draw(0..3, 0..1);
+                    pass.draw(0..self.field.vertex_count, 0..1);
                 }
             }
         }
