@@ -6,6 +6,10 @@
 // pixels relative to the shape (its centre, or the segment start along/across the segment).
 // Colours are straight (non-premultiplied) sRGB-encoded RGBA; the output is premultiplied and
 // blended with (One, OneMinusSrcAlpha) into a non-sRGB (gamma space) target, like egui.
+//
+// One fragment entry point per shape class (`render::tess::ShapeClass`), each a pipeline of
+// its own: a software rasterizer (lavapipe) runs every branch of a switch under a mask, so a
+// single shader would pay for the most expensive shape on every pixel.
 
 struct Globals {
     screen_to_clip: mat4x4<f32>,
@@ -107,76 +111,86 @@ fn thin_alpha(width: f32) -> f32 {
 }
 
 @fragment
-fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
+fn fs_fill(in: VsOut) -> @location(0) vec4<f32> {
+    return premul(in.color);
+}
+
+@fragment
+fn fs_segment(in: VsOut) -> @location(0) vec4<f32> {
+    // params: (length px, half width px, _, _); local = (along, across).
     let p = in.local;
     let prm = in.params;
-    switch in.kind {
-        case KIND_FILL: {
-            return premul(in.color);
-        }
-        case KIND_SEGMENT: {
-            // params: (length px, half width px, _, _); local = (along, across).
-            let dx = max(max(-p.x, p.x - prm.x), 0.0);
-            let hw = max(prm.y, 0.5);
-            let d = length(vec2<f32>(dx, p.y)) - hw;
-            return premul(in.color) * coverage(d) * thin_alpha(2.0 * prm.y);
-        }
-        case KIND_DISC, KIND_M_CIRCLE: {
-            // params: (radius px, outline width px, _, _).
-            let d = length(p) - prm.x;
-            return shade_filled(d, prm.y, in.color, in.color2);
-        }
-        case KIND_RING: {
-            // params: (radius px, width px, dash px, gap px); dash = 0: solid.
-            let r = prm.x;
-            let radial = length(p) - r;
-            var along = 0.0;
-            if prm.z > 0.0 {
-                let circ = 2.0 * PI * r;
-                let period = prm.z + prm.w;
-                let n = max(1.0, round(circ / period));
-                let pa = circ / n;
-                let da = prm.z * pa / period;
-                let arc = (atan2(p.y, p.x) + PI) * r;
-                let m = arc - floor(arc / pa) * pa;
-                if m > da {
-                    along = min(m - da, pa - m);
-                }
-            }
-            let hw = max(prm.y * 0.5, 0.5);
-            let d = length(vec2<f32>(along, radial)) - hw;
-            return premul(in.color) * coverage(d) * thin_alpha(prm.y);
-        }
-        case KIND_M_CROSS, KIND_M_PLUS, KIND_M_ASTERISK: {
-            // params: (half size px, outline width px, stroke width px, _).
-            let h = prm.x;
-            let hw = max(prm.z * 0.5, 0.5);
-            var d = 1e9;
-            if in.kind == KIND_M_PLUS || in.kind == KIND_M_ASTERISK {
-                d = min(sd_bar(p, vec2<f32>(1.0, 0.0), h - hw, hw), sd_bar(p, vec2<f32>(0.0, 1.0), h - hw, hw));
-            }
-            if in.kind == KIND_M_CROSS {
-                let s = 0.70710678;
-                d = min(sd_bar(p, vec2<f32>(s, s), h - hw, hw), sd_bar(p, vec2<f32>(s, -s), h - hw, hw));
-            }
-            if in.kind == KIND_M_ASTERISK {
-                // Six arms: vertical plus two at +-30 degrees from horizontal.
-                d = min(sd_bar(p, vec2<f32>(0.0, 1.0), h - hw, hw),
-                    min(sd_bar(p, vec2<f32>(0.8660254, 0.5), h - hw, hw),
-                        sd_bar(p, vec2<f32>(0.8660254, -0.5), h - hw, hw)));
-            }
-            return shade_filled(d, prm.y, in.color, in.color2);
-        }
-        case KIND_M_STAR: {
-            let d = sd_star5(vec2<f32>(p.x, -p.y) + vec2<f32>(0.0, prm.x * 0.1), prm.x, 0.45);
-            return shade_filled(d, prm.y, in.color, in.color2);
-        }
-        case KIND_M_SQUARE: {
-            let d = sd_box(p, vec2<f32>(prm.x * 0.8));
-            return shade_filled(d, prm.y, in.color, in.color2);
-        }
-        default: {
-            return vec4<f32>(0.0);
+    let dx = max(max(-p.x, p.x - prm.x), 0.0);
+    let hw = max(prm.y, 0.5);
+    let d = length(vec2<f32>(dx, p.y)) - hw;
+    return premul(in.color) * coverage(d) * thin_alpha(2.0 * prm.y);
+}
+
+// Discs and circle markers.
+@fragment
+fn fs_disc(in: VsOut) -> @location(0) vec4<f32> {
+    // params: (radius px, outline width px, _, _).
+    let d = length(in.local) - in.params.x;
+    return shade_filled(d, in.params.y, in.color, in.color2);
+}
+
+@fragment
+fn fs_ring(in: VsOut) -> @location(0) vec4<f32> {
+    // params: (radius px, width px, dash px, gap px); dash = 0: solid.
+    let p = in.local;
+    let prm = in.params;
+    let r = prm.x;
+    let radial = length(p) - r;
+    var along = 0.0;
+    if prm.z > 0.0 {
+        let circ = 2.0 * PI * r;
+        let period = prm.z + prm.w;
+        let n = max(1.0, round(circ / period));
+        let pa = circ / n;
+        let da = prm.z * pa / period;
+        let arc = (atan2(p.y, p.x) + PI) * r;
+        let m = arc - floor(arc / pa) * pa;
+        if m > da {
+            along = min(m - da, pa - m);
         }
     }
+    let hw = max(prm.y * 0.5, 0.5);
+    let d = length(vec2<f32>(along, radial)) - hw;
+    return premul(in.color) * coverage(d) * thin_alpha(prm.y);
+}
+
+// Cross, plus and asterisk markers (bars through the centre).
+@fragment
+fn fs_bars(in: VsOut) -> @location(0) vec4<f32> {
+    // params: (half size px, outline width px, stroke width px, _).
+    let p = in.local;
+    let prm = in.params;
+    let h = prm.x;
+    let hw = max(prm.z * 0.5, 0.5);
+    var d: f32;
+    if in.kind == KIND_M_CROSS {
+        let s = 0.70710678;
+        d = min(sd_bar(p, vec2<f32>(s, s), h - hw, hw), sd_bar(p, vec2<f32>(s, -s), h - hw, hw));
+    } else if in.kind == KIND_M_PLUS {
+        d = min(sd_bar(p, vec2<f32>(1.0, 0.0), h - hw, hw), sd_bar(p, vec2<f32>(0.0, 1.0), h - hw, hw));
+    } else {
+        // Asterisk, six arms: vertical plus two at +-30 degrees from horizontal.
+        d = min(sd_bar(p, vec2<f32>(0.0, 1.0), h - hw, hw),
+            min(sd_bar(p, vec2<f32>(0.8660254, 0.5), h - hw, hw),
+                sd_bar(p, vec2<f32>(0.8660254, -0.5), h - hw, hw)));
+    }
+    return shade_filled(d, prm.y, in.color, in.color2);
+}
+
+@fragment
+fn fs_star(in: VsOut) -> @location(0) vec4<f32> {
+    let p = in.local;
+    let d = sd_star5(vec2<f32>(p.x, -p.y) + vec2<f32>(0.0, in.params.x * 0.1), in.params.x, 0.45);
+    return shade_filled(d, in.params.y, in.color, in.color2);
+}
+
+@fragment
+fn fs_square(in: VsOut) -> @location(0) vec4<f32> {
+    let d = sd_box(in.local, vec2<f32>(in.params.x * 0.8));
+    return shade_filled(d, in.params.y, in.color, in.color2);
 }

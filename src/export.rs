@@ -101,6 +101,8 @@ pub fn export(
     let size = Vec2::new(opts.width as f32, opts.height as f32);
     let camera = fit_camera(run, layers, size);
     let (tx, rx) = mpsc::sync_channel::<(usize, image::RgbaImage)>(3);
+    // Encoded frames' pixel buffers go back to the render thread for reuse.
+    let (recycle_tx, recycle_rx) = mpsc::channel::<Vec<u8>>();
     let out_dir = opts.out_dir.clone();
     let gif_path = opts.gif.clone();
     let fps = opts.fps;
@@ -119,8 +121,11 @@ pub fn export(
                 let path = dir.join(format!("frame_{i:04}.png"));
                 std::fs::write(&path, encode_png(&img)?).map_err(io_err(&path))?;
             }
-            if let Some(g) = gif.as_mut() {
-                g.push(img)?;
+            match gif.as_mut() {
+                Some(g) => g.push(img)?,
+                None => {
+                    let _ = recycle_tx.send(img.into_raw());
+                }
             }
             busy += t.elapsed().as_secs_f64();
         }
@@ -129,28 +134,59 @@ pub fn export(
     let mut render_s = 0.0;
     let total = frames.len();
     let mut failure = None;
+    // Two frames in flight: frame i renders on the device while frame i-1 is read back and
+    // handed to the encoder, and while frame i+1's scene is built.
+    let mut pending: Option<(usize, crate::headless::PendingFrame)> = None;
+    let mut finish = |pending: Option<(usize, crate::headless::PendingFrame)>,
+                      renderer: &mut HeadlessRenderer,
+                      render_s: &mut f64|
+     -> Result<bool, ExportError> {
+        let Some((i, frame)) = pending else {
+            return Ok(true);
+        };
+        let t = web_time::Instant::now();
+        let reuse = recycle_rx.try_recv().unwrap_or_default();
+        let img = renderer.read_into(frame, reuse)?;
+        *render_s += t.elapsed().as_secs_f64();
+        if tx.send((i, img)).is_err() {
+            return Ok(false); // the encoder stopped: its error is reported below
+        }
+        progress(i + 1, total);
+        Ok(true)
+    };
     for (i, frame) in frames.into_iter().enumerate() {
         let t = web_time::Instant::now();
         let scene = build_scene(run, frame, layers, size, Some(camera));
-        let img = match renderer.render_with(
+        let submitted = renderer.submit_with(
             &scene.data,
             &scene.camera,
             &[],
             opts.width,
             opts.height,
             &mut |p| scene.paint_overlay(p),
-        ) {
-            Ok(img) => img,
+        );
+        render_s += t.elapsed().as_secs_f64();
+        let previous = pending.take();
+        match submitted {
+            Ok(f) => pending = Some((i, f)),
             Err(e) => {
                 failure = Some(e.into());
                 break;
             }
-        };
-        render_s += t.elapsed().as_secs_f64();
-        if tx.send((i, img)).is_err() {
-            break; // the encoder stopped: its error is reported below
         }
-        progress(i + 1, total);
+        match finish(previous, renderer, &mut render_s) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        }
+    }
+    if failure.is_none()
+        && let Err(e) = finish(pending.take(), renderer, &mut render_s)
+    {
+        failure = Some(e);
     }
     drop(tx);
     let encode_s = encoder.join().map_err(|_| {

@@ -7,7 +7,7 @@ use glam::Vec2;
 use super::camera::Camera2D;
 use super::draw::{DrawData, Primitive};
 use super::field::{DISK_SIDES, FieldGrid, FieldLayer, FieldRegion, FieldUniform};
-use super::tess::{DrawCmd, Mesh, ShapeVertex, tessellate};
+use super::tess::{DrawCmd, Mesh, ShapeClass, ShapeVertex, tessellate};
 
 /// Source of `shaders/shapes.wgsl`.
 pub const SHAPES_WGSL: &str = include_str!("../../shaders/shapes.wgsl");
@@ -120,7 +120,8 @@ impl FieldGpu {
 ///
 /// No MSAA: anti-aliasing is analytic in the shaders, so output is deterministic.
 pub struct Renderer {
-    shapes_pipeline: wgpu::RenderPipeline,
+    /// One pipeline per [`ShapeClass`], in `ShapeClass::ALL` order.
+    shapes_pipelines: Vec<wgpu::RenderPipeline>,
     globals: wgpu::Buffer,
     globals_bind_group: wgpu::BindGroup,
     vertices: GrowBuffer,
@@ -219,27 +220,32 @@ impl Renderer {
             ..Default::default()
         };
         let targets = premultiplied_target(target_format);
-        let shapes_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("dpna shapes pipeline"),
-            layout: Some(&shapes_layout),
-            vertex: wgpu::VertexState {
-                module: &shapes_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout)],
-            },
-            primitive,
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shapes_module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let shapes_pipelines = ShapeClass::ALL
+            .iter()
+            .map(|class| {
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(class.entry_point()),
+                    layout: Some(&shapes_layout),
+                    vertex: wgpu::VertexState {
+                        module: &shapes_module,
+                        entry_point: Some("vs_main"),
+                        compilation_options: Default::default(),
+                        buffers: &[Some(vertex_layout.clone())],
+                    },
+                    primitive,
+                    depth_stencil: None,
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &shapes_module,
+                        entry_point: Some(class.entry_point()),
+                        compilation_options: Default::default(),
+                        targets: &targets,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            })
+            .collect();
 
         let field_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("dpna field layout"),
@@ -328,7 +334,7 @@ impl Renderer {
         };
 
         Self {
-            shapes_pipeline,
+            shapes_pipelines,
             globals,
             globals_bind_group,
             vertices: GrowBuffer::new(device, "dpna vertices", wgpu::BufferUsages::VERTEX, 1 << 16),
@@ -441,11 +447,15 @@ impl Renderer {
         pass.set_bind_group(0, &self.globals_bind_group, &[]);
         for cmd in &self.mesh.cmds {
             match cmd {
-                DrawCmd::Shapes { indices, clip } => {
+                DrawCmd::Shapes {
+                    indices,
+                    clip,
+                    class,
+                } => {
                     if indices.is_empty() || !scissor(pass, clip) {
                         continue;
                     }
-                    pass.set_pipeline(&self.shapes_pipeline);
+                    pass.set_pipeline(&self.shapes_pipelines[*class as usize]);
                     pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
                     pass.set_index_buffer(self.indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
                     pass.draw_indexed(indices.clone(), 0, 0..1);

@@ -547,11 +547,13 @@ pub fn build_scene(
                 d.search_radius * (std::f32::consts::PI / d.candidates.len().max(1) as f32).sqrt(),
             );
             let size = (spacing * 0.75).clamp(2.5 * k, 6.5 * k);
-            for c in &d.candidates {
+            // B = inf first, in one batch: one draw call per marker shape, not per candidate.
+            for c in d.candidates.iter().filter(|c| !c.terms.f.is_finite()) {
+                dd.marker(c.point, MarkerShape::Cross, size * 0.8, GREY, None);
+            }
+            for c in d.candidates.iter().filter(|c| c.terms.f.is_finite()) {
                 let t = &c.terms;
-                if !t.f.is_finite() {
-                    dd.marker(c.point, MarkerShape::Cross, size * 0.8, GREY, None);
-                } else if t.revisited {
+                if t.revisited {
                     dd.marker(c.point, MarkerShape::Circle, size * 0.8, PALE, None);
                 } else {
                     dd.marker(

@@ -30,6 +30,65 @@ pub mod kind {
     pub const M_SQUARE: u32 = 9;
 }
 
+/// Which fragment entry point of `shapes.wgsl` (and so which pipeline) draws a shape kind.
+/// Each draw call holds one class only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ShapeClass {
+    /// [`kind::FILL`]: `fs_fill`.
+    Fill,
+    /// [`kind::SEGMENT`]: `fs_segment`.
+    Segment,
+    /// [`kind::DISC`] and [`kind::M_CIRCLE`]: `fs_disc`.
+    Disc,
+    /// [`kind::RING`]: `fs_ring`.
+    Ring,
+    /// [`kind::M_CROSS`], [`kind::M_PLUS`], [`kind::M_ASTERISK`]: `fs_bars`.
+    Bars,
+    /// [`kind::M_STAR`]: `fs_star`.
+    Star,
+    /// [`kind::M_SQUARE`]: `fs_square`.
+    Square,
+}
+
+impl ShapeClass {
+    /// Every class, in pipeline order.
+    pub const ALL: [ShapeClass; 7] = [
+        ShapeClass::Fill,
+        ShapeClass::Segment,
+        ShapeClass::Disc,
+        ShapeClass::Ring,
+        ShapeClass::Bars,
+        ShapeClass::Star,
+        ShapeClass::Square,
+    ];
+
+    /// The class of a [`kind`] value.
+    pub fn of_kind(k: u32) -> Self {
+        match k {
+            kind::FILL => ShapeClass::Fill,
+            kind::SEGMENT => ShapeClass::Segment,
+            kind::DISC | kind::M_CIRCLE => ShapeClass::Disc,
+            kind::RING => ShapeClass::Ring,
+            kind::M_STAR => ShapeClass::Star,
+            kind::M_SQUARE => ShapeClass::Square,
+            _ => ShapeClass::Bars,
+        }
+    }
+
+    /// Name of its fragment entry point in `shapes.wgsl`.
+    pub fn entry_point(self) -> &'static str {
+        match self {
+            ShapeClass::Fill => "fs_fill",
+            ShapeClass::Segment => "fs_segment",
+            ShapeClass::Disc => "fs_disc",
+            ShapeClass::Ring => "fs_ring",
+            ShapeClass::Bars => "fs_bars",
+            ShapeClass::Star => "fs_star",
+            ShapeClass::Square => "fs_square",
+        }
+    }
+}
+
 /// One vertex of `shapes.wgsl` (44 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -51,12 +110,15 @@ pub struct ShapeVertex {
 /// One draw call of a tessellated frame, in painter's order.
 #[derive(Clone, Debug, PartialEq)]
 pub enum DrawCmd {
-    /// Shapes: a range of `Mesh::indices`, clipped to a screen rectangle (px) or not.
+    /// Shapes of one class: a range of `Mesh::indices`, clipped to a screen rectangle (px)
+    /// or not.
     Shapes {
         /// Index range.
         indices: std::ops::Range<u32>,
         /// Scissor rectangle, px.
         clip: Option<[Vec2; 2]>,
+        /// The pipeline that draws them.
+        class: ShapeClass,
     },
     /// The field layer.
     Field {
@@ -177,11 +239,14 @@ impl Mesh {
         self.quad(c, l, proto);
     }
 
-    /// Polyline in px, solid or dashed.
+    /// Polyline in px, solid or dashed. Points that change the line by less than
+    /// [`SIMPLIFY_PX`] are dropped first (long tracked trajectories have thousands of
+    /// sub-pixel steps).
     pub fn polyline_px(&mut self, pts: &[Vec2], closed: bool, stroke: &Stroke) {
+        let pts = simplify_px(pts, SIMPLIFY_PX);
         match stroke.dash {
             Some(d) if d.dash_px > 0.0 && d.gap_px > 0.0 => {
-                for piece in dash_polyline(pts, closed, d.dash_px, d.gap_px) {
+                for piece in dash_polyline(&pts, closed, d.dash_px, d.gap_px) {
                     for w in piece.windows(2) {
                         self.segment(w[0], w[1], stroke.width_px, stroke.color);
                     }
@@ -197,6 +262,47 @@ impl Mesh {
             }
         }
     }
+}
+
+/// Largest distance, px, between a polyline and its simplified version ([`simplify_px`]).
+pub const SIMPLIFY_PX: f32 = 0.2;
+
+/// Drops the points of a polyline (px) that lie within `tol` of the chord joining the kept
+/// points around them, so that every dropped point is within `tol` of the result. Keeps the
+/// first and the last point. Runs are capped at 64 points, so it is O(n).
+pub fn simplify_px(pts: &[Vec2], tol: f32) -> Vec<Vec2> {
+    const MAX_RUN: usize = 64;
+    let dist_to_chord = |p: Vec2, a: Vec2, b: Vec2| -> f32 {
+        let ab = b - a;
+        let l2 = ab.length_squared();
+        let t = if l2 > 0.0 {
+            ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + ab * t - p).length()
+    };
+    let Some((&first, rest)) = pts.split_first() else {
+        return Vec::new();
+    };
+    let mut out = vec![first];
+    let mut anchor = 0; // index of the last kept point
+    for j in 1..rest.len() {
+        // Can the chord anchor -> j + 1 replace every point in between?
+        let (a, b) = (pts[anchor], pts[j + 1]);
+        let fits = j + 1 - anchor <= MAX_RUN
+            && pts[anchor + 1..=j]
+                .iter()
+                .all(|p| dist_to_chord(*p, a, b) <= tol);
+        if !fits {
+            out.push(pts[j]);
+            anchor = j;
+        }
+    }
+    if pts.len() > 1 {
+        out.push(pts[pts.len() - 1]);
+    }
+    out
 }
 
 /// Splits a polyline (px) into dashes: each returned piece is a sub-polyline of length
@@ -320,17 +426,10 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
     mesh.clear();
     let mut scratch: Vec<Vec2> = Vec::new();
     let mut clip: Option<[Vec2; 2]> = None;
-    let mut start = 0u32;
     let mut field_done = false;
-    let flush = |mesh: &mut Mesh, start: &mut u32, clip: Option<[Vec2; 2]>| {
-        let end = mesh.indices.len() as u32;
-        if end > *start {
-            mesh.cmds.push(DrawCmd::Shapes {
-                indices: *start..end,
-                clip,
-            });
-        }
-        *start = end;
+    let mut batch = Batch {
+        start: 0,
+        class: ShapeClass::Fill,
     };
     for item in &data.items {
         match item {
@@ -341,6 +440,7 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
             } => {
                 scratch.clear();
                 scratch.extend(points.iter().map(|p| cam.world_to_screen(*p)));
+                batch.switch(mesh, clip, ShapeClass::Segment);
                 mesh.polyline_px(&scratch, *closed, stroke);
             }
             Primitive::Disc {
@@ -358,6 +458,7 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
                     kind: kind::DISC,
                     ..Default::default()
                 };
+                batch.switch(mesh, clip, ShapeClass::Disc);
                 mesh.sprite(cam.world_to_screen(*center), r + 1.5, proto);
             }
             Primitive::Ring {
@@ -374,6 +475,7 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
                     ..Default::default()
                 };
                 let ext = stroke.width_px.max(1.0) * 0.5 + 1.5;
+                batch.switch(mesh, clip, ShapeClass::Ring);
                 let c = cam.world_to_screen(*center);
                 if r > 4.0 * ext {
                     mesh.ring_strip(c, r, ext, proto);
@@ -388,6 +490,7 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
             } => {
                 scratch.clear();
                 scratch.extend(points.iter().map(|p| cam.world_to_screen(*p)));
+                batch.switch(mesh, clip, ShapeClass::Fill);
                 let base = mesh.vertices.len() as u32;
                 let c = rgba8(*fill);
                 mesh.vertices.extend(scratch.iter().map(|p| ShapeVertex {
@@ -400,6 +503,7 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
                     mesh.indices.extend(t.map(|i| base + i));
                 }
                 if let Some(s) = outline {
+                    batch.switch(mesh, clip, ShapeClass::Segment);
                     mesh.polyline_px(&scratch, true, s);
                 }
             }
@@ -428,22 +532,52 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
                     kind: k,
                     ..Default::default()
                 };
+                batch.switch(mesh, clip, ShapeClass::of_kind(k));
                 mesh.sprite(cam.world_to_screen(*pos), h + 1.5, proto);
             }
             Primitive::Field(_) => {
                 if !field_done {
-                    flush(mesh, &mut start, clip);
+                    batch.flush(mesh, clip);
                     mesh.cmds.push(DrawCmd::Field { clip });
                     field_done = true;
                 }
             }
             Primitive::Clip(c) => {
-                flush(mesh, &mut start, clip);
+                batch.flush(mesh, clip);
                 clip = *c;
             }
         }
     }
-    flush(mesh, &mut start, clip);
+    batch.flush(mesh, clip);
+}
+
+/// The draw call being filled: where its indices start and their class.
+struct Batch {
+    start: u32,
+    class: ShapeClass,
+}
+
+impl Batch {
+    /// Ends the current draw call (if it has any triangles) at the end of `mesh.indices`.
+    fn flush(&mut self, mesh: &mut Mesh, clip: Option<[Vec2; 2]>) {
+        let end = mesh.indices.len() as u32;
+        if end > self.start {
+            mesh.cmds.push(DrawCmd::Shapes {
+                indices: self.start..end,
+                clip,
+                class: self.class,
+            });
+        }
+        self.start = end;
+    }
+
+    /// Makes the next triangles part of a `class` draw call.
+    fn switch(&mut self, mesh: &mut Mesh, clip: Option<[Vec2; 2]>, class: ShapeClass) {
+        if class != self.class {
+            self.flush(mesh, clip);
+            self.class = class;
+        }
+    }
 }
 
 #[cfg(test)]
@@ -534,6 +668,37 @@ mod tests {
     }
 
     #[test]
+    fn simplify_keeps_corners_and_drops_sub_pixel_steps() {
+        // A straight run of 1000 tiny steps, a corner, and a second run.
+        let mut pts: Vec<Vec2> = (0..=1000).map(|i| Vec2::new(i as f32 * 0.1, 0.0)).collect();
+        pts.extend((1..=100).map(|i| Vec2::new(100.0, i as f32)));
+        let s = simplify_px(&pts, 0.2);
+        assert!(s.len() < 40, "{} points left", s.len());
+        assert_eq!(s[0], pts[0]);
+        assert_eq!(*s.last().unwrap(), *pts.last().unwrap());
+        assert!(s.contains(&Vec2::new(100.0, 0.0)), "the corner is kept");
+        // Every input point is within tolerance of the simplified line (a circle arc).
+        let arc: Vec<Vec2> = (0..2000)
+            .map(|i| Vec2::from_angle(i as f32 * 0.002) * 300.0)
+            .collect();
+        let s = simplify_px(&arc, 0.2);
+        assert!(s.len() < arc.len() / 10);
+        for p in &arc {
+            let d = s
+                .windows(2)
+                .map(|w| {
+                    let (a, b) = (w[0], w[1]);
+                    let t = ((*p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+                    (a + (b - a) * t - *p).length()
+                })
+                .fold(f32::INFINITY, f32::min);
+            assert!(d <= 0.2 + 1e-3, "{p} is {d} px away");
+        }
+        assert!(simplify_px(&[], 0.2).is_empty());
+        assert_eq!(simplify_px(&[Vec2::ONE], 0.2), vec![Vec2::ONE]);
+    }
+
+    #[test]
     fn dashes_on_a_straight_line() {
         let d = dash_polyline(&[Vec2::ZERO, Vec2::new(100.0, 0.0)], false, 10.0, 5.0);
         assert_eq!(d.len(), 7);
@@ -594,12 +759,14 @@ mod tests {
             vec![
                 DrawCmd::Shapes {
                     indices: 0..6,
-                    clip: None
+                    clip: None,
+                    class: ShapeClass::Segment,
                 },
                 DrawCmd::Field { clip: None },
                 DrawCmd::Shapes {
                     indices: 6..12,
-                    clip: None
+                    clip: None,
+                    class: ShapeClass::Star,
                 },
             ]
         );
