@@ -178,7 +178,7 @@ impl Mesh {
     /// An annulus of quads around `center` covering radii `r - ext ..= r + ext` (px), for
     /// ring SDFs: only pixels near the ring are shaded, not its whole bounding square.
     fn ring_strip(&mut self, center: Vec2, r: f32, ext: f32, proto: ShapeVertex) {
-        let n = ((std::f32::consts::TAU * r / 6.0).ceil() as usize).clamp(12, 1024);
+        let n = ((std::f32::consts::TAU * r / 16.0).ceil() as usize).clamp(12, 1024);
         let half = std::f32::consts::PI / n as f32;
         // Grow the outer radius so the polygon's chords stay outside the circle r + ext.
         let ro = (r + ext) / half.cos();
@@ -217,7 +217,8 @@ impl Mesh {
         let dir = if len > 1e-6 { (b - a) / len } else { Vec2::X };
         let n = dir.perp();
         let hw = w * 0.5;
-        let ext = hw.max(0.5) + 1.0;
+        // Coverage ends 0.5 px outside the stroke (shapes.wgsl); 0.25 px to spare.
+        let ext = hw.max(0.5) + 0.75;
         let c = [
             a - dir * ext - n * ext,
             b + dir * ext - n * ext,
@@ -459,7 +460,7 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
                     ..Default::default()
                 };
                 batch.switch(mesh, clip, ShapeClass::Disc);
-                mesh.sprite(cam.world_to_screen(*center), r + 1.5, proto);
+                mesh.sprite(cam.world_to_screen(*center), r + 0.75, proto);
             }
             Primitive::Ring {
                 center,
@@ -474,7 +475,7 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
                     kind: kind::RING,
                     ..Default::default()
                 };
-                let ext = stroke.width_px.max(1.0) * 0.5 + 1.5;
+                let ext = stroke.width_px.max(1.0) * 0.5 + 0.75;
                 batch.switch(mesh, clip, ShapeClass::Ring);
                 let c = cam.world_to_screen(*center);
                 if r > 4.0 * ext {
