@@ -47,6 +47,17 @@ pub struct ExportStats {
     pub encode_s: f64,
     /// Wall clock, s.
     pub wall_s: f64,
+    /// Wall clock until the first frame was read back, s: device setup is done before, but
+    /// the software rasterizer compiles each shader at its first draw, here.
+    pub first_frame_s: f64,
+}
+
+impl ExportStats {
+    /// Frames per second over the whole export.
+    pub fn fps(&self) -> f64 {
+        self.frames as f64 / self.wall_s.max(1e-9)
+    }
+
 }
 
 /// What can go wrong while exporting.
@@ -137,6 +148,7 @@ pub fn export(
     // Two frames in flight: frame i renders on the device while frame i-1 is read back and
     // handed to the encoder, and while frame i+1's scene is built.
     let mut pending: Option<(usize, crate::headless::PendingFrame)> = None;
+    let mut first_frame_s = 0.0;
     let mut finish = |pending: Option<(usize, crate::headless::PendingFrame)>,
                       renderer: &mut HeadlessRenderer,
                       render_s: &mut f64|
@@ -148,6 +160,9 @@ pub fn export(
         let reuse = recycle_rx.try_recv().unwrap_or_default();
         let img = renderer.read_into(frame, reuse)?;
         *render_s += t.elapsed().as_secs_f64();
+        if i == 0 {
+            first_frame_s = started.elapsed().as_secs_f64();
+        }
         if tx.send((i, img)).is_err() {
             return Ok(false); // the encoder stopped: its error is reported below
         }
@@ -200,5 +215,93 @@ pub fn export(
         render_s,
         encode_s,
         wall_s: started.elapsed().as_secs_f64(),
+        first_frame_s,
+    })
+}
+
+/// One row of `dpna bench --render`: `dpna render` of one world and layer set, repeated;
+/// every figure is the median over the repeats.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RenderBench {
+    /// World name.
+    pub world: String,
+    /// Layer list, as `--layers` takes it.
+    pub layers: String,
+    /// Frame size, px.
+    pub size: [u32; 2],
+    /// Frames per export (one per displacement).
+    pub frames: usize,
+    /// Exports timed.
+    pub repeats: usize,
+    /// Frames per second over a whole export, end to end (PNG files written), with the
+    /// renderer's shaders already compiled.
+    pub fps: f64,
+    /// The first frame of the first export (on a software rasterizer, shaders compile at
+    /// their first draw: a fresh `dpna render` pays this once), ms.
+    pub cold_first_frame_ms: f64,
+    /// Scene building, render and readback per frame on the render thread, ms.
+    pub render_ms_per_frame: f64,
+    /// PNG encoding and writing per frame on the encoder thread (in parallel), ms.
+    pub encode_ms_per_frame: f64,
+    /// The adapter that rendered.
+    pub adapter: String,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2],
+        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+    }
+}
+
+/// Times `repeats` displacement-frame exports of `run` with `layers` at `width` x `height`,
+/// writing PNGs into `dir` (overwritten each time), after one warm-up export whose first
+/// frame gives the cold start cost (call it with a fresh renderer for that figure).
+#[allow(clippy::too_many_arguments)]
+pub fn bench_render(
+    renderer: &mut HeadlessRenderer,
+    run: &Run,
+    world: &str,
+    layers_name: &str,
+    layers: Layers,
+    (width, height): (u32, u32),
+    repeats: usize,
+    dir: &Path,
+) -> Result<RenderBench, ExportError> {
+    let opts = ExportOptions {
+        width,
+        height,
+        mode: FrameMode::Displacements,
+        fps: 10.0,
+        layers: Some(layers),
+        out_dir: Some(dir.to_path_buf()),
+        gif: None,
+    };
+    let cold = export(renderer, run, &opts, &mut |_, _| {})?;
+    let mut stats = Vec::new();
+    for _ in 0..repeats.max(1) {
+        stats.push(export(renderer, run, &opts, &mut |_, _| {})?);
+    }
+    let per_frame = |f: &dyn Fn(&ExportStats) -> f64| {
+        median(
+            stats
+                .iter()
+                .map(|s| f(s) * 1e3 / s.frames.max(1) as f64)
+                .collect(),
+        )
+    };
+    Ok(RenderBench {
+        world: world.to_string(),
+        layers: layers_name.to_string(),
+        size: [width, height],
+        frames: stats[0].frames,
+        repeats: stats.len(),
+        fps: median(stats.iter().map(ExportStats::fps).collect()),
+        cold_first_frame_ms: cold.first_frame_s * 1e3,
+        render_ms_per_frame: per_frame(&|s| s.render_s),
+        encode_ms_per_frame: per_frame(&|s| s.encode_s),
+        adapter: renderer.adapter_info().name.clone(),
     })
 }

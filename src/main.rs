@@ -91,6 +91,14 @@ enum Command {
         /// With --sweep: also write the log-log scaling plot to this PNG.
         #[arg(long, requires = "sweep", value_name = "FILE.png")]
         plot: Option<PathBuf>,
+        /// Headless rendering speed instead: `dpna render` of each world (one frame per
+        /// displacement, PNGs written to a temporary directory) with every layer, and with
+        /// every layer but the field.
+        #[arg(long, conflicts_with = "sweep")]
+        render: bool,
+        /// With --render: frame size, WIDTHxHEIGHT.
+        #[arg(long, requires = "render", default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
     },
 }
 
@@ -246,12 +254,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
             bar.finish_and_clear();
             let adapter = renderer.adapter_info();
             eprintln!(
-                "wrote {} frames to {}{} in {:.2} s ({:.1} frames/s; render+readback {:.1} ms/frame, encoding {:.1} ms/frame in parallel) on {} ({:?})",
+                "wrote {} frames to {}{} in {:.2} s ({:.1} frames/s, first frame {:.0} ms with shader compilation; render+readback {:.1} ms/frame, encoding {:.1} ms/frame in parallel) on {} ({:?})",
                 stats.frames,
                 out.display(),
                 gif.map_or(String::new(), |g| format!(" and {}", g.display())),
                 stats.wall_s,
-                stats.frames as f64 / stats.wall_s.max(1e-9),
+                stats.fps(),
+                stats.first_frame_s * 1e3,
                 stats.render_s * 1e3 / stats.frames.max(1) as f64,
                 stats.encode_s * 1e3 / stats.frames.max(1) as f64,
                 adapter.name,
@@ -308,6 +317,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Bench {
+            render: true,
+            worlds,
+            json,
+            repeats,
+            size,
+            ..
+        }) => bench_render(worlds, json, repeats as usize, size),
+        Some(Command::Bench {
             worlds,
             json,
             repeats,
@@ -335,6 +352,70 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+fn bench_render(worlds: Vec<PathBuf>, json: bool, repeats: usize, size: (u32, u32)) -> Result<ExitCode> {
+    use dpna::render::scene::{Layer, Layers};
+    let paths = if worlds.is_empty() {
+        default_worlds()?
+    } else {
+        worlds
+    };
+    let dir = std::env::temp_dir().join(format!("dpna-bench-render-{}", std::process::id()));
+    let sets = [
+        ("all", Layers::all()),
+        ("all,-field", Layers::all().without(Layer::Field)),
+    ];
+    let mut rows = Vec::new();
+    for path in &paths {
+        let world = load_world(path)?;
+        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+        for (name, layers) in sets {
+            // A fresh renderer per row, so each row's cold start includes shader compilation.
+            let mut renderer = dpna::headless::HeadlessRenderer::new()?;
+            eprintln!("{} --layers {name}", world.name);
+            let row = dpna::export::bench_render(
+                &mut renderer,
+                &run,
+                &world.name,
+                name,
+                layers,
+                size,
+                repeats,
+                &dir,
+            );
+            let _ = std::fs::remove_dir_all(&dir);
+            rows.push(row?);
+        }
+    }
+    if json {
+        println!("{}", serde_json::to_string(&rows)?);
+    } else {
+        println!(
+            "{:<14} {:<11} {:>6} {:>8} {:>11} {:>10} {:>10}",
+            "world", "layers", "frames", "frames/s", "render ms", "encode ms", "cold 1st"
+        );
+        for r in &rows {
+            println!(
+                "{:<14} {:<11} {:>6} {:>8.1} {:>11.1} {:>10.1} {:>8.0} ms",
+                r.world,
+                r.layers,
+                r.frames,
+                r.fps,
+                r.render_ms_per_frame,
+                r.encode_ms_per_frame,
+                r.cold_first_frame_ms
+            );
+        }
+        if let Some(r) = rows.first() {
+            println!(
+                "{}x{} on {}; medians of {} exports each; render ms: scene + render + readback per \
+                 frame (render thread), encode ms: PNG per frame (encoder thread, in parallel)",
+                r.size[0], r.size[1], r.adapter, r.repeats
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn default_worlds() -> Result<Vec<PathBuf>> {
