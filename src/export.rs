@@ -57,7 +57,6 @@ impl ExportStats {
     pub fn fps(&self) -> f64 {
         self.frames as f64 / self.wall_s.max(1e-9)
     }
-
 }
 
 /// What can go wrong while exporting.

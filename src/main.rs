@@ -27,6 +27,11 @@ enum Command {
     Gui {
         /// World file (default: the built-in S1).
         world: Option<PathBuf>,
+        /// Measure instead: a 1280x720 window, every layer on, stepping one displacement per
+        /// frame and editing (replanning) every 8th frame; prints frame times after N frames
+        /// and closes.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100000))]
+        frame_stats: Option<u32>,
     },
     /// Plan and track one world; print a summary, or JSON with --json.
     Plan {
@@ -179,18 +184,19 @@ fn main() -> ExitCode {
 }
 
 #[cfg(feature = "gui")]
-fn open_gui(world: Option<PathBuf>) -> Result<ExitCode> {
+fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>) -> Result<ExitCode> {
     let opened = match world {
         Some(p) => Some((load_world(&p)?, p)),
         None => None,
     };
-    dpna::app::run_native(opened).map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))?;
+    dpna::app::run_native(opened, frame_stats.map(|n| n as usize))
+        .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))?;
     Ok(ExitCode::SUCCESS)
 }
 
 #[cfg(not(feature = "gui"))]
-fn open_gui(world: Option<PathBuf>) -> Result<ExitCode> {
-    let _ = world;
+fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>) -> Result<ExitCode> {
+    let _ = (world, frame_stats);
     anyhow::bail!(
         "this build has no GUI (feature `gui` off): use `dpna plan WORLD` (see README.md)"
     );
@@ -198,8 +204,8 @@ fn open_gui(world: Option<PathBuf>) -> Result<ExitCode> {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        None => open_gui(cli.world),
-        Some(Command::Gui { world }) => open_gui(world.or(cli.world)),
+        None => open_gui(cli.world, None),
+        Some(Command::Gui { world, frame_stats }) => open_gui(world.or(cli.world), frame_stats),
         Some(Command::Plan {
             world,
             planner,
@@ -354,7 +360,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
     }
 }
 
-fn bench_render(worlds: Vec<PathBuf>, json: bool, repeats: usize, size: (u32, u32)) -> Result<ExitCode> {
+fn bench_render(
+    worlds: Vec<PathBuf>,
+    json: bool,
+    repeats: usize,
+    size: (u32, u32),
+) -> Result<ExitCode> {
     use dpna::render::scene::{Layer, Layers};
     let paths = if worlds.is_empty() {
         default_worlds()?

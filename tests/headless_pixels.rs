@@ -238,22 +238,36 @@ fn frames_in_flight_read_back_what_was_drawn() {
     let blank = h.render(&empty, &cam, &[], 160, 120).unwrap();
     assert_ne!(full, blank);
 
-    let a = h.submit_with(&dd, &cam, &[], 160, 120, &mut |_| {}).unwrap();
-    let b = h.submit_with(&empty, &cam, &[], 160, 120, &mut |_| {}).unwrap();
+    let a = h
+        .submit_with(&dd, &cam, &[], 160, 120, &mut |_| {})
+        .unwrap();
+    let b = h
+        .submit_with(&empty, &cam, &[], 160, 120, &mut |_| {})
+        .unwrap();
     assert_eq!(h.read(a).unwrap(), full);
-    let c = h.submit_with(&dd, &cam, &[], 160, 120, &mut |_| {}).unwrap();
+    let c = h
+        .submit_with(&dd, &cam, &[], 160, 120, &mut |_| {})
+        .unwrap();
     assert_eq!(h.read(b).unwrap(), blank);
     assert_eq!(h.read_into(c, vec![7; 10]).unwrap(), full);
 
     // Three submissions, none read: the first is waited for and dropped, not corrupted.
-    let d = h.submit_with(&dd, &cam, &[], 160, 120, &mut |_| {}).unwrap();
-    let e = h.submit_with(&empty, &cam, &[], 160, 120, &mut |_| {}).unwrap();
-    let f = h.submit_with(&dd, &cam, &[], 160, 120, &mut |_| {}).unwrap();
+    let d = h
+        .submit_with(&dd, &cam, &[], 160, 120, &mut |_| {})
+        .unwrap();
+    let e = h
+        .submit_with(&empty, &cam, &[], 160, 120, &mut |_| {})
+        .unwrap();
+    let f = h
+        .submit_with(&dd, &cam, &[], 160, 120, &mut |_| {})
+        .unwrap();
     assert!(h.read(d).is_err(), "a retired frame reads as an error");
     assert_eq!(h.read(e).unwrap(), blank);
     assert_eq!(h.read(f).unwrap(), full);
     // A size change with a frame pending is fine too.
-    let g = h.submit_with(&dd, &cam, &[], 160, 120, &mut |_| {}).unwrap();
+    let g = h
+        .submit_with(&dd, &cam, &[], 160, 120, &mut |_| {})
+        .unwrap();
     let small = h.render(&dd, &cam, &[], 80, 60).unwrap();
     assert_eq!(small.dimensions(), (80, 60));
     assert_eq!(h.read(g).unwrap(), full);

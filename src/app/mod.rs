@@ -12,6 +12,7 @@
 mod files;
 mod panels;
 mod plots;
+mod stats;
 mod teach;
 mod view;
 
@@ -254,6 +255,8 @@ pub struct DpnaApp {
     pub(crate) last_autosave: f64,
     pub(crate) allow_close: bool,
     pub(crate) cursor_world: Option<Vec2>,
+    /// A `--frame-stats` session in progress.
+    pub(crate) frame_stats: Option<stats::FrameStats>,
 }
 
 impl DpnaApp {
@@ -304,6 +307,7 @@ impl DpnaApp {
             last_autosave: 0.0,
             allow_close: false,
             cursor_world: None,
+            frame_stats: None,
         };
         app.clamp_timeline();
         app
@@ -575,18 +579,21 @@ impl DpnaApp {
         self.timeline(ui);
         if self.show_plots {
             egui::Panel::bottom("plots")
+                .frame(panel_frame(ui))
                 .resizable(true)
                 .default_size(190.0)
                 .min_size(120.0)
                 .show(ui, |ui| plots::plots(self, ui));
         }
         egui::Panel::left("tools")
+            .frame(panel_frame(ui))
             .resizable(true)
             .default_size(170.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| panels::tools_panel(self, ui));
             });
         egui::Panel::right("side")
+            .frame(panel_frame(ui))
             .resizable(true)
             .default_size(360.0)
             .min_size(280.0)
@@ -785,207 +792,241 @@ impl DpnaApp {
     }
 
     fn menu_bar(&mut self, ui: &mut egui::Ui) {
-        egui::Panel::top("menu").show(ui, |ui| {
-            egui::MenuBar::new().ui(ui, |ui| {
-                ui.menu_button("File", |ui| {
-                    if ui.button("New        Ctrl+N").clicked() {
-                        self.request(Pending::New);
-                    }
-                    if ui.button("Open…      Ctrl+O").clicked() {
-                        self.request(Pending::OpenDialog);
-                    }
-                    if ui.button("Save        Ctrl+S").clicked() {
-                        files::save(self);
-                    }
-                    if ui.button("Save As…  Ctrl+Shift+S").clicked() {
-                        self.path_dialog = Some((self.default_path_text(), true));
-                    }
+        egui::Panel::top("menu")
+            .frame(panel_frame(ui))
+            .show(ui, |ui| {
+                egui::MenuBar::new().ui(ui, |ui| {
+                    ui.menu_button("File", |ui| {
+                        if ui.button("New        Ctrl+N").clicked() {
+                            self.request(Pending::New);
+                        }
+                        if ui.button("Open…      Ctrl+O").clicked() {
+                            self.request(Pending::OpenDialog);
+                        }
+                        if ui.button("Save        Ctrl+S").clicked() {
+                            files::save(self);
+                        }
+                        if ui.button("Save As…  Ctrl+Shift+S").clicked() {
+                            self.path_dialog = Some((self.default_path_text(), true));
+                        }
+                        ui.separator();
+                        if ui.button("Quit").clicked() {
+                            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                        }
+                    });
+                    ui.menu_button("Edit", |ui| {
+                        if ui
+                            .add_enabled(!self.undo.is_empty(), egui::Button::new("Undo  Ctrl+Z"))
+                            .clicked()
+                        {
+                            self.undo();
+                        }
+                        if ui
+                            .add_enabled(!self.redo.is_empty(), egui::Button::new("Redo  Ctrl+Y"))
+                            .clicked()
+                        {
+                            self.redo();
+                        }
+                        if ui
+                            .add_enabled(
+                                self.selected_obstacle.is_some(),
+                                egui::Button::new("Delete obstacle  Del"),
+                            )
+                            .clicked()
+                        {
+                            self.delete_selected();
+                        }
+                    });
+                    ui.menu_button("View", |ui| {
+                        if ui.button("Fit view  F").clicked() {
+                            self.fit_request = true;
+                        }
+                        ui.checkbox(&mut self.show_plots, "Plots  L");
+                    });
+                    ui.menu_button("Help", |ui| {
+                        if ui.button("Shortcuts  F1").clicked() {
+                            self.show_help = true;
+                        }
+                    });
                     ui.separator();
-                    if ui.button("Quit").clicked() {
-                        ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
-                    }
+                    let name = self
+                        .path
+                        .as_ref()
+                        .and_then(|p| p.file_name())
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_else(|| "(built-in)".into());
+                    ui.label(
+                        egui::RichText::new(format!(
+                            "{}{} — {}",
+                            self.world.name,
+                            if self.dirty { " •" } else { "" },
+                            name
+                        ))
+                        .strong(),
+                    );
                 });
-                ui.menu_button("Edit", |ui| {
-                    if ui
-                        .add_enabled(!self.undo.is_empty(), egui::Button::new("Undo  Ctrl+Z"))
-                        .clicked()
-                    {
-                        self.undo();
-                    }
-                    if ui
-                        .add_enabled(!self.redo.is_empty(), egui::Button::new("Redo  Ctrl+Y"))
-                        .clicked()
-                    {
-                        self.redo();
-                    }
-                    if ui
-                        .add_enabled(
-                            self.selected_obstacle.is_some(),
-                            egui::Button::new("Delete obstacle  Del"),
-                        )
-                        .clicked()
-                    {
-                        self.delete_selected();
-                    }
-                });
-                ui.menu_button("View", |ui| {
-                    if ui.button("Fit view  F").clicked() {
-                        self.fit_request = true;
-                    }
-                    ui.checkbox(&mut self.show_plots, "Plots  L");
-                });
-                ui.menu_button("Help", |ui| {
-                    if ui.button("Shortcuts  F1").clicked() {
-                        self.show_help = true;
-                    }
-                });
-                ui.separator();
-                let name = self
-                    .path
-                    .as_ref()
-                    .and_then(|p| p.file_name())
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_else(|| "(built-in)".into());
-                ui.label(
-                    egui::RichText::new(format!(
-                        "{}{} — {}",
-                        self.world.name,
-                        if self.dirty { " •" } else { "" },
-                        name
-                    ))
-                    .strong(),
-                );
             });
-        });
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
-        egui::Panel::bottom("status").show(ui, |ui| {
-            ui.horizontal(|ui| {
-                if let Some(e) = &self.error {
-                    ui.colored_label(egui::Color32::from_rgb(200, 30, 30), e);
-                } else if let Some(i) = &self.info {
-                    ui.label(i);
-                } else {
-                    let timing = if self.show_timings {
-                        format!(" · planning {:.2} ms", self.run.planning_time_s() * 1e3)
+        egui::Panel::bottom("status")
+            .frame(panel_frame(ui))
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    if let Some(e) = &self.error {
+                        ui.colored_label(egui::Color32::from_rgb(200, 30, 30), e);
+                    } else if let Some(i) = &self.info {
+                        ui.label(i);
                     } else {
-                        String::new()
-                    };
-                    ui.label(format!(
-                        "{} · {} · M = {} · {:.2} s{timing}",
-                        self.run.planner.name(),
-                        self.run.status.name(),
-                        self.run.displacement_count(),
-                        self.run.duration(),
-                    ));
-                }
-                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                    ui.label("F1: shortcuts");
-                    if let Some(p) = self.cursor_world {
-                        ui.monospace(format!("x {:8.2}  y {:8.2}", p.x, p.y));
+                        let timing = if self.show_timings {
+                            format!(" · planning {:.2} ms", self.run.planning_time_s() * 1e3)
+                        } else {
+                            String::new()
+                        };
+                        ui.label(format!(
+                            "{} · {} · M = {} · {:.2} s{timing}",
+                            self.run.planner.name(),
+                            self.run.status.name(),
+                            self.run.displacement_count(),
+                            self.run.duration(),
+                        ));
                     }
+                    ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                        ui.label("F1: shortcuts");
+                        if let Some(p) = self.cursor_world {
+                            ui.monospace(format!("x {:8.2}  y {:8.2}", p.x, p.y));
+                        }
+                    });
                 });
             });
-        });
     }
 
     fn timeline(&mut self, ui: &mut egui::Ui) {
-        egui::Panel::bottom("timeline").show(ui, |ui| {
-            ui.add_space(2.0);
-            ui.horizontal(|ui| {
-                let n = self.run.displacements.len();
-                if ui.button("|<").on_hover_text("First (Home)").clicked() {
-                    self.go_to_displacement(0);
-                }
-                if ui
-                    .button("< Prev")
-                    .on_hover_text("Previous displacement (←)")
-                    .clicked()
-                {
-                    self.go_to_displacement(self.displacement.saturating_sub(1));
-                }
-                let play = if self.playing { "Pause" } else { "Play" };
-                if ui
-                    .button(play)
-                    .on_hover_text("Play the tracked motion (Space)")
-                    .clicked()
-                {
-                    self.toggle_play();
-                }
-                if ui
-                    .button("Next >")
-                    .on_hover_text("Next displacement (→)")
-                    .clicked()
-                {
-                    self.go_to_displacement(self.displacement + 1);
-                }
-                if ui.button(">|").on_hover_text("Last (End)").clicked() {
-                    self.go_to_displacement(usize::MAX);
-                }
-                ui.separator();
-                ui.label(
-                    egui::RichText::new(format!(
-                        "m = {} / {}",
-                        self.displacement,
-                        n.saturating_sub(1)
-                    ))
-                    .monospace()
-                    .strong(),
-                );
-                let mut m = self.displacement;
-                let r = ui.add(
-                    egui::Slider::new(&mut m, 0..=n.saturating_sub(1))
-                        .show_value(false)
-                        .text("displacement"),
-                );
-                if r.changed() {
-                    self.go_to_displacement(m);
-                }
-                ui.separator();
-                let mut t = self.time;
-                let dur = self.run.duration().max(1e-6);
-                let r = ui.add(
-                    egui::Slider::new(&mut t, 0.0..=dur)
-                        .show_value(false)
-                        .text(format!("t = {:6.2} s", self.time)),
-                );
-                if r.changed() {
-                    self.time = t;
-                    self.frame = ViewFrame::Time;
-                    self.sync_displacement_to_time();
-                }
-                ui.separator();
-                ui.label("speed");
-                ui.add(
-                    egui::DragValue::new(&mut self.speed)
-                        .range(0.1..=20.0)
-                        .speed(0.05)
-                        .suffix("×"),
-                );
-                ui.separator();
-                ui.label(match self.frame {
-                    ViewFrame::Displacement => "showing: planning of m",
-                    ViewFrame::Time => "showing: motion at t",
+        egui::Panel::bottom("timeline")
+            .frame(panel_frame(ui))
+            .show(ui, |ui| {
+                ui.add_space(2.0);
+                ui.horizontal(|ui| {
+                    let n = self.run.displacements.len();
+                    if ui.button("|<").on_hover_text("First (Home)").clicked() {
+                        self.go_to_displacement(0);
+                    }
+                    if ui
+                        .button("< Prev")
+                        .on_hover_text("Previous displacement (←)")
+                        .clicked()
+                    {
+                        self.go_to_displacement(self.displacement.saturating_sub(1));
+                    }
+                    let play = if self.playing { "Pause" } else { "Play" };
+                    if ui
+                        .button(play)
+                        .on_hover_text("Play the tracked motion (Space)")
+                        .clicked()
+                    {
+                        self.toggle_play();
+                    }
+                    if ui
+                        .button("Next >")
+                        .on_hover_text("Next displacement (→)")
+                        .clicked()
+                    {
+                        self.go_to_displacement(self.displacement + 1);
+                    }
+                    if ui.button(">|").on_hover_text("Last (End)").clicked() {
+                        self.go_to_displacement(usize::MAX);
+                    }
+                    ui.separator();
+                    ui.label(
+                        egui::RichText::new(format!(
+                            "m = {} / {}",
+                            self.displacement,
+                            n.saturating_sub(1)
+                        ))
+                        .monospace()
+                        .strong(),
+                    );
+                    let mut m = self.displacement;
+                    let r = ui.add(
+                        egui::Slider::new(&mut m, 0..=n.saturating_sub(1))
+                            .show_value(false)
+                            .text("displacement"),
+                    );
+                    if r.changed() {
+                        self.go_to_displacement(m);
+                    }
+                    ui.separator();
+                    let mut t = self.time;
+                    let dur = self.run.duration().max(1e-6);
+                    let r = ui.add(
+                        egui::Slider::new(&mut t, 0.0..=dur)
+                            .show_value(false)
+                            .text(format!("t = {:6.2} s", self.time)),
+                    );
+                    if r.changed() {
+                        self.time = t;
+                        self.frame = ViewFrame::Time;
+                        self.sync_displacement_to_time();
+                    }
+                    ui.separator();
+                    ui.label("speed");
+                    ui.add(
+                        egui::DragValue::new(&mut self.speed)
+                            .range(0.1..=20.0)
+                            .speed(0.05)
+                            .suffix("×"),
+                    );
+                    ui.separator();
+                    ui.label(match self.frame {
+                        ViewFrame::Displacement => "showing: planning of m",
+                        ViewFrame::Time => "showing: motion at t",
+                    });
                 });
+                ui.add_space(2.0);
             });
-            ui.add_space(2.0);
-        });
     }
 }
 
 impl eframe::App for DpnaApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let Some(mut stats) = self.frame_stats.take() else {
+            self.show(ui);
+            return;
+        };
+        let (start, edited) = stats.begin_frame(self);
         self.show(ui);
+        stats.end_frame(start, edited);
+        let ctx = ui.ctx().clone();
+        if stats.done() {
+            let size = ctx.input(|i| i.viewport().inner_rect.map(|r| r.size()));
+            let px = size.unwrap_or_default() * ctx.pixels_per_point();
+            println!("{}", stats.summary(&self.world.name, px));
+            // The scripted edits are not the user's: close without the unsaved-changes modal.
+            self.dirty = false;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            return;
+        }
+        ctx.request_repaint();
+        self.frame_stats = Some(stats);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, APP_ID, &self.persisted());
+        // A measuring session leaves the user's settings alone.
+        if self.frame_stats.is_none() {
+            eframe::set_value(storage, APP_ID, &self.persisted());
+        }
     }
 
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
         visuals.panel_fill.to_normalized_gamma_f32()
     }
+}
+
+/// The frame of every side panel: egui's, without its fill. The window is cleared to the
+/// panel colour already ([`eframe::App::clear_color`]), and on a software rasterizer
+/// (lavapipe) painting that fill again costs more than the rest of the UI together.
+fn panel_frame(ui: &egui::Ui) -> egui::Frame {
+    egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT)
 }
 
 /// Puts the shared scene [`crate::render::Renderer`] into egui-wgpu's callback resources, so
@@ -1001,9 +1042,11 @@ pub fn install_renderer(render_state: &egui_wgpu::RenderState) {
 
 /// Opens the application window and runs until it closes. `opened` is the world given on the
 /// command line with its path; without it the last world of the previous session is reopened
-/// when it still loads, else the built-in S1.
-pub fn run_native(opened: Option<(World, PathBuf)>) -> eframe::Result {
-    let options = eframe::NativeOptions {
+/// when it still loads, else the built-in S1. With `frame_stats: Some(n)` the window is
+/// 1280x720 without vsync, runs the scripted measurement of [`stats`] for `n` frames, prints
+/// its figures and closes (the user's saved settings are neither read nor written).
+pub fn run_native(opened: Option<(World, PathBuf)>, frame_stats: Option<usize>) -> eframe::Result {
+    let mut options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("dpna — DPNA planner with sliding mode tracking")
             .with_inner_size([1400.0, 860.0])
@@ -1012,6 +1055,11 @@ pub fn run_native(opened: Option<(World, PathBuf)>) -> eframe::Result {
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };
+    if frame_stats.is_some() {
+        options.viewport = options.viewport.with_inner_size([1280.0, 720.0]);
+        options.persist_window = false;
+        options.wgpu_options.surface.present_mode = egui_wgpu::wgpu::PresentMode::AutoNoVsync;
+    }
     eframe::run_native(
         APP_ID,
         options,
@@ -1021,8 +1069,10 @@ pub fn run_native(opened: Option<(World, PathBuf)>) -> eframe::Result {
                 .as_ref()
                 .ok_or("eframe started without a wgpu render state")?;
             install_renderer(rs);
+            let adapter = rs.adapter.get_info().name;
             let persisted = cc
                 .storage
+                .filter(|_| frame_stats.is_none())
                 .and_then(|s| eframe::get_value::<Persisted>(s, APP_ID));
             let (world, path) = match opened {
                 Some((w, p)) => (w, Some(p)),
@@ -1032,10 +1082,12 @@ pub fn run_native(opened: Option<(World, PathBuf)>) -> eframe::Result {
                     .and_then(|p| crate::world::load_world(&p).ok().map(|w| (w, Some(p))))
                     .unwrap_or_else(|| (DpnaApp::default_world(), None)),
             };
-            let mut app = DpnaApp::new(world, path, recovery_path());
+            let recovery = recovery_path().filter(|_| frame_stats.is_none());
+            let mut app = DpnaApp::new(world, path, recovery);
             if let Some(p) = &persisted {
                 app.restore(p);
             }
+            app.frame_stats = frame_stats.map(|n| stats::FrameStats::new(n, adapter));
             Ok(Box::new(app))
         }),
     )

@@ -150,7 +150,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
     ui.heading(format!("Displacement m = {}", d.index));
     egui::Grid::new("disp_grid")
         .num_columns(2)
-        .striped(true)
+        .striped(false)
         .show(ui, |ui| {
             let mut row = |k: &str, v: String| {
                 ui.label(k);
@@ -243,7 +243,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let mut select = None;
     egui::Grid::new("cand_table")
         .num_columns(6)
-        .striped(true)
+        .striped(false)
         .min_col_width(40.0)
         .show(ui, |ui| {
             for (i, h) in ["#", "F", "d^of", "α/d^O", "α·C", "B"].iter().enumerate() {
@@ -292,7 +292,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
 fn terms_grid(ui: &mut egui::Ui, id: &str, p: glam::Vec2, t: &crate::planner::Terms) {
     egui::Grid::new(id)
         .num_columns(2)
-        .striped(true)
+        .striped(false)
         .show(ui, |ui| {
             let mut row = |k: &str, v: String| {
                 ui.label(k);
@@ -378,7 +378,7 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
     ui.heading("Planner (DPNA)");
     egui::Grid::new("planner_params")
         .num_columns(3)
-        .striped(true)
+        .striped(false)
         .show(ui, |ui| {
             let p = &mut w.planner;
             changed |= row_u32(ui, param!("n", "sensors", "Number of distance sensors around the robot (section III.A)."), &mut p.sensors, 1..=3600);
@@ -405,7 +405,7 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
         ui.heading("DPNA-GA");
         egui::Grid::new("ga_params")
             .num_columns(3)
-            .striped(true)
+            .striped(false)
             .show(ui, |ui| {
                 let p = &mut w.planner;
                 changed |= row_u32(
@@ -440,7 +440,7 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
     ui.heading("Sliding mode controller");
     egui::Grid::new("ctrl_params")
         .num_columns(3)
-        .striped(true)
+        .striped(false)
         .show(ui, |ui| {
             let c = &mut w.controller;
             changed |= row_f32(
@@ -503,7 +503,7 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
     ui.heading("Robot (Khepera II)");
     egui::Grid::new("robot_params")
         .num_columns(3)
-        .striped(true)
+        .striped(false)
         .show(ui, |ui| {
             let r = &mut w.robot;
             changed |= row_f32(
@@ -555,7 +555,7 @@ pub(super) fn help_overlay(app: &mut DpnaApp, ctx: &egui::Context) {
         .show(ctx, |ui| {
             egui::Grid::new("keys")
                 .num_columns(2)
-                .striped(true)
+                .striped(false)
                 .show(ui, |ui| {
                     for (k, what) in SHORTCUTS {
                         ui.label(

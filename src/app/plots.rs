@@ -6,12 +6,34 @@ use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
 use super::DpnaApp;
 use crate::sim::TrackSample;
 
-/// At most this many points per curve.
-const MAX_POINTS: usize = 1500;
+/// At most about this many points per curve (a plot is a few hundred pixels wide).
+const MAX_POINTS: usize = 400;
 
+/// `f` over the run, decimated to about [`MAX_POINTS`]: each bucket of samples gives its
+/// minimum and its maximum, in time order, so short spikes (the tracking error when a new
+/// local objective starts) stay visible.
 fn series(samples: &[TrackSample], f: impl Fn(&TrackSample) -> f64) -> PlotPoints<'static> {
-    let step = samples.len().div_ceil(MAX_POINTS).max(1);
-    samples.iter().step_by(step).map(|s| [s.t, f(s)]).collect()
+    let buckets = MAX_POINTS / 2;
+    if samples.len() <= MAX_POINTS {
+        return samples.iter().map(|s| [s.t, f(s)]).collect();
+    }
+    let size = samples.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets);
+    for chunk in samples.chunks(size) {
+        let (mut lo, mut hi) = (0, 0);
+        for (i, s) in chunk.iter().enumerate() {
+            if f(s) < f(&chunk[lo]) {
+                lo = i;
+            }
+            if f(s) > f(&chunk[hi]) {
+                hi = i;
+            }
+        }
+        for i in [lo.min(hi), lo.max(hi)] {
+            out.push([chunk[i].t, f(&chunk[i])]);
+        }
+    }
+    out.into()
 }
 
 /// The plots panel: tracking errors, velocities, coordinates.
@@ -26,6 +48,8 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
             .width(w)
             .height(h)
             .legend(Legend::default())
+            // No filled background: egui fills cost a lot on a software rasterizer.
+            .show_background(false)
             .link_axis(link, [true, false])
             .x_axis_label("t [s]")
             .show(ui, |p| {
@@ -38,6 +62,8 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
             .width(w)
             .height(h)
             .legend(Legend::default())
+            // No filled background: egui fills cost a lot on a software rasterizer.
+            .show_background(false)
             .link_axis(link, [true, false])
             .x_axis_label("t [s]")
             .show(ui, |p| {
@@ -52,6 +78,8 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
             .width(w)
             .height(h)
             .legend(Legend::default())
+            // No filled background: egui fills cost a lot on a software rasterizer.
+            .show_background(false)
             .link_axis(link, [true, false])
             .x_axis_label("t [s]")
             .show(ui, |p| {

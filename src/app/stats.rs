@@ -1,0 +1,199 @@
+//! `dpna gui WORLD --frame-stats N`: a scripted session that measures the application's frame
+//! time in its real window. Every layer is on, the field included; each frame steps to the next
+//! displacement (so every frame draws a new scene), and every 8th frame also edits the world
+//! (an obstacle moves by 1 mm, then back), which replans. After N measured frames it prints
+//! the figures and closes.
+//!
+//! The frame time is the interval between the starts of consecutive frames while the app
+//! repaints continuously without vsync: the UI, the scene, egui's tessellation, rendering and
+//! presentation, everything a user waits for.
+
+use web_time::Instant;
+
+use super::DpnaApp;
+use crate::render::scene::Layers;
+
+/// Frames run before measuring (shader compilation, first layouts).
+const WARM_UP: usize = 20;
+/// Every this many frames, an edit (and so a replan) happens.
+const EDIT_EVERY: usize = 8;
+
+/// One measured frame.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    /// From this frame's start to the next one's, ms.
+    interval_ms: f64,
+    /// Time spent in the app's `ui` (including the replan when there was one), ms.
+    ui_ms: f64,
+    /// The frame replanned after an edit.
+    replanned: bool,
+}
+
+/// State of a `--frame-stats` session.
+#[derive(Debug)]
+pub struct FrameStats {
+    target: usize,
+    frame: usize,
+    last_start: Option<(Instant, f64, bool)>,
+    samples: Vec<Sample>,
+    nudged: bool,
+    adapter: String,
+}
+
+/// The figures of a finished session.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameReport {
+    /// Measured frames.
+    pub frames: usize,
+    /// Median frame time, ms.
+    pub median_ms: f64,
+    /// 95th percentile frame time, ms.
+    pub p95_ms: f64,
+    /// Median time in `ui`, ms.
+    pub ui_median_ms: f64,
+    /// Frames that replanned.
+    pub replans: usize,
+    /// Median frame time of the frames that replanned, ms.
+    pub replan_median_ms: f64,
+    /// Slowest frame that replanned, ms.
+    pub replan_max_ms: f64,
+}
+
+fn percentile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+impl FrameStats {
+    /// A session that measures `frames` frames on the adapter named `adapter`.
+    pub fn new(frames: usize, adapter: String) -> Self {
+        Self {
+            target: frames.max(1),
+            frame: 0,
+            last_start: None,
+            samples: Vec::new(),
+            nudged: false,
+            adapter,
+        }
+    }
+
+    /// Whether every frame has been measured.
+    pub fn done(&self) -> bool {
+        self.samples.len() >= self.target
+    }
+
+    /// Runs the script for this frame and records the previous one; returns whether this
+    /// frame edits the world.
+    pub fn begin_frame(&mut self, app: &mut DpnaApp) -> (Instant, bool) {
+        let now = Instant::now();
+        if let Some((start, ui_ms, replanned)) = self.last_start.take()
+            && self.frame > WARM_UP
+        {
+            self.samples.push(Sample {
+                interval_ms: (now - start).as_secs_f64() * 1e3,
+                ui_ms,
+                replanned,
+            });
+        }
+        self.frame += 1;
+        app.layers = Layers::all();
+        app.frame = super::ViewFrame::Displacement;
+        let n = app.run.displacements.len().max(1);
+        app.go_to_displacement((app.displacement + 1) % n);
+        let edit = self.frame.is_multiple_of(EDIT_EVERY) && !app.world.obstacles.is_empty();
+        if edit {
+            let mut w = app.world.clone();
+            let dx = if self.nudged { -0.1 } else { 0.1 };
+            self.nudged = !self.nudged;
+            w.obstacles[0] = w.obstacles[0].translated(glam::Vec2::new(dx, 0.0));
+            app.apply_edit(w, None);
+        }
+        (now, edit)
+    }
+
+    /// Records how long this frame's `ui` took.
+    pub fn end_frame(&mut self, start: Instant, edited: bool) {
+        let ui_ms = start.elapsed().as_secs_f64() * 1e3;
+        self.last_start = Some((start, ui_ms, edited));
+    }
+
+    /// The figures so far.
+    pub fn report(&self) -> FrameReport {
+        let all: Vec<f64> = self.samples.iter().map(|s| s.interval_ms).collect();
+        let ui: Vec<f64> = self.samples.iter().map(|s| s.ui_ms).collect();
+        let replan: Vec<f64> = self
+            .samples
+            .iter()
+            .filter(|s| s.replanned)
+            .map(|s| s.interval_ms)
+            .collect();
+        FrameReport {
+            frames: all.len(),
+            median_ms: percentile(&all, 0.5),
+            p95_ms: percentile(&all, 0.95),
+            ui_median_ms: percentile(&ui, 0.5),
+            replans: replan.len(),
+            replan_median_ms: percentile(&replan, 0.5),
+            replan_max_ms: replan.iter().copied().fold(f64::NAN, f64::max),
+        }
+    }
+
+    /// One line for the terminal.
+    pub fn summary(&self, world: &str, size: egui::Vec2) -> String {
+        let r = self.report();
+        format!(
+            "frame-stats: {world}, {}x{} window, every layer, {} frames on {}: frame time median \
+             {:.1} ms, p95 {:.1} ms (ui {:.1} ms); {} frames with an edit and replan: median \
+             {:.1} ms, max {:.1} ms",
+            size.x.round(),
+            size.y.round(),
+            r.frames,
+            self.adapter,
+            r.median_ms,
+            r.p95_ms,
+            r.ui_median_ms,
+            r.replans,
+            r.replan_median_ms,
+            r.replan_max_ms
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles() {
+        let v = [5.0, 1.0, 3.0, 2.0, 4.0];
+        assert_eq!(percentile(&v, 0.5), 3.0);
+        assert_eq!(percentile(&v, 0.95), 5.0);
+        assert!(percentile(&[], 0.5).is_nan());
+    }
+
+    #[test]
+    fn script_steps_and_edits() {
+        let mut app = DpnaApp::new(DpnaApp::default_world(), None, None);
+        let before = app.world.obstacles[0].clone();
+        let mut s = FrameStats::new(3, "test".into());
+        let mut edits = 0;
+        while !s.done() {
+            let (t, e) = s.begin_frame(&mut app);
+            edits += usize::from(e);
+            s.end_frame(t, e);
+        }
+        assert_eq!(s.report().frames, 3);
+        assert!(edits >= 2 && app.layers == Layers::all());
+        // Edits come in pairs that cancel out (within float rounding of a 1 mm move).
+        if edits % 2 == 0 {
+            assert_eq!(
+                format!("{:?}", app.world.obstacles[0]),
+                format!("{before:?}")
+            );
+        }
+    }
+}
