@@ -34,6 +34,8 @@ pub struct ExportOptions {
     pub out_dir: Option<PathBuf>,
     /// Animated GIF to write.
     pub gif: Option<PathBuf>,
+    /// Set from another thread to stop the export early ([`ExportError::Cancelled`]).
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// Time spent, for `dpna bench` figures and the CLI's summary.
@@ -65,6 +67,9 @@ pub enum ExportError {
     /// Rendering or encoding failed.
     #[error(transparent)]
     Headless(#[from] HeadlessError),
+    /// [`ExportOptions::cancel`] was set.
+    #[error("export cancelled")]
+    Cancelled,
     /// Writing a file failed.
     #[error("cannot write {path}: {source}")]
     Io {
@@ -169,6 +174,14 @@ pub fn export(
         Ok(true)
     };
     for (i, frame) in frames.into_iter().enumerate() {
+        if opts
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            failure = Some(ExportError::Cancelled);
+            break;
+        }
         let t = web_time::Instant::now();
         let scene = build_scene(run, frame, layers, size, Some(camera));
         let submitted = renderer.submit_with(
@@ -277,6 +290,7 @@ pub fn bench_render(
         layers: Some(layers),
         out_dir: Some(dir.to_path_buf()),
         gif: None,
+        cancel: None,
     };
     let cold = export(renderer, run, &opts, &mut |_, _| {})?;
     let mut stats = Vec::new();

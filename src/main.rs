@@ -247,6 +247,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 layers,
                 out_dir: Some(out.clone()),
                 gif: gif.clone(),
+                cancel: None,
             };
             let bar = indicatif::ProgressBar::new(0);
             bar.set_style(

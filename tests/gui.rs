@@ -9,7 +9,16 @@ use egui_kittest::Harness;
 use egui_kittest::wgpu::{WgpuTestRenderer, create_render_state, default_wgpu_setup};
 
 fn app() -> DpnaApp {
-    DpnaApp::new(DpnaApp::default_world(), None, None)
+    let mut a = DpnaApp::new(DpnaApp::default_world(), None, None);
+    // Replans run on a thread; wait for each here so every frame shows its edit's plan.
+    a.replan_wait = std::time::Duration::from_secs(120);
+    a
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("dpna-gui-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
 }
 
 fn harness(app: DpnaApp, wgpu: bool) -> Harness<'static, DpnaApp> {
@@ -137,4 +146,195 @@ fn snapshot_main_window_s1() {
     let mut h = harness(a, true);
     h.run();
     h.snapshot("app_s1_middle");
+}
+
+#[test]
+fn snapshot_plots_panel_s1() {
+    let mut a = app();
+    let mid = a.run.displacements.len() / 2;
+    a.go_to_displacement(mid);
+    a.time = a.run.displacements[mid].time;
+    let mut h = Harness::builder().with_size([1200.0, 240.0]);
+    let rs = create_render_state(
+        default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    h = h.renderer(WgpuTestRenderer::from_render_state(rs));
+    let mut h = h.build_ui_state(|ui, app: &mut DpnaApp| app.plots_panel(ui), a);
+    h.run();
+    h.snapshot("app_plots_s1");
+}
+
+#[test]
+fn a_slow_replan_never_blocks_the_frame() {
+    let mut a = app();
+    a.replan_wait = std::time::Duration::ZERO;
+    let mut h = harness(a, false);
+    h.run();
+    let mut w = h.state().world.clone();
+    w.obstacles.clear();
+    let before = h.state().run.waypoints.clone();
+    assert!(h.state_mut().apply_edit(w.clone(), None));
+    // The edit is in the world at once; its plan arrives in a later frame.
+    assert_eq!(h.state().world, w);
+    for _ in 0..2000 {
+        if !h.state().replanning() {
+            break;
+        }
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    assert!(!h.state().replanning());
+    assert_eq!(h.state().run.world, w, "the run is the edited world's");
+    assert_ne!(h.state().run.waypoints, before);
+}
+
+#[test]
+fn export_view_png_and_run_gif_from_the_app() {
+    let mut h = harness(app(), false);
+    h.run();
+    let dir = temp_dir("export");
+    let png = dir.join("view.png");
+    h.state_mut().export_png(png.clone());
+    assert!(h.state().exporting());
+    assert!(
+        h.state_mut()
+            .wait_for_export(std::time::Duration::from_secs(120))
+    );
+    assert_eq!(h.state().error, None);
+    let img = image::open(&png).expect("a PNG").to_rgba8();
+    let view = h.state().view_rect.expect("view drawn");
+    let ppp = h.ctx.pixels_per_point();
+    assert_eq!(
+        img.dimensions(),
+        (
+            (view.width() * ppp).round() as u32,
+            (view.height() * ppp).round() as u32
+        )
+    );
+    // Not blank: the white background and dark obstacles are both there.
+    let dark = img.pixels().filter(|p| p.0[0] < 100).count();
+    assert!(dark > 1000, "{dark} dark pixels");
+
+    let gif = dir.join("run.gif");
+    h.state_mut().export_gif(gif.clone());
+    assert!(
+        h.state_mut()
+            .wait_for_export(std::time::Duration::from_secs(600))
+    );
+    assert_eq!(h.state().error, None);
+    let bytes = std::fs::read(&gif).unwrap();
+    assert!(bytes.starts_with(b"GIF89a"));
+    let frames = image::AnimationDecoder::into_frames(
+        image::codecs::gif::GifDecoder::new(std::io::Cursor::new(bytes)).unwrap(),
+    )
+    .count();
+    let expect = (h.state().run.duration() * 10.0).floor() as usize;
+    assert!(
+        frames.abs_diff(expect) <= 2,
+        "{frames} frames, about {expect} expected"
+    );
+    assert!(
+        std::fs::read_dir(&dir).unwrap().count() == 2,
+        "no temporary files left"
+    );
+
+    // A failing export is a message, not a panic.
+    h.state_mut()
+        .export_png(dir.join("missing-dir").join("x.png"));
+    assert!(
+        h.state_mut()
+            .wait_for_export(std::time::Duration::from_secs(120))
+    );
+    assert!(
+        h.state()
+            .error
+            .as_deref()
+            .unwrap_or("")
+            .contains("export failed")
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn wheel_zooms_around_the_cursor_and_pan_drags() {
+    let mut h = harness(app(), false);
+    // Let the panels settle their sizes first (the view's rectangle must not move).
+    h.run_steps(10);
+    let ctx = h.ctx.clone();
+    let anchor = h.state().run.waypoints[0];
+    let at = h.state().world_to_screen(&ctx, anchor).unwrap();
+    h.hover_at(at);
+    h.run();
+    h.event(Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Line,
+        delta: egui::vec2(0.0, 3.0),
+        modifiers: Modifiers::NONE,
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+    });
+    // egui smooths wheel scrolling over a few frames.
+    h.run_steps(30);
+    let after = h.state().world_to_screen(&ctx, anchor).unwrap();
+    assert!(
+        (after - at).length() < 2.0,
+        "zoom keeps the point under the cursor: {at:?} -> {after:?}"
+    );
+    let other = anchor + glam::Vec2::new(5.0, 0.0);
+    let a0 = h.state().world_to_screen(&ctx, other).unwrap();
+    assert!(
+        (a0 - after).length() > 60.0,
+        "zoomed in: 5 world units are far apart"
+    );
+
+    h.state_mut().tool = dpna::app::Tool::Pan;
+    h.run();
+    let before = h.state().world_to_screen(&ctx, anchor).unwrap();
+    drag(&mut h, before, before + egui::vec2(40.0, 25.0));
+    let moved = h.state().world_to_screen(&ctx, anchor).unwrap();
+    assert!(
+        (moved - (before + egui::vec2(40.0, 25.0))).length() < 2.0,
+        "{before:?} -> {moved:?}"
+    );
+}
+
+#[test]
+fn circle_goal_and_start_tools_edit_the_world() {
+    let mut h = harness(app(), false);
+    h.run();
+    let ctx = h.ctx.clone();
+    let n = h.state().world.obstacles.len();
+    // A free spot in S1's lower right corner.
+    let free = glam::Vec2::new(35.0, 5.0);
+    let a = h.state().world_to_screen(&ctx, free).unwrap();
+    h.state_mut().tool = dpna::app::Tool::Circle;
+    h.run();
+    drag(&mut h, a, a + egui::vec2(12.0, 0.0));
+    assert_eq!(
+        h.state().world.obstacles.len(),
+        n + 1,
+        "{:?}",
+        h.state().error
+    );
+    assert!(matches!(
+        h.state().world.obstacles[n],
+        dpna::world::Shape::Circle { .. }
+    ));
+
+    let goal = *h.state().world.goals.last().unwrap();
+    let new_goal = goal + glam::Vec2::new(-2.0, -1.0);
+    let g0 = h.state().world_to_screen(&ctx, goal).unwrap();
+    let g1 = h.state().world_to_screen(&ctx, new_goal).unwrap();
+    h.state_mut().tool = dpna::app::Tool::Goal;
+    h.run();
+    drag(&mut h, g0, g1);
+    let moved = *h.state().world.goals.last().unwrap();
+    assert!((moved - new_goal).length() < 0.2, "goal at {moved}");
+    assert!(
+        (h.state().run.world.goals.last().unwrap() - moved).length() < 1e-6,
+        "replanned to the new goal"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(*h.state().world.goals.last().unwrap(), goal);
 }

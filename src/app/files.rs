@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use super::{APP_ID, DpnaApp};
+use super::worker::{ExportJob, Progress};
+use super::{APP_ID, DpnaApp, PathPurpose};
 use crate::world::{load_world, parse_world, save_world, world_to_toml};
 
 /// Where the recovery autosave lives: eframe's storage directory, else the temp directory.
@@ -27,7 +28,7 @@ pub(super) fn open(app: &mut DpnaApp, path: PathBuf) {
 pub(super) fn save(app: &mut DpnaApp) {
     match app.path.clone() {
         Some(p) => save_to(app, p),
-        None => app.path_dialog = Some((app.default_path_text(), true)),
+        None => app.path_dialog = Some((app.default_path_text(), PathPurpose::Save)),
     }
 }
 
@@ -45,13 +46,155 @@ pub fn save_to(app: &mut DpnaApp, path: PathBuf) {
     }
 }
 
-/// Writes the recovery autosave.
+/// Writes the recovery autosave (atomically, like every save).
 pub(super) fn write_recovery(app: &DpnaApp) {
     if let Some(p) = &app.recovery_file {
         if let Some(dir) = p.parent() {
             let _ = std::fs::create_dir_all(dir);
         }
-        let _ = std::fs::write(p, world_to_toml(&app.world));
+        let _ = save_world(&app.world, p);
+    }
+}
+
+/// A default export path beside the world file (or in the working directory), with `ext`.
+pub(super) fn export_default(app: &DpnaApp, ext: &str) -> String {
+    let stem = app
+        .path
+        .as_ref()
+        .and_then(|p| p.file_stem())
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "dpna".into());
+    let dir = app.path.as_ref().and_then(|p| p.parent());
+    let name = format!("{stem}.{ext}");
+    match dir {
+        Some(d) if !d.as_os_str().is_empty() => d.join(name).display().to_string(),
+        _ => name,
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename.
+fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temp_beside(path);
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+fn temp_beside(path: &std::path::Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Exports the view as on screen (frame, layers, camera, size) to a PNG, on a background
+/// thread through the headless renderer.
+pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
+    let Some(camera) = app.camera else {
+        app.error = Some("nothing to export yet: the view has not been drawn".into());
+        return;
+    };
+    let scene = crate::render::scene::build_scene(
+        &app.run,
+        app.scene_frame(),
+        app.layers,
+        camera.viewport,
+        Some(camera),
+    );
+    let (w, h) = (
+        camera.viewport.x.round().max(1.0) as u32,
+        camera.viewport.y.round().max(1.0) as u32,
+    );
+    let label = format!("exporting {}", path.display());
+    app.export = Some(ExportJob::spawn(label, move |progress: &Progress| {
+        progress
+            .total
+            .store(1, std::sync::atomic::Ordering::Relaxed);
+        let mut renderer = crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
+        let img = renderer
+            .render_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
+                scene.paint_overlay(p)
+            })
+            .map_err(|e| e.to_string())?;
+        let bytes = crate::headless::encode_png(&img).map_err(|e| e.to_string())?;
+        write_atomic(&path, &bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        progress.done.store(1, std::sync::atomic::Ordering::Relaxed);
+        Ok(format!("exported {} ({w}x{h})", path.display()))
+    }));
+}
+
+/// Size of exported GIF frames, px.
+pub const GIF_SIZE: (u32, u32) = (960, 540);
+
+/// Exports the run's SMC motion as an animated GIF (10 frames/s, `dpna render --frames time
+/// --gif`'s layers), on a background thread through the headless renderer.
+pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
+    use crate::export::{ExportOptions, FrameMode, export};
+    let run = app.run.clone();
+    let label = format!("exporting {}", path.display());
+    app.export = Some(ExportJob::spawn(label, move |progress: &Progress| {
+        use std::sync::atomic::Ordering::Relaxed;
+        let tmp = temp_beside(&path);
+        let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let opts = ExportOptions {
+            width: GIF_SIZE.0,
+            height: GIF_SIZE.1,
+            mode: FrameMode::Time,
+            fps: 10.0,
+            layers: None,
+            out_dir: None,
+            gif: Some(tmp.clone()),
+            cancel: Some(cancel.clone()),
+        };
+        let mut renderer = crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
+        let result = export(&mut renderer, &run, &opts, &mut |done, total| {
+            progress.total.store(total, Relaxed);
+            progress.done.store(done, Relaxed);
+            if progress.cancel.load(Relaxed) {
+                cancel.store(true, Relaxed);
+            }
+        });
+        match result {
+            Ok(stats) => {
+                std::fs::rename(&tmp, &path)
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                Ok(format!(
+                    "exported {} ({} frames, {:.1} s)",
+                    path.display(),
+                    stats.frames,
+                    stats.wall_s
+                ))
+            }
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(e.to_string())
+            }
+        }
+    }));
+}
+
+/// Takes a finished export's outcome into the status bar.
+pub(super) fn poll_export(app: &mut DpnaApp) {
+    let Some(job) = &app.export else {
+        return;
+    };
+    match job.result.try_recv() {
+        Ok(Ok(message)) => {
+            app.info = Some(message);
+            app.error = None;
+            app.export = None;
+        }
+        Ok(Err(e)) => {
+            app.error = Some(format!("export failed: {e}"));
+            app.export = None;
+        }
+        Err(std::sync::mpsc::TryRecvError::Empty) => {}
+        Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+            app.error = Some("export failed: its thread stopped".into());
+            app.export = None;
+        }
     }
 }
 
@@ -62,9 +205,16 @@ pub(super) fn clear_recovery(app: &DpnaApp) {
     }
 }
 
-fn browse(save: bool, current: &str) -> Option<PathBuf> {
+fn browse(purpose: PathPurpose, current: &str) -> Option<PathBuf> {
     let start = PathBuf::from(current);
-    let mut d = rfd::FileDialog::new().add_filter("dpna world", &["toml"]);
+    let save = purpose != PathPurpose::Open;
+    let mut d = match purpose {
+        PathPurpose::Open | PathPurpose::Save => {
+            rfd::FileDialog::new().add_filter("dpna world", &["toml"])
+        }
+        PathPurpose::ExportPng => rfd::FileDialog::new().add_filter("PNG image", &["png"]),
+        PathPurpose::ExportGif => rfd::FileDialog::new().add_filter("animated GIF", &["gif"]),
+    };
     if let Some(dir) = start.parent().filter(|d| d.is_dir()) {
         d = d.set_directory(dir);
     }
@@ -118,13 +268,14 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
             _ => {}
         }
     }
-    if let Some((mut text, saving)) = app.path_dialog.clone() {
+    if let Some((mut text, purpose)) = app.path_dialog.clone() {
         let mut done: Option<Option<PathBuf>> = None;
         egui::Modal::new(egui::Id::unique("path_dialog")).show(ctx, |ui| {
-            ui.heading(if saving {
-                "Save world as"
-            } else {
-                "Open world"
+            ui.heading(match purpose {
+                PathPurpose::Open => "Open world",
+                PathPurpose::Save => "Save world as",
+                PathPurpose::ExportPng => "Export the view as PNG",
+                PathPurpose::ExportGif => "Export the run as an animated GIF",
             });
             ui.horizontal(|ui| {
                 let r = ui.add(egui::TextEdit::singleline(&mut text).desired_width(420.0));
@@ -132,13 +283,18 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
                     done = Some(Some(PathBuf::from(text.trim())));
                 }
                 if ui.button("Browse…").clicked()
-                    && let Some(p) = browse(saving, &text)
+                    && let Some(p) = browse(purpose, &text)
                 {
                     text = p.display().to_string();
                 }
             });
             ui.horizontal(|ui| {
-                if ui.button(if saving { "Save" } else { "Open" }).clicked() {
+                let verb = match purpose {
+                    PathPurpose::Open => "Open",
+                    PathPurpose::Save => "Save",
+                    PathPurpose::ExportPng | PathPurpose::ExportGif => "Export",
+                };
+                if ui.button(verb).clicked() {
                     done = Some(Some(PathBuf::from(text.trim())));
                 }
                 if ui.button("Cancel").clicked() {
@@ -149,14 +305,15 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
         match done {
             Some(Some(p)) => {
                 app.path_dialog = None;
-                if saving {
-                    save_to(app, p);
-                } else {
-                    open(app, p);
+                match purpose {
+                    PathPurpose::Open => open(app, p),
+                    PathPurpose::Save => save_to(app, p),
+                    PathPurpose::ExportPng => export_png(app, p),
+                    PathPurpose::ExportGif => export_gif(app, p),
                 }
             }
             Some(None) => app.path_dialog = None,
-            None => app.path_dialog = Some((text, saving)),
+            None => app.path_dialog = Some((text, purpose)),
         }
     }
     if let Some(w) = app.recovery_offer.clone() {

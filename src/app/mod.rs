@@ -15,6 +15,7 @@ mod plots;
 mod stats;
 mod teach;
 mod view;
+mod worker;
 
 use std::path::PathBuf;
 
@@ -123,6 +124,19 @@ pub enum Pending {
     OpenDialog,
     /// Close the window.
     Quit,
+}
+
+/// What the path dialog is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PathPurpose {
+    /// Open a world file.
+    Open,
+    /// Save the world (Save As).
+    Save,
+    /// Export the view as a PNG.
+    ExportPng,
+    /// Export the run's motion as an animated GIF.
+    ExportGif,
 }
 
 /// What is kept between sessions with eframe's storage.
@@ -239,8 +253,12 @@ pub struct DpnaApp {
     pub sort: (usize, bool),
     /// Action waiting for the save/discard answer.
     pub pending: Option<Pending>,
-    /// Text of the open/save path dialog, when shown, and whether it saves.
-    pub path_dialog: Option<(String, bool)>,
+    /// Text of the path dialog, when shown, and what it is for.
+    pub path_dialog: Option<(String, PathPurpose)>,
+    /// How long a frame that asks for a replan waits for it before going on with the old
+    /// run and a spinner (the replan runs on a background thread either way). Tests set it
+    /// high, to see every edit's plan at once.
+    pub replan_wait: std::time::Duration,
     /// A recovered world offered at start.
     pub recovery_offer: Option<World>,
     /// Where the autosave goes (None: no autosave).
@@ -257,6 +275,8 @@ pub struct DpnaApp {
     pub(crate) cursor_world: Option<Vec2>,
     /// A `--frame-stats` session in progress.
     pub(crate) frame_stats: Option<stats::FrameStats>,
+    pub(crate) replanner: worker::Replanner,
+    pub(crate) export: Option<worker::ExportJob>,
 }
 
 impl DpnaApp {
@@ -308,6 +328,9 @@ impl DpnaApp {
             allow_close: false,
             cursor_world: None,
             frame_stats: None,
+            replan_wait: std::time::Duration::from_millis(12),
+            replanner: worker::Replanner::default(),
+            export: None,
         };
         app.clamp_timeline();
         app
@@ -363,10 +386,59 @@ impl DpnaApp {
         }
     }
 
-    /// Re-runs the planner on the current world.
+    /// Re-runs the planner on the current world, on a background thread; the result shows
+    /// in this frame when it comes within [`Self::replan_wait`], else in a later one.
     pub fn replan(&mut self) {
-        self.run = simulate(&self.world, self.planner);
-        self.clamp_timeline();
+        let (world, planner) = (self.world.clone(), self.planner);
+        self.replanner
+            .request(Box::new(move || simulate(&world, planner)));
+        self.poll_replan(self.replan_wait);
+    }
+
+    /// Takes the newest replan's run if it is ready, waiting at most `wait`.
+    pub fn poll_replan(&mut self, wait: std::time::Duration) {
+        if let Some(run) = self.replanner.poll(wait) {
+            self.run = run;
+            self.clamp_timeline();
+        }
+    }
+
+    /// Whether a replan is still running (the view shows the previous run meanwhile).
+    pub fn replanning(&self) -> bool {
+        self.replanner.busy()
+    }
+
+    /// Whether an export is running.
+    pub fn exporting(&self) -> bool {
+        self.export.is_some()
+    }
+
+    /// Starts exporting the view, as last drawn, to the PNG `path` (File > Export view).
+    pub fn export_png(&mut self, path: PathBuf) {
+        files::export_png(self, path);
+    }
+
+    /// Starts exporting the run's motion to the animated GIF `path` (File > Export run).
+    pub fn export_gif(&mut self, path: PathBuf) {
+        files::export_gif(self, path);
+    }
+
+    /// Waits up to `timeout` for a running export to finish and takes its outcome into
+    /// `info` or `error`; returns whether none is running any more.
+    pub fn wait_for_export(&mut self, timeout: std::time::Duration) -> bool {
+        let end = web_time::Instant::now() + timeout;
+        loop {
+            files::poll_export(self);
+            if !self.exporting() || web_time::Instant::now() >= end {
+                return !self.exporting();
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+    }
+
+    /// The plots panel alone (what the bottom panel shows).
+    pub fn plots_panel(&mut self, ui: &mut egui::Ui) {
+        plots::plots(self, ui);
     }
 
     fn clamp_timeline(&mut self) {
@@ -480,8 +552,10 @@ impl DpnaApp {
                     self.world = w;
                     self.dirty = true;
                     self.error = None;
-                    self.run = replan_from(&self.run, self.time, goals).run();
-                    self.clamp_timeline();
+                    let (run, time) = (self.run.clone(), self.time);
+                    self.replanner
+                        .request(Box::new(move || replan_from(&run, time, goals).run()));
+                    self.poll_replan(self.replan_wait);
                 }
                 Err(e) => self.error = Some(format!("edit rejected: {}", e.message)),
             }
@@ -564,6 +638,11 @@ impl DpnaApp {
     /// Draws the whole application into `ui` (the window's root).
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        self.poll_replan(std::time::Duration::ZERO);
+        files::poll_export(self);
+        if self.replanning() || self.exporting() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(30));
+        }
         self.handle_keys(&ctx);
         if self.playing {
             let dt = ctx.input(|i| i.stable_dt).min(0.1) as f64;
@@ -667,7 +746,7 @@ impl DpnaApp {
                 "undo" => self.undo(),
                 "redo" => self.redo(),
                 "save" => files::save(self),
-                "save-as" => self.path_dialog = Some((self.default_path_text(), true)),
+                "save-as" => self.path_dialog = Some((self.default_path_text(), PathPurpose::Save)),
                 "open" => self.request(Pending::OpenDialog),
                 "new" => self.request(Pending::New),
                 "prev" => self.go_to_displacement(self.displacement.saturating_sub(1)),
@@ -728,7 +807,7 @@ impl DpnaApp {
                 if self.dirty {
                     self.pending = Some(Pending::OpenDialog);
                 } else {
-                    self.path_dialog = Some((self.default_path_text(), false));
+                    self.path_dialog = Some((self.default_path_text(), PathPurpose::Open));
                 }
             }
             Pending::Quit => self.allow_close = true,
@@ -807,7 +886,23 @@ impl DpnaApp {
                             files::save(self);
                         }
                         if ui.button("Save As…  Ctrl+Shift+S").clicked() {
-                            self.path_dialog = Some((self.default_path_text(), true));
+                            self.path_dialog = Some((self.default_path_text(), PathPurpose::Save));
+                        }
+                        ui.separator();
+                        let idle = !self.exporting();
+                        if ui
+                            .add_enabled(idle, egui::Button::new("Export view as PNG…"))
+                            .clicked()
+                        {
+                            self.path_dialog =
+                                Some((files::export_default(self, "png"), PathPurpose::ExportPng));
+                        }
+                        if ui
+                            .add_enabled(idle, egui::Button::new("Export run as GIF…"))
+                            .clicked()
+                        {
+                            self.path_dialog =
+                                Some((files::export_default(self, "gif"), PathPurpose::ExportGif));
                         }
                         ui.separator();
                         if ui.button("Quit").clicked() {
@@ -873,6 +968,25 @@ impl DpnaApp {
             .frame(panel_frame(ui))
             .show(ui, |ui| {
                 ui.horizontal(|ui| {
+                    if let Some(job) = &self.export {
+                        ui.add(
+                            egui::ProgressBar::new(job.progress.fraction())
+                                .desired_width(160.0)
+                                .show_percentage(),
+                        );
+                        ui.label(&job.label);
+                        if ui.small_button("Cancel").clicked() {
+                            job.progress
+                                .cancel
+                                .store(true, std::sync::atomic::Ordering::Relaxed);
+                        }
+                        ui.separator();
+                    }
+                    if self.replanning() {
+                        ui.spinner();
+                        ui.label("replanning…");
+                        ui.separator();
+                    }
                     if let Some(e) = &self.error {
                         ui.colored_label(egui::Color32::from_rgb(200, 30, 30), e);
                     } else if let Some(i) = &self.info {

@@ -42,47 +42,51 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let t = app.time;
     let link = egui::Id::unique("plots_x");
     let w = (ui.available_width() - 16.0) / 3.0;
-    let h = ui.available_height();
+    let h = (ui.available_height() - 20.0).max(60.0);
+    // One titled plot; the time cursor is the unnamed vertical line (not in the legend).
+    let plot = |ui: &mut egui::Ui,
+                id: &str,
+                title: &str,
+                body: &mut dyn FnMut(&mut egui_plot::PlotUi<'_>)| {
+        ui.vertical(|ui| {
+            ui.label(egui::RichText::new(title).small().strong());
+            Plot::new(id)
+                .width(w)
+                .height(h)
+                .legend(Legend::default())
+                // No filled background: egui fills cost a lot on a software rasterizer.
+                .show_background(false)
+                .link_axis(link, [true, false])
+                .x_axis_label("t [s]")
+                .show(ui, |p| {
+                    body(p);
+                    p.vline(VLine::new("", t));
+                });
+        });
+    };
     ui.horizontal(|ui| {
-        Plot::new("errors")
-            .width(w)
-            .height(h)
-            .legend(Legend::default())
-            // No filled background: egui fills cost a lot on a software rasterizer.
-            .show_background(false)
-            .link_axis(link, [true, false])
-            .x_axis_label("t [s]")
-            .show(ui, |p| {
-                p.line(Line::new("x_e", series(tr, |s| s.control.error.x)));
-                p.line(Line::new("y_e", series(tr, |s| s.control.error.y)));
-                p.line(Line::new("α_e", series(tr, |s| s.control.error.alpha)));
-                p.vline(VLine::new("t", t));
-            });
-        Plot::new("speeds")
-            .width(w)
-            .height(h)
-            .legend(Legend::default())
-            // No filled background: egui fills cost a lot on a software rasterizer.
-            .show_background(false)
-            .link_axis(link, [true, false])
-            .x_axis_label("t [s]")
-            .show(ui, |p| {
+        plot(ui, "errors", "tracking errors (Fig. 15)", &mut |p| {
+            p.line(Line::new("x_e", series(tr, |s| s.control.error.x)));
+            p.line(Line::new("y_e", series(tr, |s| s.control.error.y)));
+            p.line(Line::new("α_e", series(tr, |s| s.control.error.alpha)));
+        });
+        plot(
+            ui,
+            "speeds",
+            "speeds: v, ω and the wheels V_R, V_L",
+            &mut |p| {
                 p.line(Line::new("v", series(tr, |s| s.control.v)));
                 p.line(Line::new("ω", series(tr, |s| s.control.w)));
                 p.line(Line::new("V_R", series(tr, |s| s.control.v_right)));
                 p.line(Line::new("V_L", series(tr, |s| s.control.v_left)));
-                p.vline(VLine::new("t", t));
-            });
+            },
+        );
         let moving = &app.run.world.moving_obstacles;
-        Plot::new("coords")
-            .width(w)
-            .height(h)
-            .legend(Legend::default())
-            // No filled background: egui fills cost a lot on a software rasterizer.
-            .show_background(false)
-            .link_axis(link, [true, false])
-            .x_axis_label("t [s]")
-            .show(ui, |p| {
+        plot(
+            ui,
+            "coords",
+            "coordinates against time (Fig. 13)",
+            &mut |p| {
                 p.line(Line::new("robot x", series(tr, |s| s.pose.x)));
                 p.line(Line::new("robot y", series(tr, |s| s.pose.y)));
                 for (i, m) in moving.iter().enumerate() {
@@ -95,7 +99,7 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
                         series(tr, |s| m.position_at(s.t).y as f64),
                     ));
                 }
-                p.vline(VLine::new("t", t));
-            });
+            },
+        );
     });
 }
