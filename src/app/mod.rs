@@ -1109,7 +1109,7 @@ impl eframe::App for DpnaApp {
         };
         let (start, edited) = stats.begin_frame(self);
         self.show(ui);
-        stats.end_frame(start, edited);
+        stats.end_frame(self, start, edited);
         let ctx = ui.ctx().clone();
         if stats.done() {
             let size = ctx.input(|i| i.viewport().inner_rect.map(|r| r.size()));

@@ -27,6 +27,8 @@ struct Sample {
     ui_ms: f64,
     /// The frame replanned after an edit.
     replanned: bool,
+    /// That replan's run was on screen by the end of the same frame.
+    replan_in_frame: bool,
 }
 
 /// State of a `--frame-stats` session.
@@ -34,7 +36,7 @@ struct Sample {
 pub struct FrameStats {
     target: usize,
     frame: usize,
-    last_start: Option<(Instant, f64, bool)>,
+    last_start: Option<(Instant, f64, bool, bool)>,
     samples: Vec<Sample>,
     nudged: bool,
     adapter: String,
@@ -57,6 +59,8 @@ pub struct FrameReport {
     pub replan_median_ms: f64,
     /// Slowest frame that replanned, ms.
     pub replan_max_ms: f64,
+    /// Edits whose new plan was on screen in the frame of the edit.
+    pub replans_in_frame: usize,
 }
 
 fn percentile(v: &[f64], q: f64) -> f64 {
@@ -90,13 +94,14 @@ impl FrameStats {
     /// frame edits the world.
     pub fn begin_frame(&mut self, app: &mut DpnaApp) -> (Instant, bool) {
         let now = Instant::now();
-        if let Some((start, ui_ms, replanned)) = self.last_start.take()
+        if let Some((start, ui_ms, replanned, replan_in_frame)) = self.last_start.take()
             && self.frame > WARM_UP
         {
             self.samples.push(Sample {
                 interval_ms: (now - start).as_secs_f64() * 1e3,
                 ui_ms,
                 replanned,
+                replan_in_frame,
             });
         }
         self.frame += 1;
@@ -115,10 +120,11 @@ impl FrameStats {
         (now, edit)
     }
 
-    /// Records how long this frame's `ui` took.
-    pub fn end_frame(&mut self, start: Instant, edited: bool) {
+    /// Records how long this frame's `ui` took, and whether its replan (if it edited) is
+    /// already on screen.
+    pub fn end_frame(&mut self, app: &DpnaApp, start: Instant, edited: bool) {
         let ui_ms = start.elapsed().as_secs_f64() * 1e3;
-        self.last_start = Some((start, ui_ms, edited));
+        self.last_start = Some((start, ui_ms, edited, edited && !app.replanning()));
     }
 
     /// The figures so far.
@@ -139,6 +145,7 @@ impl FrameStats {
             replans: replan.len(),
             replan_median_ms: percentile(&replan, 0.5),
             replan_max_ms: replan.iter().copied().fold(f64::NAN, f64::max),
+            replans_in_frame: self.samples.iter().filter(|s| s.replan_in_frame).count(),
         }
     }
 
@@ -148,7 +155,7 @@ impl FrameStats {
         format!(
             "frame-stats: {world}, {}x{} window, every layer, {} frames on {}: frame time median \
              {:.1} ms, p95 {:.1} ms (ui {:.1} ms); {} frames with an edit and replan: median \
-             {:.1} ms, max {:.1} ms",
+             {:.1} ms, max {:.1} ms, new plan on screen in the same frame for {} of them",
             size.x.round(),
             size.y.round(),
             r.frames,
@@ -158,7 +165,8 @@ impl FrameStats {
             r.ui_median_ms,
             r.replans,
             r.replan_median_ms,
-            r.replan_max_ms
+            r.replan_max_ms,
+            r.replans_in_frame
         )
     }
 }
@@ -184,7 +192,7 @@ mod tests {
         while !s.done() {
             let (t, e) = s.begin_frame(&mut app);
             edits += usize::from(e);
-            s.end_frame(t, e);
+            s.end_frame(&app, t, e);
         }
         assert_eq!(s.report().frames, 3);
         assert!(edits >= 2 && app.layers == Layers::all());
