@@ -7,7 +7,7 @@ use super::DpnaApp;
 use crate::sim::TrackSample;
 
 /// At most about this many points per curve (a plot is a few hundred pixels wide).
-const MAX_POINTS: usize = 400;
+const MAX_POINTS: usize = 200;
 
 /// `f` over the run, decimated to about [`MAX_POINTS`]: each bucket of samples gives its
 /// minimum and its maximum, in time order, so short spikes (the tracking error when a new

@@ -179,17 +179,9 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
     // Draw: background, the scene through the shared renderer, then egui overlays.
     let painter = ui.painter_at(rect);
     let mut scene = build_scene(&app.run, app.scene_frame(), app.layers, size_px, Some(cam));
-    // The white background is the scene's first shape, not an egui rectangle: egui's shader
-    // costs several times ours per pixel on a software rasterizer.
-    let corners = [Vec2::ZERO, size_px].map(|s| cam.screen_to_world(s));
-    let mut background = crate::render::DrawData::new();
-    background.rect(
-        corners[0].min(corners[1]),
-        corners[0].max(corners[1]),
-        [1.0; 4],
-        None,
-    );
-    scene.data.items.splice(0..0, background.items);
+    // The white background is drawn by the scene renderer, opaque, not as an egui rectangle:
+    // egui's shader costs several times ours per pixel on a software rasterizer.
+    scene.data.background = Some([1.0; 4]);
     let labels = std::mem::take(&mut scene.data.labels);
     painter.add(SceneCallback::paint_callback(
         rect,

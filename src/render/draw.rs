@@ -221,6 +221,10 @@ pub struct TextLabel {
 /// Build it fresh every frame with the push methods; it owns no GPU resources.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DrawData {
+    /// Opaque colour filling the whole viewport before anything else (None: keep what the
+    /// target holds, e.g. a headless frame's clear colour). Drawn without blending, so it
+    /// costs a fraction of a filled rectangle on a software rasterizer.
+    pub background: Option<Rgba>,
     /// Primitives, drawn in this order.
     pub items: Vec<Primitive>,
     /// Text labels, drawn after all primitives.

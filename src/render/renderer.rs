@@ -220,6 +220,11 @@ impl Renderer {
             ..Default::default()
         };
         let targets = premultiplied_target(target_format);
+        let opaque = [Some(wgpu::ColorTargetState {
+            format: target_format,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
         let shapes_pipelines = ShapeClass::ALL
             .iter()
             .map(|class| {
@@ -239,7 +244,11 @@ impl Renderer {
                         module: &shapes_module,
                         entry_point: Some(class.entry_point()),
                         compilation_options: Default::default(),
-                        targets: &targets,
+                        targets: if *class == ShapeClass::Background {
+                            &opaque
+                        } else {
+                            &targets
+                        },
                     }),
                     multiview_mask: None,
                     cache: None,

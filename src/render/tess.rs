@@ -48,11 +48,13 @@ pub enum ShapeClass {
     Star,
     /// [`kind::M_SQUARE`]: `fs_square`.
     Square,
+    /// [`DrawData::background`]: `fs_fill` without blending.
+    Background,
 }
 
 impl ShapeClass {
     /// Every class, in pipeline order.
-    pub const ALL: [ShapeClass; 7] = [
+    pub const ALL: [ShapeClass; 8] = [
         ShapeClass::Fill,
         ShapeClass::Segment,
         ShapeClass::Disc,
@@ -60,6 +62,7 @@ impl ShapeClass {
         ShapeClass::Bars,
         ShapeClass::Star,
         ShapeClass::Square,
+        ShapeClass::Background,
     ];
 
     /// The class of a [`kind`] value.
@@ -78,7 +81,7 @@ impl ShapeClass {
     /// Name of its fragment entry point in `shapes.wgsl`.
     pub fn entry_point(self) -> &'static str {
         match self {
-            ShapeClass::Fill => "fs_fill",
+            ShapeClass::Fill | ShapeClass::Background => "fs_fill",
             ShapeClass::Segment => "fs_segment",
             ShapeClass::Disc => "fs_disc",
             ShapeClass::Ring => "fs_ring",
@@ -430,8 +433,19 @@ pub fn tessellate(data: &DrawData, cam: &Camera2D, mesh: &mut Mesh) {
     let mut field_done = false;
     let mut batch = Batch {
         start: 0,
-        class: ShapeClass::Fill,
+        class: ShapeClass::Background,
     };
+    if let Some(color) = data.background {
+        let v = cam.viewport;
+        let corners = [Vec2::ZERO, Vec2::new(v.x, 0.0), v, Vec2::new(0.0, v.y)];
+        let proto = ShapeVertex {
+            color: rgba8([color[0], color[1], color[2], 1.0]),
+            kind: kind::FILL,
+            ..Default::default()
+        };
+        mesh.quad(corners, [Vec2::ZERO; 4], proto);
+        batch.flush(mesh, None);
+    }
     for item in &data.items {
         match item {
             Primitive::Polyline {
