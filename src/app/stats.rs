@@ -1,7 +1,7 @@
 //! `dpna gui WORLD --frame-stats N`: a scripted session that measures the application's frame
 //! time in its real window. Every layer is on, the field included; each frame steps to the next
 //! displacement (so every frame draws a new scene), and every 8th frame also edits the world
-//! (an obstacle moves by 1 mm, then back), which replans. After N measured frames it prints
+//! (an obstacle moves by 0.1 world units, then back), which replans. After N measured frames it prints
 //! the figures and closes.
 //!
 //! The frame time is the interval between the starts of consecutive frames while the app
@@ -196,7 +196,7 @@ mod tests {
         }
         assert_eq!(s.report().frames, 3);
         assert!(edits >= 2 && app.layers == Layers::all());
-        // Edits come in pairs that cancel out (within float rounding of a 1 mm move).
+        // Edits come in pairs that cancel out (within float rounding of a 0.1 unit move).
         if edits % 2 == 0 {
             assert_eq!(
                 format!("{:?}", app.world.obstacles[0]),
