@@ -1,8 +1,8 @@
 //! `dpna gui WORLD --frame-stats N`: a scripted session that measures the application's frame
 //! time in its real window. Every layer is on, the field included; each frame steps to the next
 //! displacement (so every frame draws a new scene), and every 8th frame also edits the world
-//! (an obstacle moves by 0.1 world units, then back), which replans. After N measured frames it prints
-//! the figures and closes.
+//! (an obstacle moves by 0.1 world units, then back), which replans. After N measured frames
+//! it prints the figures and closes.
 //!
 //! The frame time is the interval between the starts of consecutive frames while the app
 //! repaints continuously without vsync: the UI, the scene, egui's tessellation, rendering and
