@@ -6,6 +6,7 @@
 use dpna::app::{DpnaApp, install_renderer};
 use egui::{Event, Key, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
 use egui_kittest::wgpu::{WgpuTestRenderer, create_render_state, default_wgpu_setup};
 
 fn app() -> DpnaApp {
@@ -337,4 +338,128 @@ fn circle_goal_and_start_tools_edit_the_world() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
     assert_eq!(*h.state().world.goals.last().unwrap(), goal);
+}
+
+fn click(h: &mut Harness<'static, DpnaApp>, p: Pos2) {
+    h.hover_at(p);
+    h.run();
+    h.drag_at(p);
+    h.run();
+    h.event(Event::PointerButton {
+        pos: p,
+        button: PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+}
+
+#[test]
+fn polygon_and_start_tools_edit_the_world() {
+    let mut h = harness(app(), false);
+    h.run_steps(5);
+    let ctx = h.ctx.clone();
+    let n = h.state().world.obstacles.len();
+    h.state_mut().tool = dpna::app::Tool::Polygon;
+    h.run();
+    for c in [(34.0, 4.0), (38.0, 4.0), (38.0, 8.0)] {
+        let p = h
+            .state()
+            .world_to_screen(&ctx, glam::Vec2::new(c.0, c.1))
+            .unwrap();
+        click(&mut h, p);
+    }
+    assert_eq!(h.state().world.obstacles.len(), n, "not closed yet");
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(
+        h.state().world.obstacles.len(),
+        n + 1,
+        "{:?}",
+        h.state().error
+    );
+    match &h.state().world.obstacles[n] {
+        dpna::world::Shape::Polygon(v) => assert_eq!(v.len(), 3),
+        other => panic!("expected a polygon, got {other:?}"),
+    }
+
+    let target = glam::Vec2::new(7.0, 4.0);
+    let p = h.state().world_to_screen(&ctx, target).unwrap();
+    h.state_mut().tool = dpna::app::Tool::Start;
+    h.run();
+    click(&mut h, p);
+    let start = h.state().world.start.position;
+    assert!((start - target).length() < 0.2, "start at {start}");
+    assert!(
+        (h.state().run.waypoints[0] - start).length() < 1e-4,
+        "the run starts there"
+    );
+}
+
+#[test]
+fn unsaved_changes_are_guarded_on_new() {
+    let mut h = harness(app(), false);
+    h.run();
+    let mut w = h.state().world.clone();
+    w.obstacles.pop();
+    assert!(h.state_mut().apply_edit(w.clone(), None));
+    h.state_mut().request(dpna::app::Pending::New);
+    h.run();
+    assert!(h.state().pending.is_some(), "asks first");
+    assert_eq!(h.state().world, w, "nothing lost yet");
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(h.state().pending.is_none() && h.state().world == w && h.state().dirty);
+    h.state_mut().request(dpna::app::Pending::New);
+    h.run();
+    h.get_by_label("Discard").click();
+    h.run();
+    assert!(h.state().world.obstacles.is_empty() && !h.state().dirty);
+}
+
+#[test]
+fn recovery_file_is_offered_back_and_files_open_by_drop() {
+    let dir = temp_dir("recovery");
+    let recovery = dir.join("recovery.toml");
+    let mut lost = DpnaApp::default_world();
+    lost.name = "unsaved work".into();
+    lost.obstacles.pop();
+    dpna::world::save_world(&lost, &recovery).unwrap();
+    let mut a = DpnaApp::new(DpnaApp::default_world(), None, Some(recovery.clone()));
+    a.replan_wait = std::time::Duration::from_secs(120);
+    assert!(a.recovery_offer.is_some());
+    let mut h = harness(a, false);
+    h.run();
+    h.get_by_label("Recover").click();
+    h.run();
+    assert_eq!(h.state().world, lost);
+    assert!(h.state().dirty, "recovered work is unsaved work");
+
+    // Dropping a world file on the window opens it (after the unsaved-changes question).
+    let file = dir.join("dropped.toml");
+    let mut dropped = DpnaApp::default_world();
+    dropped.name = "dropped".into();
+    dpna::world::save_world(&dropped, &file).unwrap();
+    h.state_mut().dirty = false;
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(DroppedPath(file.clone())));
+    h.run();
+    assert_eq!(h.state().world.name, "dropped");
+    assert_eq!(h.state().path.as_deref(), Some(file.as_path()));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A file dropped on the window, as a windowing backend would hand it to egui.
+#[derive(Debug)]
+struct DroppedPath(std::path::PathBuf);
+
+impl egui::DroppedFile for DroppedPath {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
 }
