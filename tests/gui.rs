@@ -55,7 +55,7 @@ fn arrow_keys_step_the_displacement() {
 #[test]
 fn draw_a_rectangle_then_undo_then_save_and_reload() {
     let mut h = harness(app(), false);
-    h.run();
+    settle(&mut h);
     let before_obstacles = h.state().world.obstacles.len();
     let before_waypoints = h.state().run.waypoints.clone();
     let mid = before_waypoints[before_waypoints.len() / 2];
@@ -116,6 +116,21 @@ fn invalid_edit_is_a_message_not_a_panic() {
     w.goals = vec![(o.0 + o.1) * 0.5];
     assert!(!a.apply_edit(w, None));
     assert!(a.error.as_deref().unwrap_or("").contains("edit rejected"));
+}
+
+/// Runs frames until the panels have their sizes, so that the view's rectangle (and with it
+/// every world point's screen position) no longer moves.
+fn settle(h: &mut Harness<'static, DpnaApp>) {
+    let mut last = None;
+    for _ in 0..50 {
+        h.step();
+        let rect = h.state().view_rect;
+        if rect.is_some() && rect == last {
+            return;
+        }
+        last = rect;
+    }
+    panic!("the layout did not settle: {last:?}");
 }
 
 fn drag(h: &mut Harness<'static, DpnaApp>, a: Pos2, b: Pos2) {
@@ -260,8 +275,7 @@ fn export_view_png_and_run_gif_from_the_app() {
 #[test]
 fn wheel_zooms_around_the_cursor_and_pan_drags() {
     let mut h = harness(app(), false);
-    // Let the panels settle their sizes first (the view's rectangle must not move).
-    h.run_steps(10);
+    settle(&mut h);
     let ctx = h.ctx.clone();
     let anchor = h.state().run.waypoints[0];
     let at = h.state().world_to_screen(&ctx, anchor).unwrap();
@@ -302,7 +316,7 @@ fn wheel_zooms_around_the_cursor_and_pan_drags() {
 #[test]
 fn circle_goal_and_start_tools_edit_the_world() {
     let mut h = harness(app(), false);
-    h.run();
+    settle(&mut h);
     let ctx = h.ctx.clone();
     let n = h.state().world.obstacles.len();
     // A free spot in S1's lower right corner.
@@ -357,7 +371,7 @@ fn click(h: &mut Harness<'static, DpnaApp>, p: Pos2) {
 #[test]
 fn polygon_and_start_tools_edit_the_world() {
     let mut h = harness(app(), false);
-    h.run_steps(5);
+    settle(&mut h);
     let ctx = h.ctx.clone();
     let n = h.state().world.obstacles.len();
     h.state_mut().tool = dpna::app::Tool::Polygon;
@@ -462,4 +476,39 @@ impl egui::DroppedFile for DroppedPath {
     fn bytes(&self) -> Result<Vec<u8>, String> {
         std::fs::read(&self.0).map_err(|e| e.to_string())
     }
+}
+
+#[test]
+fn hovering_and_clicking_a_candidate_inspects_it() {
+    let mut h = harness(app(), false);
+    settle(&mut h);
+    let ctx = h.ctx.clone();
+    let d = &h.state().run.displacements[0];
+    // The chosen objective's candidate: drawn on top, so nothing else is nearer to it.
+    let (best, point) = d
+        .candidates
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.terms.f.total_cmp(&b.1.terms.f))
+        .map(|(i, c)| (i, c.point))
+        .unwrap();
+    let p = h.state().world_to_screen(&ctx, point).unwrap();
+    h.hover_at(p);
+    h.run();
+    let hovered = h.state().hovered_candidate.unwrap_or_else(|| {
+        panic!(
+            "no candidate under {p:?} (world {:?}, view {:?}, layers {:?})",
+            point,
+            h.state().view_rect,
+            h.state().layers
+        )
+    });
+    let hp = h.state().run.displacements[0].candidates[hovered].point;
+    let hs = h.state().world_to_screen(&ctx, hp).unwrap();
+    assert!(
+        (hs - p).length() <= 1.0,
+        "the nearest one: {hovered} vs {best}"
+    );
+    click(&mut h, p);
+    assert_eq!(h.state().selected_candidate, Some(hovered));
 }
