@@ -80,7 +80,10 @@ fn vs_main(@builtin(vertex_index) vi: u32) -> VsOut {
     var w: vec2<f32>;
     if field.region_is_disk == 1u {
         let half = 3.14159265358979 / f32(DISK_SIDES);
-        let r = field.r_d * 1.02 / cos(half) + 1e-6;
+        // World units per pixel: screen_to_clip scales px by 2/width, view_proj world by
+        // 2*scale/width. The cover's inscribed circle is the disk grown by 2 px (its AA edge).
+        let world_per_px = abs(globals.screen_to_clip[0][0] / globals.view_proj[0][0]);
+        let r = (field.r_d + 2.0 * world_per_px) / cos(half) + 1e-6;
         let a = (f32(tri) + f32(corner) - 1.0) * 2.0 * half; // corners 1, 2: edge tri..tri+1
         w = select(field.robot + r * vec2<f32>(cos(a), sin(a)), field.robot, corner == 0u);
     } else {

@@ -87,6 +87,30 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
     }
 }
 
+/// A byte buffer shared between the GIF encoder (which owns its writer) and its caller.
+#[derive(Clone, Default)]
+struct SharedBytes(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
+
+impl SharedBytes {
+    fn take(&self) -> Vec<u8> {
+        std::mem::take(&mut *self.0.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+}
+
+impl std::io::Write for SharedBytes {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .extend_from_slice(buf);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
 /// The frames of `mode` for `run`.
 pub fn frames_of(run: &Run, mode: FrameMode, fps: f64) -> Vec<Frame> {
     match mode {
@@ -121,12 +145,16 @@ pub fn export(
     let out_dir = opts.out_dir.clone();
     let gif_path = opts.gif.clone();
     let fps = opts.fps;
-    let encoder = std::thread::spawn(move || -> Result<f64, ExportError> {
+    let encoder = std::thread::spawn(move || -> Result<(f64, Option<Vec<u8>>), ExportError> {
         let mut busy = 0.0;
+        // The GIF is assembled in memory and written at the end with its errors checked (the
+        // encoder writes its trailer when dropped, where errors would be lost).
+        let gif_bytes = SharedBytes::default();
         let mut gif = match &gif_path {
             Some(p) => {
-                let file = std::fs::File::create(p).map_err(io_err(p))?;
-                Some(GifWriter::new(std::io::BufWriter::new(file), fps)?)
+                // Fail before rendering when the file cannot be created at all.
+                std::fs::File::create(p).map_err(io_err(p))?;
+                Some(GifWriter::new(gif_bytes.clone(), fps)?)
             }
             None => None,
         };
@@ -144,7 +172,12 @@ pub fn export(
             }
             busy += t.elapsed().as_secs_f64();
         }
-        Ok(busy)
+        // Finishing the GIF writes its trailer into the buffer.
+        let gif = gif.take().map(|g| {
+            drop(g);
+            gif_bytes.take()
+        });
+        Ok((busy, gif))
     });
     let mut render_s = 0.0;
     let total = frames.len();
@@ -216,11 +249,17 @@ pub fn export(
         failure = Some(e);
     }
     drop(tx);
-    let encode_s = encoder.join().map_err(|_| {
+    let (mut encode_s, gif_bytes) = encoder.join().map_err(|_| {
         ExportError::Headless(HeadlessError::Readback("encoder thread panicked".into()))
     })??;
     if let Some(e) = failure {
         return Err(e);
+    }
+    // Only a complete export writes the GIF (a cancelled or failed one leaves it empty).
+    if let (Some(bytes), Some(path)) = (gif_bytes, &opts.gif) {
+        let t = web_time::Instant::now();
+        std::fs::write(path, bytes).map_err(io_err(path))?;
+        encode_s += t.elapsed().as_secs_f64();
     }
     Ok(ExportStats {
         frames: total,

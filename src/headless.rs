@@ -54,6 +54,11 @@ struct Target {
     readback: [wgpu::Buffer; READBACK_SLOTS],
     /// The submission that last copied into each readback buffer, while not yet read.
     in_flight: [Option<wgpu::SubmissionIndex>; READBACK_SLOTS],
+    /// Submissions made into each slot so far: a [`PendingFrame`] from an older one was
+    /// retired when its slot was reused.
+    generation: [u64; READBACK_SLOTS],
+    /// The slot's buffer is mapped or being mapped (wgpu 30 has no `map_state`).
+    mapping: [bool; READBACK_SLOTS],
     next_slot: usize,
     padded_row: u32,
 }
@@ -64,6 +69,8 @@ struct Target {
 #[must_use = "read the frame with HeadlessRenderer::read"]
 pub struct PendingFrame {
     buffer: wgpu::Buffer,
+    slot: usize,
+    generation: u64,
     submission: wgpu::SubmissionIndex,
     mapped: std::sync::mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
     width: u32,
@@ -224,6 +231,8 @@ impl HeadlessRenderer {
             view,
             readback,
             in_flight: [None, None],
+            generation: [0; READBACK_SLOTS],
+            mapping: [false; READBACK_SLOTS],
             next_slot: 0,
             padded_row,
         });
@@ -352,6 +361,8 @@ impl HeadlessRenderer {
             return Err(HeadlessError::Readback("no target".into()));
         };
         target.in_flight[slot] = Some(submission.clone());
+        target.generation[slot] += 1;
+        target.mapping[slot] = true;
         target.next_slot = (slot + 1) % READBACK_SLOTS;
         let (tx, mapped) = std::sync::mpsc::channel();
         target.readback[slot]
@@ -361,6 +372,8 @@ impl HeadlessRenderer {
             });
         Ok(PendingFrame {
             buffer: target.readback[slot].clone(),
+            slot,
+            generation: target.generation[slot],
             submission,
             mapped,
             width,
@@ -376,14 +389,19 @@ impl HeadlessRenderer {
             return Ok(());
         };
         let slot = target.next_slot;
-        if let Some(submission) = target.in_flight[slot].take() {
+        if let Some(submission) = target.in_flight[slot].clone() {
             self.device
                 .poll(wgpu::PollType::Wait {
                     submission_index: Some(submission),
                     timeout: None,
                 })
                 .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+            target.in_flight[slot] = None;
+        }
+        // Mapped (a frame never read) or pending (a failed poll): unmap before reuse.
+        if target.mapping[slot] {
             target.readback[slot].unmap();
+            target.mapping[slot] = false;
         }
         Ok(())
     }
@@ -402,17 +420,33 @@ impl HeadlessRenderer {
         mut pixels: Vec<u8>,
     ) -> Result<image::RgbaImage, HeadlessError> {
         let readback = |e: &dyn std::fmt::Display| HeadlessError::Readback(e.to_string());
+        // Its slot was reused by a later submission: the buffer holds another frame now.
+        // (A frame whose target was replaced keeps its own buffer and reads normally.)
+        if let Some(target) = &self.target
+            && target.readback[frame.slot] == frame.buffer
+            && target.generation[frame.slot] != frame.generation
+        {
+            return Err(HeadlessError::Readback(
+                "frame retired: its readback buffer was reused by a later frame".into(),
+            ));
+        }
         self.device
             .poll(wgpu::PollType::Wait {
                 submission_index: Some(frame.submission.clone()),
                 timeout: None,
             })
             .map_err(|e| readback(&e))?;
-        frame
-            .mapped
-            .recv()
-            .map_err(|e| readback(&e))?
-            .map_err(|e| readback(&e))?;
+        let mapped = frame.mapped.recv().map_err(|e| readback(&e))?;
+        if let Err(e) = mapped {
+            // A failed mapping leaves the buffer unmapped: nothing to unmap before reuse.
+            if let Some(target) = self.target.as_mut()
+                && target.readback[frame.slot] == frame.buffer
+            {
+                target.in_flight[frame.slot] = None;
+                target.mapping[frame.slot] = false;
+            }
+            return Err(readback(&e));
+        }
         let (width, height) = (frame.width, frame.height);
         let row = (width * 4) as usize;
         pixels.clear();
@@ -432,12 +466,11 @@ impl HeadlessRenderer {
             }
         }
         frame.buffer.unmap();
-        if let Some(target) = self.target.as_mut() {
-            for (slot, buffer) in target.readback.iter().enumerate() {
-                if *buffer == frame.buffer {
-                    target.in_flight[slot] = None;
-                }
-            }
+        if let Some(target) = self.target.as_mut()
+            && target.readback[frame.slot] == frame.buffer
+        {
+            target.in_flight[frame.slot] = None;
+            target.mapping[frame.slot] = false;
         }
         image::RgbaImage::from_raw(width, height, pixels)
             .ok_or_else(|| HeadlessError::Readback("short readback".into()))

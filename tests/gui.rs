@@ -187,18 +187,21 @@ fn a_slow_replan_never_blocks_the_frame() {
     a.replan_wait = std::time::Duration::ZERO;
     let mut h = harness(a, false);
     h.run();
+    // A replan that takes long: no obstacles, and the largest candidate count allowed.
     let mut w = h.state().world.clone();
     w.obstacles.clear();
+    w.planner.candidates = 100_000;
     let before = h.state().run.waypoints.clone();
     assert!(h.state_mut().apply_edit(w.clone(), None));
-    // The edit is in the world at once; its plan arrives in a later frame.
+    // The edit is in the world at once; the frame did not wait for its plan.
     assert_eq!(h.state().world, w);
-    for _ in 0..2000 {
-        if !h.state().replanning() {
-            break;
-        }
+    assert!(h.state().replanning(), "the replan runs in the background");
+    assert_ne!(h.state().run.world, w, "the old run is still on screen");
+    h.step();
+    let end = std::time::Instant::now() + std::time::Duration::from_secs(300);
+    while h.state().replanning() && std::time::Instant::now() < end {
         h.step();
-        std::thread::sleep(std::time::Duration::from_millis(2));
+        std::thread::sleep(std::time::Duration::from_millis(5));
     }
     assert!(!h.state().replanning());
     assert_eq!(h.state().run.world, w, "the run is the edited world's");
@@ -250,6 +253,28 @@ fn export_view_png_and_run_gif_from_the_app() {
         frames.abs_diff(expect) <= 2,
         "{frames} frames, about {expect} expected"
     );
+    assert!(
+        std::fs::read_dir(&dir).unwrap().count() == 2,
+        "no temporary files left"
+    );
+
+    // A cancelled GIF export writes nothing and says so.
+    let cancelled = dir.join("cancelled.gif");
+    h.state_mut().export_gif(cancelled.clone());
+    h.state_mut().cancel_export();
+    assert!(
+        h.state_mut()
+            .wait_for_export(std::time::Duration::from_secs(600))
+    );
+    assert_eq!(h.state().error, None);
+    assert!(
+        h.state()
+            .info
+            .as_deref()
+            .unwrap_or("")
+            .contains("cancelled")
+    );
+    assert!(!cancelled.exists());
     assert!(
         std::fs::read_dir(&dir).unwrap().count() == 2,
         "no temporary files left"
@@ -314,7 +339,7 @@ fn wheel_zooms_around_the_cursor_and_pan_drags() {
 }
 
 #[test]
-fn circle_goal_and_start_tools_edit_the_world() {
+fn circle_and_goal_tools_edit_the_world() {
     let mut h = harness(app(), false);
     settle(&mut h);
     let ctx = h.ctx.clone();
@@ -449,7 +474,7 @@ fn recovery_file_is_offered_back_and_files_open_by_drop() {
     assert_eq!(h.state().world, lost);
     assert!(h.state().dirty, "recovered work is unsaved work");
 
-    // Dropping a world file on the window opens it (after the unsaved-changes question).
+    // Dropping a world file on the window opens it (with no unsaved changes: no question).
     let file = dir.join("dropped.toml");
     let mut dropped = DpnaApp::default_world();
     dropped.name = "dropped".into();

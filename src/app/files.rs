@@ -75,10 +75,11 @@ pub(super) fn export_default(app: &DpnaApp, ext: &str) -> String {
 /// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename.
 fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = temp_beside(path);
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .inspect_err(|_| {
+            let _ = std::fs::remove_file(&tmp);
+        })
 }
 
 fn temp_beside(path: &std::path::Path) -> PathBuf {
@@ -108,21 +109,27 @@ pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
         camera.viewport.y.round().max(1.0) as u32,
     );
     let label = format!("exporting {}", path.display());
-    app.export = Some(ExportJob::spawn(label, move |progress: &Progress| {
-        progress
-            .total
-            .store(1, std::sync::atomic::Ordering::Relaxed);
-        let mut renderer = crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
-        let img = renderer
-            .render_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
-                scene.paint_overlay(p)
-            })
-            .map_err(|e| e.to_string())?;
-        let bytes = crate::headless::encode_png(&img).map_err(|e| e.to_string())?;
-        write_atomic(&path, &bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        progress.done.store(1, std::sync::atomic::Ordering::Relaxed);
-        Ok(format!("exported {} ({w}x{h})", path.display()))
-    }));
+    app.export = Some(ExportJob::spawn(
+        label,
+        false,
+        move |progress: &Progress| {
+            progress
+                .total
+                .store(1, std::sync::atomic::Ordering::Relaxed);
+            let mut renderer =
+                crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
+            let img = renderer
+                .render_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
+                    scene.paint_overlay(p)
+                })
+                .map_err(|e| e.to_string())?;
+            let bytes = crate::headless::encode_png(&img).map_err(|e| e.to_string())?;
+            write_atomic(&path, &bytes)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            progress.done.store(1, std::sync::atomic::Ordering::Relaxed);
+            Ok(format!("exported {} ({w}x{h})", path.display()))
+        },
+    ));
 }
 
 /// Size of exported GIF frames, px.
@@ -134,7 +141,7 @@ pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
     use crate::export::{ExportOptions, FrameMode, export};
     let run = app.run.clone();
     let label = format!("exporting {}", path.display());
-    app.export = Some(ExportJob::spawn(label, move |progress: &Progress| {
+    app.export = Some(ExportJob::spawn(label, true, move |progress: &Progress| {
         use std::sync::atomic::Ordering::Relaxed;
         let tmp = temp_beside(&path);
         let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
@@ -158,14 +165,20 @@ pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
         });
         match result {
             Ok(stats) => {
-                std::fs::rename(&tmp, &path)
-                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                std::fs::rename(&tmp, &path).map_err(|e| {
+                    let _ = std::fs::remove_file(&tmp);
+                    format!("cannot write {}: {e}", path.display())
+                })?;
                 Ok(format!(
                     "exported {} ({} frames, {:.1} s)",
                     path.display(),
                     stats.frames,
                     stats.wall_s
                 ))
+            }
+            Err(crate::export::ExportError::Cancelled) => {
+                let _ = std::fs::remove_file(&tmp);
+                Ok(format!("export of {} cancelled", path.display()))
             }
             Err(e) => {
                 let _ = std::fs::remove_file(&tmp);

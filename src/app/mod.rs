@@ -423,6 +423,17 @@ impl DpnaApp {
         files::export_gif(self, path);
     }
 
+    /// Asks a running GIF export to stop (its file is not written).
+    pub fn cancel_export(&mut self) {
+        if let Some(job) = &self.export
+            && job.cancellable
+        {
+            job.progress
+                .cancel
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+
     /// Waits up to `timeout` for a running export to finish and takes its outcome into
     /// `info` or `error`; returns whether none is running any more.
     pub fn wait_for_export(&mut self, timeout: std::time::Duration) -> bool {
@@ -552,7 +563,10 @@ impl DpnaApp {
                     self.world = w;
                     self.dirty = true;
                     self.error = None;
-                    let (run, time) = (self.run.clone(), self.time);
+                    // The run on screen may predate an edit whose replan is still running:
+                    // continue from its state, but in the world as it is now.
+                    let (mut run, time) = (self.run.clone(), self.time);
+                    run.world = self.world.clone();
                     self.replanner
                         .request(Box::new(move || replan_from(&run, time, goals).run()));
                     self.poll_replan(self.replan_wait);
@@ -964,6 +978,7 @@ impl DpnaApp {
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
+        let mut cancel = false;
         egui::Panel::bottom("status")
             .frame(panel_frame(ui))
             .show(ui, |ui| {
@@ -975,10 +990,8 @@ impl DpnaApp {
                                 .show_percentage(),
                         );
                         ui.label(&job.label);
-                        if ui.small_button("Cancel").clicked() {
-                            job.progress
-                                .cancel
-                                .store(true, std::sync::atomic::Ordering::Relaxed);
+                        if job.cancellable && ui.small_button("Cancel").clicked() {
+                            cancel = true;
                         }
                         ui.separator();
                     }
@@ -1013,6 +1026,9 @@ impl DpnaApp {
                     });
                 });
             });
+        if cancel {
+            self.cancel_export();
+        }
     }
 
     fn timeline(&mut self, ui: &mut egui::Ui) {

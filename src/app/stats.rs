@@ -189,19 +189,19 @@ mod tests {
         let before = app.world.obstacles[0].clone();
         let mut s = FrameStats::new(3, "test".into());
         let mut edits = 0;
-        while !s.done() {
+        // Run on to an even number of edits, so that they cancel out.
+        while !s.done() || edits % 2 == 1 {
             let (t, e) = s.begin_frame(&mut app);
             edits += usize::from(e);
             s.end_frame(&app, t, e);
         }
-        assert_eq!(s.report().frames, 3);
+        assert!(s.report().frames >= 3);
         assert!(edits >= 2 && app.layers == Layers::all());
-        // Edits come in pairs that cancel out (within float rounding of a 0.1 unit move).
-        if edits % 2 == 0 {
-            assert_eq!(
-                format!("{:?}", app.world.obstacles[0]),
-                format!("{before:?}")
-            );
-        }
+        // Edits come in pairs that cancel out (a 0.1 unit move and back: exact in f32 for
+        // S1's coordinates, checked here).
+        assert_eq!(
+            format!("{:?}", app.world.obstacles[0]),
+            format!("{before:?}")
+        );
     }
 }

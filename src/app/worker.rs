@@ -99,6 +99,8 @@ impl Progress {
 pub(crate) struct ExportJob {
     /// What it writes, for the status bar.
     pub label: String,
+    /// It watches `progress.cancel` (the status bar offers Cancel).
+    pub cancellable: bool,
     /// Shared progress and cancel flag.
     pub progress: Arc<Progress>,
     /// The outcome: a message for the status bar, or an error.
@@ -109,6 +111,7 @@ impl ExportJob {
     /// Runs `work` on a thread; it reports into the returned job's progress.
     pub(crate) fn spawn(
         label: String,
+        cancellable: bool,
         work: impl FnOnce(&Progress) -> Result<String, String> + Send + 'static,
     ) -> Self {
         let progress = Arc::new(Progress::default());
@@ -119,6 +122,7 @@ impl ExportJob {
         });
         Self {
             label,
+            cancellable,
             progress,
             result,
         }
@@ -181,7 +185,7 @@ mod tests {
 
     #[test]
     fn export_job_reports_progress_and_result() {
-        let job = ExportJob::spawn("test".into(), |p| {
+        let job = ExportJob::spawn("test".into(), false, |p| {
             p.total.store(4, Ordering::Relaxed);
             p.done.store(4, Ordering::Relaxed);
             Ok("done".into())

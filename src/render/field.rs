@@ -215,8 +215,9 @@ fn max_dist(lo: Vec2, hi: Vec2, q: Vec2) -> f32 {
 }
 
 impl FieldGrid {
-    /// Builds the grid over `layer`'s region (grown by 2 % so that anti-aliasing pixels at its
-    /// edge still fall in a cell).
+    /// Builds the grid over `layer`'s region, grown by 2 % for the anti-aliased edge. Pixels
+    /// beyond it (the 1 px fringe of a disk under 25 px in radius) use the nearest edge cell,
+    /// whose lists may then miss a nearer point: only their fringe colour can be off.
     pub fn build(layer: &FieldLayer) -> Self {
         let (lo, hi) = region_rect(layer);
         let pad = (hi - lo) * 0.02 + Vec2::splat(1e-6);
