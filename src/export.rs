@@ -32,7 +32,7 @@ pub struct ExportOptions {
     pub layers: Option<Layers>,
     /// Directory for frame_0000.png, ... (None: no PNGs).
     pub out_dir: Option<PathBuf>,
-    /// Animated GIF to write.
+    /// Animated GIF to write (atomically, once every frame is in).
     pub gif: Option<PathBuf>,
     /// Set from another thread to stop the export early ([`ExportError::Cancelled`]).
     pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
@@ -152,8 +152,8 @@ pub fn export(
         let gif_bytes = SharedBytes::default();
         let mut gif = match &gif_path {
             Some(p) => {
-                // Fail before rendering when the file cannot be created at all.
-                std::fs::File::create(p).map_err(io_err(p))?;
+                // Fail before rendering when the file cannot be written at all.
+                crate::atomic_file::check_writable(p).map_err(io_err(p))?;
                 Some(GifWriter::new(gif_bytes.clone(), fps)?)
             }
             None => None,
@@ -255,10 +255,11 @@ pub fn export(
     if let Some(e) = failure {
         return Err(e);
     }
-    // Only a complete export writes the GIF (a cancelled or failed one leaves it empty).
+    // Only a complete export writes the GIF, atomically (a cancelled or failed one leaves an
+    // earlier file of that name as it was).
     if let (Some(bytes), Some(path)) = (gif_bytes, &opts.gif) {
         let t = web_time::Instant::now();
-        std::fs::write(path, bytes).map_err(io_err(path))?;
+        crate::atomic_file::write(path, &bytes).map_err(io_err(path))?;
         encode_s += t.elapsed().as_secs_f64();
     }
     Ok(ExportStats {
@@ -298,15 +299,6 @@ pub struct RenderBench {
     pub adapter: String,
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
-}
-
 /// Times `repeats` displacement-frame exports of `run` with `layers` at `width` x `height`,
 /// writing PNGs into `dir` (overwritten each time), after one warm-up export whose first
 /// frame gives the cold start cost (call it with a fresh renderer for that figure).
@@ -336,6 +328,7 @@ pub fn bench_render(
     for _ in 0..repeats.max(1) {
         stats.push(export(renderer, run, &opts, &mut |_, _| {})?);
     }
+    let median = |mut v: Vec<f64>| crate::report::median(&mut v);
     let per_frame = |f: &dyn Fn(&ExportStats) -> f64| {
         median(
             stats

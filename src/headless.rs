@@ -52,13 +52,12 @@ struct Target {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
     readback: [wgpu::Buffer; READBACK_SLOTS],
-    /// The submission that last copied into each readback buffer, while not yet read.
+    /// The submission that last copied into each readback buffer, while not yet read: the
+    /// buffer is then mapped or being mapped (wgpu 30 has no `map_state`).
     in_flight: [Option<wgpu::SubmissionIndex>; READBACK_SLOTS],
     /// Submissions made into each slot so far: a [`PendingFrame`] from an older one was
     /// retired when its slot was reused.
     generation: [u64; READBACK_SLOTS],
-    /// The slot's buffer is mapped or being mapped (wgpu 30 has no `map_state`).
-    mapping: [bool; READBACK_SLOTS],
     next_slot: usize,
     padded_row: u32,
 }
@@ -232,7 +231,6 @@ impl HeadlessRenderer {
             readback,
             in_flight: [None, None],
             generation: [0; READBACK_SLOTS],
-            mapping: [false; READBACK_SLOTS],
             next_slot: 0,
             padded_row,
         });
@@ -362,7 +360,6 @@ impl HeadlessRenderer {
         };
         target.in_flight[slot] = Some(submission.clone());
         target.generation[slot] += 1;
-        target.mapping[slot] = true;
         target.next_slot = (slot + 1) % READBACK_SLOTS;
         let (tx, mapped) = std::sync::mpsc::channel();
         target.readback[slot]
@@ -389,6 +386,8 @@ impl HeadlessRenderer {
             return Ok(());
         };
         let slot = target.next_slot;
+        // A frame never read: wait for its mapping (a failed wait keeps the slot in flight, to
+        // be waited for again), then unmap before reuse.
         if let Some(submission) = target.in_flight[slot].clone() {
             self.device
                 .poll(wgpu::PollType::Wait {
@@ -396,12 +395,8 @@ impl HeadlessRenderer {
                     timeout: None,
                 })
                 .map_err(|e| HeadlessError::Readback(e.to_string()))?;
-            target.in_flight[slot] = None;
-        }
-        // Mapped (a frame never read) or pending (a failed poll): unmap before reuse.
-        if target.mapping[slot] {
             target.readback[slot].unmap();
-            target.mapping[slot] = false;
+            target.in_flight[slot] = None;
         }
         Ok(())
     }
@@ -443,7 +438,6 @@ impl HeadlessRenderer {
                 && target.readback[frame.slot] == frame.buffer
             {
                 target.in_flight[frame.slot] = None;
-                target.mapping[frame.slot] = false;
             }
             return Err(readback(&e));
         }
@@ -470,7 +464,6 @@ impl HeadlessRenderer {
             && target.readback[frame.slot] == frame.buffer
         {
             target.in_flight[frame.slot] = None;
-            target.mapping[frame.slot] = false;
         }
         image::RgbaImage::from_raw(width, height, pixels)
             .ok_or_else(|| HeadlessError::Readback("short readback".into()))
@@ -496,10 +489,9 @@ pub fn encode_png(img: &image::RgbaImage) -> Result<Vec<u8>, HeadlessError> {
     Ok(out)
 }
 
-/// Writes `img` as a PNG file.
+/// Writes `img` as a PNG file, atomically.
 pub fn save_png(img: &image::RgbaImage, path: &std::path::Path) -> Result<(), HeadlessError> {
-    let bytes = encode_png(img)?;
-    std::fs::File::create(path)?.write_all(&bytes)?;
+    crate::atomic_file::write(path, &encode_png(img)?)?;
     Ok(())
 }
 

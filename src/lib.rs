@@ -7,6 +7,7 @@
 
 #[cfg(feature = "gui")]
 pub mod app;
+pub mod atomic_file;
 pub mod bench;
 pub mod control;
 #[cfg(all(feature = "render", not(target_arch = "wasm32")))]

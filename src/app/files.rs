@@ -72,24 +72,6 @@ pub(super) fn export_default(app: &DpnaApp, ext: &str) -> String {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename.
-fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temp_beside(path);
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .inspect_err(|_| {
-            let _ = std::fs::remove_file(&tmp);
-        })
-}
-
-fn temp_beside(path: &std::path::Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
-
 /// Exports the view as on screen (frame, layers, camera, size) to a PNG, on a background
 /// thread through the headless renderer.
 pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
@@ -124,7 +106,7 @@ pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
                 })
                 .map_err(|e| e.to_string())?;
             let bytes = crate::headless::encode_png(&img).map_err(|e| e.to_string())?;
-            write_atomic(&path, &bytes)
+            crate::atomic_file::write(&path, &bytes)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             progress.done.store(1, std::sync::atomic::Ordering::Relaxed);
             Ok(format!("exported {} ({w}x{h})", path.display()))
@@ -143,7 +125,6 @@ pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
     let label = format!("exporting {}", path.display());
     app.export = Some(ExportJob::spawn(label, true, move |progress: &Progress| {
         use std::sync::atomic::Ordering::Relaxed;
-        let tmp = temp_beside(&path);
         let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let opts = ExportOptions {
             width: GIF_SIZE.0,
@@ -152,7 +133,7 @@ pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
             fps: 10.0,
             layers: None,
             out_dir: None,
-            gif: Some(tmp.clone()),
+            gif: Some(path.clone()),
             cancel: Some(cancel.clone()),
         };
         let mut renderer = crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
@@ -164,26 +145,16 @@ pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
             }
         });
         match result {
-            Ok(stats) => {
-                std::fs::rename(&tmp, &path).map_err(|e| {
-                    let _ = std::fs::remove_file(&tmp);
-                    format!("cannot write {}: {e}", path.display())
-                })?;
-                Ok(format!(
-                    "exported {} ({} frames, {:.1} s)",
-                    path.display(),
-                    stats.frames,
-                    stats.wall_s
-                ))
-            }
+            Ok(stats) => Ok(format!(
+                "exported {} ({} frames, {:.1} s)",
+                path.display(),
+                stats.frames,
+                stats.wall_s
+            )),
             Err(crate::export::ExportError::Cancelled) => {
-                let _ = std::fs::remove_file(&tmp);
                 Ok(format!("export of {} cancelled", path.display()))
             }
-            Err(e) => {
-                let _ = std::fs::remove_file(&tmp);
-                Err(e.to_string())
-            }
+            Err(e) => Err(e.to_string()),
         }
     }));
 }

@@ -267,8 +267,10 @@ impl FieldGrid {
         grid
     }
 
-    /// Index into `cells` of the cell holding `p` (clamped to the grid).
-    pub fn cell_of(&self, p: Vec2) -> usize {
+    /// Index into `cells` of the cell holding `p` (clamped to the grid), as `field.wgsl`
+    /// finds it; the CPU only needs it to test the lists.
+    #[cfg(test)]
+    fn cell_of(&self, p: Vec2) -> usize {
         let t = ((p - self.origin) / self.cell).floor();
         let ix = (t.x.max(0.0) as u32).min(self.dims[0] - 1);
         let iy = (t.y.max(0.0) as u32).min(self.dims[1] - 1);
@@ -276,8 +278,9 @@ impl FieldGrid {
     }
 
     /// `d_O(p)` (eq. 11) and the number of earlier positions within the revisit radius
-    /// (eq. 14), from `p`'s cell only, as the shader computes them.
-    pub fn nearest_and_visits(&self, p: Vec2, revisit_radius: f32) -> (f32, usize) {
+    /// (eq. 14), from `p`'s cell only, as the shader computes them (for tests).
+    #[cfg(test)]
+    fn nearest_and_visits(&self, p: Vec2, revisit_radius: f32) -> (f32, usize) {
         let [o_off, o_n, e_off, e_n] = self.cells[self.cell_of(p)];
         let obstacles = &self.points[o_off as usize..(o_off + o_n) as usize];
         let earlier = &self.points[e_off as usize..(e_off + e_n) as usize];

@@ -87,6 +87,9 @@ struct FieldGpu {
     bind_group: wgpu::BindGroup,
     /// Vertices of the region's cover: 3 * DISK_SIDES for a disk, 6 for a rectangle.
     vertex_count: u32,
+    /// The layer the buffers hold: an unchanged field (the app repainting for a hover, the
+    /// motion frames of one displacement) is neither rebuilt nor uploaded again.
+    uploaded: Option<FieldLayer>,
 }
 
 impl FieldGpu {
@@ -337,6 +340,7 @@ impl Renderer {
             cells,
             cell_points,
             vertex_count: 0,
+            uploaded: None,
             ranges,
             free_len,
             bind_group,
@@ -396,6 +400,9 @@ impl Renderer {
 
     fn upload_field(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, layer: &FieldLayer) {
         let f = &mut self.field;
+        if f.uploaded.as_ref() == Some(layer) {
+            return;
+        }
         let grid = FieldGrid::build(layer);
         let uniform = FieldUniform::from_layer(layer, &grid);
         queue.write_buffer(&f.uniform, 0, bytemuck::bytes_of(&uniform));
@@ -420,6 +427,7 @@ impl Renderer {
         if grown {
             f.bind_group = f.make_bind_group(device);
         }
+        f.uploaded = Some(layer.clone());
     }
 
     /// Records the draw calls of the last prepared frame into `pass`, whose viewport starts

@@ -184,32 +184,9 @@ pub fn load_world(path: impl AsRef<Path>) -> Result<World, WorldError> {
     parse_world(&text, &shown)
 }
 
-/// Writes `world` to `path` atomically: a temporary file beside it, flushed, then renamed over.
+/// Writes `world` to `path` atomically ([`crate::atomic_file::write`]).
 pub fn save_world(world: &World, path: impl AsRef<Path>) -> std::io::Result<()> {
-    use std::io::Write;
-    let path = path.as_ref();
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = path
-        .file_name()
-        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "no file name"))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        file_name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(world_to_toml(world).as_bytes())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::atomic_file::write(path.as_ref(), world_to_toml(world).as_bytes())
 }
 
 /// Shortest text that reads back as the same f32 (`5.0`, `0.1`).
