@@ -293,7 +293,6 @@ impl HeadlessRenderer {
         self.overlay.prepare(
             &self.device,
             &self.queue,
-            &mut encoder,
             [width, height],
             &data.labels,
             &cam,

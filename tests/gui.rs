@@ -29,8 +29,10 @@ fn harness(app: DpnaApp, wgpu: bool) -> Harness<'static, DpnaApp> {
             default_wgpu_setup(),
             egui_wgpu::RendererOptions::PREDICTABLE,
         );
-        install_renderer(&rs);
-        b = b.renderer(WgpuTestRenderer::from_render_state(rs));
+        b = b.renderer(WgpuTestRenderer::from_render_state(rs.clone()));
+        let h = b.build_ui_state(|ui, app: &mut DpnaApp| app.show(ui), app);
+        install_renderer(&rs, &h.ctx);
+        return h;
     }
     b.build_ui_state(|ui, app: &mut DpnaApp| app.show(ui), app)
 }

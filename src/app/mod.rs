@@ -1159,15 +1159,13 @@ fn panel_frame(ui: &egui::Ui) -> egui::Frame {
     egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT)
 }
 
-/// Puts the shared scene [`crate::render::Renderer`] into egui-wgpu's callback resources, so
-/// that [`crate::render::callback::SceneCallback`] finds it.
-pub fn install_renderer(render_state: &egui_wgpu::RenderState) {
-    let renderer = crate::render::Renderer::new(&render_state.device, render_state.target_format);
-    render_state
-        .renderer
-        .write()
-        .callback_resources
-        .insert(renderer);
+/// Prepares egui-wgpu and the egui context for the window: the shared scene
+/// [`crate::render::Renderer`] and the [`crate::render::egui_paint::EguiPainter`] in the
+/// callback resources, and the [`crate::render::egui_paint::TakeOver`] plugin that makes the
+/// painter draw every frame (egui-wgpu's own shader is very slow on software rasterizers).
+pub fn install_renderer(render_state: &egui_wgpu::RenderState, ctx: &egui::Context) {
+    crate::render::egui_paint::install(render_state);
+    ctx.add_plugin(crate::render::egui_paint::TakeOver::default());
 }
 
 /// Opens the application window and runs until it closes. `opened` is the world given on the
@@ -1198,7 +1196,7 @@ pub fn run_native(opened: Option<(World, PathBuf)>, frame_stats: Option<usize>) 
                 .wgpu_render_state
                 .as_ref()
                 .ok_or("eframe started without a wgpu render state")?;
-            install_renderer(rs);
+            install_renderer(rs, &cc.egui_ctx);
             let adapter = rs.adapter.get_info().name;
             let persisted = cc
                 .storage

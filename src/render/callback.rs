@@ -1,23 +1,23 @@
-//! Using the [`Renderer`] inside egui: an `egui_wgpu::CallbackTrait` that prepares and paints
-//! a [`DrawData`] in a rectangle of an egui UI.
+//! A scene view inside an egui UI: [`SceneCallback`] is the payload of an egui paint
+//! callback that [`super::egui_paint::EguiPainter`] draws with the shared [`Renderer`] in
+//! its place among egui's shapes (see [`super::egui_paint::take_over`]).
 //!
-//! Setup, once: `render_state.renderer.write().callback_resources.insert(Renderer::new(device,
-//! render_state.target_format))`. Each frame: build a `DrawData` and a camera whose viewport
+//! Setup, once: [`super::egui_paint::install`] puts the painter and the renderer into
+//! egui-wgpu's callback resources. Each frame: build a `DrawData` and a camera whose viewport
 //! is the rectangle's size in **pixels** (`rect.size() * pixels_per_point`), then
-//! `ui.painter().add(SceneCallback::paint_callback(rect, data, camera))`. One renderer holds one
-//! frame's buffers, so this draws one scene view per egui frame.
+//! `ui.painter().add(SceneCallback::paint_callback(rect, data, camera))`, and end the egui
+//! pass with `take_over`. One renderer holds one frame's buffers, so this draws one scene
+//! view per egui frame.
+//!
+//! [`Renderer`]: super::renderer::Renderer
 
 use std::sync::Arc;
 
-use egui_wgpu::wgpu;
-
 use super::camera::Camera2D;
 use super::draw::DrawData;
-use super::renderer::Renderer;
 
-/// An egui paint callback drawing one scene with the shared [`Renderer`] found in
-/// `callback_resources`. Text labels of the `DrawData` are not drawn by it: paint them with
-/// [`super::overlay::paint_labels`] on the same egui painter.
+/// One scene to draw in an egui rectangle. Text labels of the `DrawData` are not drawn by
+/// it: paint them with [`super::overlay::paint_labels`] on the same egui painter.
 pub struct SceneCallback {
     /// What to draw.
     pub data: Arc<DrawData>,
@@ -32,37 +32,9 @@ impl SceneCallback {
         data: Arc<DrawData>,
         camera: Camera2D,
     ) -> egui::PaintCallback {
-        egui_wgpu::Callback::new_paint_callback(rect, Self { data, camera })
-    }
-}
-
-impl egui_wgpu::CallbackTrait for SceneCallback {
-    fn prepare(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        _screen_descriptor: &egui_wgpu::ScreenDescriptor,
-        _egui_encoder: &mut wgpu::CommandEncoder,
-        callback_resources: &mut egui_wgpu::CallbackResources,
-    ) -> Vec<wgpu::CommandBuffer> {
-        if let Some(renderer) = callback_resources.get_mut::<Renderer>() {
-            renderer.prepare(device, queue, &self.data, &self.camera);
-        }
-        Vec::new()
-    }
-
-    fn paint(
-        &self,
-        info: egui::PaintCallbackInfo,
-        render_pass: &mut wgpu::RenderPass<'static>,
-        callback_resources: &egui_wgpu::CallbackResources,
-    ) {
-        if let Some(renderer) = callback_resources.get::<Renderer>() {
-            let vp = info.viewport_in_pixels();
-            renderer.paint_at(
-                render_pass,
-                [vp.left_px.max(0) as u32, vp.top_px.max(0) as u32],
-            );
+        egui::PaintCallback {
+            rect,
+            callback: Arc::new(Self { data, camera }),
         }
     }
 }

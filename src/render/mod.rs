@@ -2,10 +2,10 @@
 //!
 //! Data flow: a scene builder fills a [`DrawData`] (plain data, world coordinates, widths in
 //! screen pixels) every frame; the long-lived [`Renderer`] uploads it in
-//! [`Renderer::prepare`] and draws it in [`Renderer::paint`] into any render pass (a window,
-//! an `egui_wgpu` paint callback, or the offscreen target of [`crate::headless`]). Text and
-//! overlays (legend, colour bar, tick labels) are egui shapes painted after the scene by
-//! [`EguiOverlay`].
+//! [`Renderer::prepare`] and draws it in [`Renderer::paint`] into any render pass (the
+//! window's, through [`egui_paint`], or the offscreen target of [`crate::headless`]). Text and
+//! overlays (legend, colour bar, tick labels) are egui shapes, drawn in both cases by
+//! [`egui_paint::EguiPainter`] (in headless frames through [`EguiOverlay`]).
 //!
 //! Frames: **world** is y up in world units; **screen** is y down in physical pixels with the
 //! origin at the top-left of the viewport (egui points with `pixels_per_point = 1`). Colours
@@ -15,6 +15,7 @@
 pub mod callback;
 pub mod camera;
 pub mod draw;
+pub mod egui_paint;
 pub mod field;
 pub mod overlay;
 pub mod renderer;

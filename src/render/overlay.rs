@@ -1,7 +1,7 @@
 //! Text and overlays through egui: labels, colour bar, legend, axes.
 //!
 //! [`EguiOverlay`] runs one egui pass over a painter (screen points = pixels, i.e.
-//! `pixels_per_point = 1`), tessellates it and renders it with `egui_wgpu::Renderer` into the
+//! `pixels_per_point = 1`), tessellates it and renders it with [`EguiPainter`] into the
 //! same target, after the scene. Inside an eframe app the app's own egui pass already does
 //! this; [`paint_labels`] and [`paint_colorbar`] work with any `egui::Painter`.
 //!
@@ -16,6 +16,7 @@ use super::camera::Camera2D;
 use super::draw::{
     Anchor, DrawData, LabelPos, MarkerShape, Radius, Rgba, Stroke, TextLabel, colormap, to_color32,
 };
+use super::egui_paint::EguiPainter;
 
 /// Paints `labels` with `painter`, placing world-anchored labels through `camera`.
 pub fn paint_labels(painter: &egui::Painter, labels: &[TextLabel], camera: &Camera2D) {
@@ -287,31 +288,21 @@ fn format_tick(v: f32) -> String {
     }
 }
 
-/// egui pass for overlays and text, rendered with `egui_wgpu` into the scene's target.
-/// Long-lived: holds the egui context (fonts) and the egui renderer (font atlas texture).
+/// egui pass for overlays and text, drawn into the scene's target by the same
+/// [`EguiPainter`] as the application window. Long-lived: holds the egui context (fonts) and
+/// the painter (font atlas texture).
 pub struct EguiOverlay {
     ctx: egui::Context,
-    renderer: egui_wgpu::Renderer,
-    jobs: Vec<egui::ClippedPrimitive>,
-    screen: egui_wgpu::ScreenDescriptor,
+    painter: EguiPainter,
     to_free: Vec<egui::TextureId>,
 }
 
 impl EguiOverlay {
-    /// Creates the egui context and renderer for targets of `format` (no MSAA, no dithering).
+    /// Creates the egui context and painter for (non-sRGB) targets of `format`.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
         Self {
             ctx: egui::Context::default(),
-            renderer: egui_wgpu::Renderer::new(
-                device,
-                format,
-                egui_wgpu::RendererOptions::PREDICTABLE,
-            ),
-            jobs: Vec::new(),
-            screen: egui_wgpu::ScreenDescriptor {
-                size_in_pixels: [1, 1],
-                pixels_per_point: 1.0,
-            },
+            painter: EguiPainter::new(device, format),
             to_free: Vec::new(),
         }
     }
@@ -329,7 +320,6 @@ impl EguiOverlay {
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
         size_px: [u32; 2],
         labels: &[TextLabel],
         camera: &Camera2D,
@@ -354,13 +344,9 @@ impl EguiOverlay {
             painter.extend(shapes.iter().cloned());
             paint(&painter);
         });
-        self.jobs = self
+        let jobs = self
             .ctx
             .tessellate(std::mem::take(&mut output.shapes), output.pixels_per_point);
-        self.screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: size_px,
-            pixels_per_point: output.pixels_per_point,
-        };
         // Drain the texture delta (sorted for determinism): set now, free after painting.
         let mut sets: Vec<_> = std::mem::take(&mut output.textures_delta.set)
             .into_iter()
@@ -368,7 +354,7 @@ impl EguiOverlay {
         sets.sort_by_key(|(id, _)| *id);
         for (id, deltas) in sets {
             for delta in deltas {
-                self.renderer.update_texture(device, queue, id, &delta);
+                self.painter.set_texture(device, queue, id, &delta);
             }
         }
         let mut frees: Vec<_> = std::mem::take(&mut output.textures_delta.free)
@@ -376,24 +362,19 @@ impl EguiOverlay {
             .collect();
         frees.sort();
         self.to_free.extend(frees);
-        // Paint callbacks are not used in overlays, so the returned command buffers are empty.
-        let extra = self
-            .renderer
-            .update_buffers(device, queue, encoder, &self.jobs, &self.screen);
-        if !extra.is_empty() {
-            queue.submit(extra);
-        }
+        self.painter
+            .prepare(device, queue, &jobs, size_px, output.pixels_per_point);
     }
 
     /// Renders the prepared overlay into `pass` (which must target the size given to prepare).
     pub fn paint(&self, pass: &mut wgpu::RenderPass<'static>) {
-        self.renderer.render(pass, &self.jobs, &self.screen);
+        self.painter.paint(pass, None);
     }
 
     /// Frees textures egui asked to free; call after the frame was submitted.
     pub fn finish(&mut self) {
         for id in self.to_free.drain(..) {
-            self.renderer.free_texture(&id);
+            self.painter.free_texture(id);
         }
     }
 }

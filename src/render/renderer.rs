@@ -23,14 +23,16 @@ struct Globals {
 }
 
 /// A GPU buffer that grows (to the next power of two) when data outgrows it.
-struct GrowBuffer {
-    buffer: wgpu::Buffer,
+pub(crate) struct GrowBuffer {
+    /// The current buffer (replaced when it grows).
+    pub(crate) buffer: wgpu::Buffer,
     usage: wgpu::BufferUsages,
     label: &'static str,
 }
 
 impl GrowBuffer {
-    fn new(
+    /// An empty buffer of `size` bytes (at least 16) for `usage` (plus `COPY_DST`).
+    pub(crate) fn new(
         device: &wgpu::Device,
         label: &'static str,
         usage: wgpu::BufferUsages,
@@ -50,7 +52,12 @@ impl GrowBuffer {
     }
 
     /// Uploads `bytes` (padded to 4 bytes); returns true when the buffer was reallocated.
-    fn write(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bytes: &[u8]) -> bool {
+    pub(crate) fn write(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        bytes: &[u8],
+    ) -> bool {
         let needed = (bytes.len() as u64).next_multiple_of(4).max(16);
         let mut grown = false;
         if needed > self.buffer.size() {
@@ -118,8 +125,9 @@ impl FieldGpu {
 }
 
 /// Draws [`DrawData`] scenes. Create once per device and target format; call
-/// [`Renderer::prepare`] then [`Renderer::paint`] every frame. Works the same inside an
-/// `egui_wgpu::CallbackTrait` (store it in `callback_resources`) and in headless code.
+/// [`Renderer::prepare`] then [`Renderer::paint`] every frame. Works the same in the window
+/// (drawn by [`super::egui_paint::EguiPainter`] from egui-wgpu's `callback_resources`) and in
+/// headless code.
 ///
 /// No MSAA: anti-aliasing is analytic in the shaders, so output is deterministic.
 pub struct Renderer {
