@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Frame time of the real application window under Xvfb (lavapipe), for README's figures:
-# `dpna gui WORLD --frame-stats N` for each world, one line each.
+# first the empty window (`--bare`: this machine's floor), then `dpna gui WORLD --frame-stats N`
+# for each world, one line each.
 # Usage: .ci/frame-stats.sh [BINARY] [N] [WORLD...]   (defaults: release build, 300, S1-S4)
 set -euo pipefail
 BIN=${1:-target/release/dpna}
@@ -16,6 +17,7 @@ XVFB=$!
 trap 'kill $XVFB 2>/dev/null || true' EXIT
 export DISPLAY=$DISPLAY_NUM
 for _ in $(seq 50); do xdpyinfo >/dev/null 2>&1 && break; sleep 0.1; done
+timeout 300 "$BIN" gui --frame-stats "$N" --bare 2>/dev/null
 for w in "${WORLDS[@]}"; do
     timeout 300 "$BIN" gui "$w" --frame-stats "$N" 2>/dev/null
 done

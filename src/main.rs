@@ -32,6 +32,10 @@ enum Command {
         /// and closes.
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100000))]
         frame_stats: Option<u32>,
+        /// With --frame-stats: measure an empty window of the same size instead (nothing
+        /// drawn, only cleared and presented), the floor of this machine.
+        #[arg(long, requires = "frame_stats")]
+        bare: bool,
     },
     /// Plan and track one world; print a summary, or JSON with --json.
     Plan {
@@ -184,19 +188,23 @@ fn main() -> ExitCode {
 }
 
 #[cfg(feature = "gui")]
-fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>) -> Result<ExitCode> {
+fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>, bare: bool) -> Result<ExitCode> {
     let opened = match world {
         Some(p) => Some((load_world(&p)?, p)),
         None => None,
     };
-    dpna::app::run_native(opened, frame_stats.map(|n| n as usize))
+    let stats = frame_stats.map(|n| dpna::app::FrameStatsOptions {
+        frames: n as usize,
+        bare,
+    });
+    dpna::app::run_native(opened, stats)
         .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))?;
     Ok(ExitCode::SUCCESS)
 }
 
 #[cfg(not(feature = "gui"))]
-fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>) -> Result<ExitCode> {
-    let _ = (world, frame_stats);
+fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>, bare: bool) -> Result<ExitCode> {
+    let _ = (world, frame_stats, bare);
     anyhow::bail!(
         "this build has no GUI (feature `gui` off): use `dpna plan WORLD` (see README.md)"
     );
@@ -204,8 +212,12 @@ fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>) -> Result<ExitCode
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        None => open_gui(cli.world, None),
-        Some(Command::Gui { world, frame_stats }) => open_gui(world.or(cli.world), frame_stats),
+        None => open_gui(cli.world, None, false),
+        Some(Command::Gui {
+            world,
+            frame_stats,
+            bare,
+        }) => open_gui(world.or(cli.world), frame_stats, bare),
         Some(Command::Plan {
             world,
             planner,

@@ -13,6 +13,7 @@ mod files;
 mod panels;
 mod plots;
 mod stats;
+pub use stats::FrameStatsOptions;
 mod teach;
 mod view;
 mod worker;
@@ -1123,9 +1124,13 @@ impl eframe::App for DpnaApp {
             self.show(ui);
             return;
         };
-        let (start, edited) = stats.begin_frame(self);
-        self.show(ui);
-        stats.end_frame(self, start, edited);
+        if stats.bare {
+            stats.bare_frame();
+        } else {
+            let (start, edited) = stats.begin_frame(self);
+            self.show(ui);
+            stats.end_frame(self, start, edited);
+        }
         let ctx = ui.ctx().clone();
         if stats.done() {
             let size = ctx.input(|i| i.viewport().inner_rect.map(|r| r.size()));
@@ -1170,10 +1175,13 @@ pub fn install_renderer(render_state: &egui_wgpu::RenderState, ctx: &egui::Conte
 
 /// Opens the application window and runs until it closes. `opened` is the world given on the
 /// command line with its path; without it the last world of the previous session is reopened
-/// when it still loads, else the built-in S1. With `frame_stats: Some(n)` the window is
-/// 1280x720 without vsync, runs the scripted measurement of [`stats`] for `n` frames, prints
+/// when it still loads, else the built-in S1. With `frame_stats: Some(options)` the window
+/// is 1280x720 without vsync, runs the scripted measurement of [`stats`] for its frames, prints
 /// its figures and closes (the user's saved settings are neither read nor written).
-pub fn run_native(opened: Option<(World, PathBuf)>, frame_stats: Option<usize>) -> eframe::Result {
+pub fn run_native(
+    opened: Option<(World, PathBuf)>,
+    frame_stats: Option<FrameStatsOptions>,
+) -> eframe::Result {
     let mut options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("dpna — DPNA planner with sliding mode tracking")
@@ -1215,7 +1223,8 @@ pub fn run_native(opened: Option<(World, PathBuf)>, frame_stats: Option<usize>) 
             if let Some(p) = &persisted {
                 app.restore(p);
             }
-            app.frame_stats = frame_stats.map(|n| stats::FrameStats::new(n, adapter));
+            app.frame_stats =
+                frame_stats.map(|o| stats::FrameStats::new(o.frames, adapter, o.bare));
             Ok(Box::new(app))
         }),
     )

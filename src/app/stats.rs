@@ -7,6 +7,9 @@
 //! The frame time is the interval between the starts of consecutive frames while the app
 //! repaints continuously without vsync: the UI, the scene, egui's tessellation, rendering and
 //! presentation, everything a user waits for.
+//!
+//! With `--bare` the same window draws nothing at all (egui-wgpu still clears and presents
+//! it): the floor of the machine, against which the app's figures can be read.
 
 use web_time::Instant;
 
@@ -17,6 +20,15 @@ use crate::render::scene::Layers;
 const WARM_UP: usize = 20;
 /// Every this many frames, an edit (and so a replan) happens.
 const EDIT_EVERY: usize = 8;
+
+/// What `dpna gui --frame-stats N [--bare]` asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameStatsOptions {
+    /// Frames to measure (after a warm-up).
+    pub frames: usize,
+    /// Measure an empty window instead of the app.
+    pub bare: bool,
+}
 
 /// One measured frame.
 #[derive(Debug, Clone, Copy)]
@@ -40,6 +52,8 @@ pub struct FrameStats {
     samples: Vec<Sample>,
     nudged: bool,
     adapter: String,
+    /// Measure an empty window instead of the app (see the module docs).
+    pub bare: bool,
 }
 
 /// The figures of a finished session.
@@ -73,8 +87,9 @@ fn percentile(v: &[f64], q: f64) -> f64 {
 }
 
 impl FrameStats {
-    /// A session that measures `frames` frames on the adapter named `adapter`.
-    pub fn new(frames: usize, adapter: String) -> Self {
+    /// A session that measures `frames` frames on the adapter named `adapter`; `bare`: of
+    /// an empty window.
+    pub fn new(frames: usize, adapter: String, bare: bool) -> Self {
         Self {
             target: frames.max(1),
             frame: 0,
@@ -82,6 +97,7 @@ impl FrameStats {
             samples: Vec::new(),
             nudged: false,
             adapter,
+            bare,
         }
     }
 
@@ -120,6 +136,23 @@ impl FrameStats {
         (now, edit)
     }
 
+    /// Records the previous frame of a bare session (this one draws nothing).
+    pub fn bare_frame(&mut self) {
+        let now = Instant::now();
+        if let Some((start, ..)) = self.last_start.take()
+            && self.frame > WARM_UP
+        {
+            self.samples.push(Sample {
+                interval_ms: (now - start).as_secs_f64() * 1e3,
+                ui_ms: 0.0,
+                replanned: false,
+                replan_in_frame: false,
+            });
+        }
+        self.frame += 1;
+        self.last_start = Some((now, 0.0, false, false));
+    }
+
     /// Records how long this frame's `ui` took, and whether its replan (if it edited) is
     /// already on screen.
     pub fn end_frame(&mut self, app: &DpnaApp, start: Instant, edited: bool) {
@@ -152,6 +185,18 @@ impl FrameStats {
     /// One line for the terminal.
     pub fn summary(&self, world: &str, size: egui::Vec2) -> String {
         let r = self.report();
+        if self.bare {
+            return format!(
+                "frame-stats: empty {}x{} window (nothing drawn, cleared and presented), {} \
+                 frames on {}: frame time median {:.1} ms, p95 {:.1} ms",
+                size.x.round(),
+                size.y.round(),
+                r.frames,
+                self.adapter,
+                r.median_ms,
+                r.p95_ms
+            );
+        }
         format!(
             "frame-stats: {world}, {}x{} window, every layer, {} frames on {}: frame time median \
              {:.1} ms, p95 {:.1} ms (ui {:.1} ms); {} frames with an edit and replan: median \
@@ -187,7 +232,7 @@ mod tests {
     fn script_steps_and_edits() {
         let mut app = DpnaApp::new(DpnaApp::default_world(), None, None);
         let before = app.world.obstacles[0].clone();
-        let mut s = FrameStats::new(3, "test".into());
+        let mut s = FrameStats::new(3, "test".into(), false);
         let mut edits = 0;
         // Run on to an even number of edits, so that they cancel out.
         while !s.done() || edits % 2 == 1 {
