@@ -165,6 +165,8 @@ impl Simulation {
             k1: c.k1 as f64,
             k2: c.k2 as f64,
             phi: c.boundary_layer as f64,
+            phi_angle: c.boundary_layer_angle as f64,
+            kappa: c.lateral_scale as f64,
             wheel_base: world.robot.wheel_base as f64,
             max_wheel_speed: world.robot.max_wheel_speed as f64,
         };

@@ -340,6 +340,15 @@ fn zero_dt() {
 }
 
 #[test]
+fn negative_lateral_scale() {
+    check(
+        "negative_lateral_scale",
+        Some(5),
+        "controller lateral_scale must be a finite number > 0",
+    );
+}
+
+#[test]
 fn zero_robot_radius() {
     check(
         "zero_robot_radius",

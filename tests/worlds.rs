@@ -97,6 +97,32 @@ fn dpna_reaches_every_world_without_collision() {
     reaches_without_collision(PlannerKind::Dpna, None);
 }
 
+/// The sliding mode controller does not chatter in any shipped world: the wheel speeds keep
+/// their sign within a displacement (they flip at its ends: stops and turns in place), and
+/// the tracking error stays small. Before the controller read s2 as atan(v_r y_e / kappa),
+/// with its own angle boundary layer, S2a flipped V_R in 1209 of 2221 steps.
+#[test]
+fn the_controller_does_not_chatter_in_any_world() {
+    for (path, w) in worlds() {
+        let run = simulate(&w, PlannerKind::Dpna);
+        let t = &run.trajectory;
+        let flips = t
+            .windows(2)
+            .filter(|p| p[0].control.v_right.signum() != p[1].control.v_right.signum())
+            .count();
+        let per_displacement = flips as f64 / run.displacements.len().max(1) as f64;
+        assert!(
+            per_displacement <= 6.0,
+            "{path}: V_R changes sign {flips} times in {} steps ({} displacements)",
+            t.len(),
+            run.displacements.len()
+        );
+        let rms_alpha =
+            (t.iter().map(|s| s.control.error.alpha.powi(2)).sum::<f64>() / t.len() as f64).sqrt();
+        assert!(rms_alpha < 0.02, "{path}: rms alpha_e {rms_alpha} rad");
+    }
+}
+
 /// The GA baseline on the paper's worlds. (On the teaching corridor it gets stuck: none of its
 /// J*(H+1) = 310 individuals lands in the thin safe part of the disk; README says so.)
 #[test]

@@ -470,10 +470,23 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
                 param!(
                     "φ",
                     "boundary layer",
-                    "Width of the boundary layer of sat(s/φ), against chattering (eq. 22-23)."
+                    "Width of the boundary layer of sat(s1/φ), in world units, against \
+                     chattering (eq. 22-23); keep k1·dt/φ below 1."
                 ),
                 &mut c.boundary_layer,
                 0.0001..=1.0e3,
+                0.005,
+            );
+            changed |= row_f32(
+                ui,
+                param!(
+                    "φ₂",
+                    "angle boundary layer",
+                    "Width of the boundary layer of sat(s2/φ₂), in radians (s2 is an angle). \
+                     Keep k2·dt/φ₂ below 1."
+                ),
+                &mut c.boundary_layer_angle,
+                0.0001..=10.0,
                 0.005,
             );
             changed |= row_f32(
@@ -486,6 +499,19 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
                 &mut c.reference_speed,
                 0.001..=1.0e4,
                 0.05,
+            );
+            changed |= row_f32(
+                ui,
+                param!(
+                    "κ",
+                    "lateral scale",
+                    "s2 = α_e + atan(v_r·y_e/κ), units²/s: how hard a lateral error y_e turns the \
+                     robot. 1 is the paper's printed form; the lateral gain v_r²/κ must stay well \
+                     below 1/dt or the wheels chatter (about 400 for a world in mm)."
+                ),
+                &mut c.lateral_scale,
+                0.001..=1.0e6,
+                0.5,
             );
             changed |= row_f32(
                 ui,

@@ -103,12 +103,16 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                 "6. Motion (eq. 16-23)".to_owned(),
                 format!(
                     "A reference runs from u_R to u_lo at v_r = {:.2}; the sliding mode controller \
-                     (k1 = {}, k2 = {}, φ = {}) turns the tracking error (x_e, y_e, α_e) into v and ω, \
-                     then wheel speeds V_R, V_L (L = {}). Outcome: {:?}.",
+                     (k1 = {}, k2 = {}, φ = {}, φ₂ = {}, κ = {}) drives s1 = x_e and \
+                     s2 = α_e + atan(v_r·y_e/κ) to zero (eq. 20-23), turning the tracking error \
+                     (x_e, y_e, α_e) into v and ω, then wheel speeds V_R, V_L (L = {}). \
+                     Outcome: {:?}.",
                     world.controller.reference_speed,
                     world.controller.k1,
                     world.controller.k2,
                     world.controller.boundary_layer,
+                    world.controller.boundary_layer_angle,
+                    world.controller.lateral_scale,
                     world.robot.wheel_base,
                     d.motion_end
                 ),

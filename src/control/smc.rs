@@ -16,17 +16,24 @@
 //! a_e' =  w_r - w
 //! ```
 //!
-//! Sliding surfaces (eq. 20): s1 = x_e, s2 = a_e + g with g = atan(v_r y_e). On s = 0,
-//! a_e = -atan(v_r y_e) and V = y_e^2/2 has V' = -v_r y_e sin(atan(v_r y_e)) <= 0 (eq. 19).
+//! Sliding surfaces (eq. 20): s1 = x_e, s2 = a_e + g with g = atan(c v_r y_e), c = 1/kappa.
+//! The paper prints atan(v_r y_e), which is not free of units: kappa (units^2/s, default 1,
+//! the printed form) lets a world in mm behave like the same world in cm. On s = 0,
+//! a_e = -g and V = y_e^2/2 has V' = -v_r y_e sin(atan(c v_r y_e)) <= 0 (eq. 19).
 //! Imposing s' = -k sat(s/phi) (eq. 21) with
 //! s2' = w_r - w + dg/dv_r v_r' + dg/dy_e (v_r sin(a_e) - x_e w),
-//! dg/dv_r = y_e/(1 + (v_r y_e)^2), dg/dy_e = v_r/(1 + (v_r y_e)^2), and solving for w and v:
+//! dg/dv_r = c y_e/q, dg/dy_e = c v_r/q, q = 1 + (c v_r y_e)^2, and solving for w and v:
 //!
 //! ```text
-//! w = [w_r + (y_e v_r' + v_r^2 sin(a_e))/(1 + (v_r y_e)^2) + k2 sat(s2/phi)]
-//!     / [1 + v_r x_e/(1 + (v_r y_e)^2)]
+//! w = [w_r + c (y_e v_r' + v_r^2 sin(a_e))/q + k2 sat(s2/phi_2)] / [1 + c v_r x_e/q]
 //! v = y_e w + v_r cos(a_e) + k1 sat(s1/phi)
 //! ```
+//!
+//! s1 is a length and s2 an angle, so each has its boundary layer (phi in units, phi_2 in
+//! rad); inside them the loops are proportional with gains k1/phi and k2/phi_2, which must
+//! stay below about 1/dt for the discrete loop not to overshoot every step.
+//! Near s = 0 the lateral error decays at the rate c v_r^2 (y_e' = -v_r sin(g)); a rate
+//! close to 1/dt makes the discrete loop overshoot and the wheel speeds flip sign every step.
 //!
 //! The printed eq. 23 drops the -x_e w part of y_e' (it keeps only v_r sin(a_e)), which leaves
 //! w on both sides; the form above is the exact solution. The denominator is kept >= 0.2 so a
@@ -102,8 +109,12 @@ pub struct SlidingModeController {
     pub k1: f64,
     /// k2.
     pub k2: f64,
-    /// phi, boundary layer.
+    /// phi, boundary layer of sat(s1/phi), units.
     pub phi: f64,
+    /// phi_2, boundary layer of sat(s2/phi_2), rad.
+    pub phi_angle: f64,
+    /// kappa, units^2/s: s2 = alpha_e + atan(v_r y_e / kappa).
+    pub kappa: f64,
     /// L, wheel base.
     pub wheel_base: f64,
     /// Wheel speed limit.
@@ -114,11 +125,14 @@ impl SlidingModeController {
     /// The control law (eq. 23, derived above) for pose `p` tracking `r`.
     pub fn control(&self, p: Pose, r: &ReferenceState) -> ControlOutput {
         let e = TrackingError::new(p, r);
-        let q = 1.0 + (r.v * e.y).powi(2);
+        let c = 1.0 / self.kappa;
+        let q = 1.0 + (c * r.v * e.y).powi(2);
         let s1 = e.x;
-        let s2 = e.alpha + (r.v * e.y).atan();
-        let denom = (1.0 + r.v * e.x / q).max(0.2);
-        let w = (r.w + (e.y * r.dv + r.v * r.v * e.alpha.sin()) / q + self.k2 * sat(s2 / self.phi))
+        let s2 = e.alpha + (c * r.v * e.y).atan();
+        let denom = (1.0 + c * r.v * e.x / q).max(0.2);
+        let w = (r.w
+            + c * (e.y * r.dv + r.v * r.v * e.alpha.sin()) / q
+            + self.k2 * sat(s2 / self.phi_angle))
             / denom;
         let v = e.y * w + r.v * e.alpha.cos() + self.k1 * sat(s1 / self.phi);
         let (v_right, v_left) = saturate_wheels(v, w, self.wheel_base, self.max_wheel_speed);
@@ -143,6 +157,8 @@ mod tests {
             k1: 2.0,
             k2: 4.0,
             phi: 0.05,
+            phi_angle: 0.05,
+            kappa: 1.0,
             wheel_base: 5.3,
             max_wheel_speed: 20.0,
         }
@@ -195,6 +211,69 @@ mod tests {
         let last = norm(&out.last().unwrap().error);
         assert!(first > 0.5);
         assert!(last < 1e-3, "final error {last}");
+    }
+
+    /// The circle of `converges_on_a_circle_from_an_offset`, lengths multiplied by `scale`.
+    fn scaled_circle(scale: f64) -> impl Fn(f64) -> ReferenceState {
+        let (v_r, radius) = (4.0 * scale, 10.0 * scale);
+        let w_r = v_r / radius;
+        move |t: f64| {
+            let a = w_r * t;
+            ReferenceState {
+                x: radius * a.sin(),
+                y: radius * (1.0 - a.cos()),
+                alpha: a,
+                v: v_r,
+                dv: 0.0,
+                w: w_r,
+            }
+        }
+    }
+
+    #[test]
+    fn the_same_motion_in_cm_and_in_mm_with_kappa_scaled() {
+        // Lengths x10 (cm -> mm): k1, phi, L, wheel limit x10, kappa x100, phi_2 unchanged.
+        let cm = ctrl();
+        let mm = SlidingModeController {
+            k1: cm.k1 * 10.0,
+            phi: cm.phi * 10.0,
+            kappa: cm.kappa * 100.0,
+            wheel_base: cm.wheel_base * 10.0,
+            max_wheel_speed: cm.max_wheel_speed * 10.0,
+            ..cm
+        };
+        let p0 = Pose {
+            x: 0.0,
+            y: -0.8,
+            alpha: -30f64.to_radians(),
+        };
+        let p0_mm = Pose {
+            x: 0.0,
+            y: -8.0,
+            ..p0
+        };
+        let a = track(&cm, p0, scaled_circle(1.0), 10.0);
+        let b = track(&mm, p0_mm, scaled_circle(10.0), 10.0);
+        for (a, b) in a.iter().zip(&b) {
+            assert!(
+                (a.error.y * 10.0 - b.error.y).abs() < 1e-6,
+                "{a:?} vs {b:?}"
+            );
+            assert!((a.error.alpha - b.error.alpha).abs() < 1e-9);
+            assert!((a.v_right * 10.0 - b.v_right).abs() < 1e-6);
+        }
+        // Without kappa the mm loop is a different (here: chattering) controller.
+        let literal = SlidingModeController { kappa: 1.0, ..mm };
+        let c = track(&literal, p0_mm, scaled_circle(10.0), 10.0);
+        let flips = |o: &[ControlOutput]| {
+            o.windows(2)
+                .filter(|w| w[0].v_right.signum() != w[1].v_right.signum())
+                .count()
+        };
+        // The first turn towards the circle reverses a wheel briefly, the same in both units.
+        assert_eq!(flips(&a), flips(&b));
+        assert!(flips(&b) <= 4, "{} sign flips", flips(&b));
+        assert!(flips(&c) > 100, "{} sign flips", flips(&c));
     }
 
     #[test]

@@ -299,6 +299,10 @@ pub fn world_to_toml(world: &World) -> String {
         num(c.reference_speed),
         num(c.dt)
     );
+    let _ = writeln!(s, "boundary_layer_angle = {}", num(c.boundary_layer_angle));
+    if c.lateral_scale != 1.0 {
+        let _ = writeln!(s, "lateral_scale = {}", num(c.lateral_scale));
+    }
     for o in &world.obstacles {
         let _ = write!(s, "\n[[obstacles]]\n{}\n", shape_line(o));
     }

@@ -305,14 +305,24 @@ impl PlannerParams {
 pub struct ControllerParams {
     /// k1, gain on s1 = x_e.
     pub k1: f32,
-    /// k2, gain on s2 = alpha_e + atan(v_r y_e).
+    /// k2, gain on s2 = alpha_e + atan(v_r y_e / kappa).
     pub k2: f32,
-    /// phi, boundary layer of sat(s/phi).
+    /// phi, boundary layer of sat(s1/phi), units.
     pub boundary_layer: f32,
+    /// phi_2, boundary layer of sat(s2/phi_2), rad (default 0.05). s2 is an angle, so it has
+    /// its own layer: one phi for both (DESIGN.md's reading) gives a world in metres an angle
+    /// loop of gain k2/phi far above 1/dt, and its wheels chatter. The discrete loop stays
+    /// smooth while k1 dt / phi and k2 dt / phi_2 are below 1.
+    pub boundary_layer_angle: f32,
     /// v_r, cruise speed of the reference, units/s.
     pub reference_speed: f32,
     /// Control and integration step, s.
     pub dt: f32,
+    /// kappa, units^2/s: the paper's atan(v_r y_e) is read as atan(v_r y_e / kappa), so that
+    /// the same motion can be written in any length unit. 1 (the default) is the printed
+    /// form; a world in mm needs about 400 (the lateral gain v_r^2 / kappa must stay well
+    /// below 1/dt, or the discrete loop chatters).
+    pub lateral_scale: f32,
 }
 
 impl Default for ControllerParams {
@@ -321,8 +331,10 @@ impl Default for ControllerParams {
             k1: 2.0,
             k2: 4.0,
             boundary_layer: 0.05,
+            boundary_layer_angle: 0.05,
             reference_speed: 5.0,
             dt: 0.01,
+            lateral_scale: 1.0,
         }
     }
 }

@@ -281,6 +281,8 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
             ("boundary_layer", controller.boundary_layer),
             ("reference_speed", controller.reference_speed),
             ("dt", controller.dt),
+            ("lateral_scale", controller.lateral_scale),
+            ("boundary_layer_angle", controller.boundary_layer_angle),
         ] {
             if !v.is_finite() || v <= 0.0 {
                 return Err(loc.at_key(
