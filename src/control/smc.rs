@@ -213,7 +213,7 @@ mod tests {
         assert!(last < 1e-3, "final error {last}");
     }
 
-    /// The circle of `converges_on_a_circle_from_an_offset`, lengths multiplied by `scale`.
+    /// A circle of radius 10 followed at v_r = 4, lengths multiplied by `scale`.
     fn scaled_circle(scale: f64) -> impl Fn(f64) -> ReferenceState {
         let (v_r, radius) = (4.0 * scale, 10.0 * scale);
         let w_r = v_r / radius;
@@ -278,19 +278,8 @@ mod tests {
 
     #[test]
     fn converges_on_a_circle_from_an_offset() {
-        let (v_r, radius) = (4.0, 10.0);
-        let w_r = v_r / radius;
-        let circle = |t: f64| {
-            let a = w_r * t;
-            ReferenceState {
-                x: radius * a.sin(),
-                y: radius * (1.0 - a.cos()),
-                alpha: a,
-                v: v_r,
-                dv: 0.0,
-                w: w_r,
-            }
-        };
+        // v_r = 4, radius 10.
+        let circle = scaled_circle(1.0);
         let p0 = Pose {
             x: 0.0,
             y: -0.8,
