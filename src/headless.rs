@@ -192,6 +192,11 @@ impl HeadlessRenderer {
         &self.device
     }
 
+    /// The device's queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
     fn ensure_target(&mut self, w: u32, h: u32) -> Result<(), HeadlessError> {
         let max = self.device.limits().max_texture_dimension_2d;
         if w == 0 || h == 0 || w > max || h > max {

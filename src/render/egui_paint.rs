@@ -425,9 +425,7 @@ impl EguiPainter {
                     };
                     let [x, y, w, h] = *viewport;
                     pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
-                    let [sx, sy, sw, sh] = *scissor;
-                    pass.set_scissor_rect(sx, sy, sw, sh);
-                    renderer.paint_at(pass, [x, y]);
+                    renderer.paint_at(pass, [x, y], *scissor);
                     bound = false;
                 }
             }
@@ -598,6 +596,77 @@ impl egui::Plugin for TakeOver {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::{Camera2D, DrawData};
+    use glam::Vec2;
+
+    #[test]
+    fn a_scene_reaching_past_the_target_is_clipped_to_it() {
+        let Ok(h) = crate::headless::HeadlessRenderer::new_cpu() else {
+            panic!("no CPU adapter: install mesa-vulkan-drivers (see .ci/run)");
+        };
+        let (device, queue) = (h.device(), h.queue());
+        let format = wgpu::TextureFormat::Rgba8Unorm;
+        let mut painter = EguiPainter::new(device, format);
+        let mut scene = Renderer::new(device, format);
+        // A 64x48 target; a 50x40-point scene view at (30, 20), 1.5 pixels per point, reaches
+        // past its right and bottom edges (75x60 pixels from (45, 30)).
+        let mut data = DrawData::new();
+        data.background = Some([1.0, 0.0, 0.0, 1.0]);
+        data.rect(
+            Vec2::ZERO,
+            Vec2::new(10.0, 10.0),
+            [0.0, 0.0, 1.0, 1.0],
+            None,
+        );
+        let camera = Camera2D::fit(Vec2::ZERO, Vec2::splat(10.0), Vec2::new(75.0, 60.0), 0.0);
+        let rect = egui::Rect::from_min_size(egui::pos2(30.0, 20.0), egui::vec2(50.0, 40.0));
+        scene.prepare(device, queue, &data, &camera);
+        let primitives = [ClippedPrimitive {
+            clip_rect: rect,
+            primitive: Primitive::Callback(SceneCallback::paint_callback(
+                rect,
+                Arc::new(data),
+                camera,
+            )),
+        }];
+        painter.prepare(device, queue, &primitives, [64, 48], 1.5);
+        let target = device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d {
+                width: 64,
+                height: 48,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let view = target.create_view(&Default::default());
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: None,
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+            painter.paint(&mut pass, Some(&scene));
+        }
+        queue.submit([encoder.finish()]);
+        let error = pollster::block_on(scope.pop());
+        assert!(error.is_none(), "{error:?}");
+    }
 
     #[test]
     fn scissors_round_and_clamp_like_egui() {

@@ -441,14 +441,22 @@ impl Renderer {
     /// Records the draw calls of the last prepared frame into `pass`, whose viewport starts
     /// at the target's origin (headless, or a full-window scene).
     pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
-        self.paint_at(pass, [0, 0]);
+        let [vw, vh] = self.viewport;
+        self.paint_at(pass, [0, 0], [0, 0, vw, vh]);
     }
 
     /// Like [`Self::paint`] for a pass whose viewport starts at `origin_px` of the target
-    /// (e.g. an egui paint callback: `info.viewport_in_pixels()`), so clip rectangles land in
-    /// the right place. The target must contain `origin_px + camera.viewport`.
-    pub fn paint_at(&self, pass: &mut wgpu::RenderPass<'_>, origin_px: [u32; 2]) {
+    /// (a scene inside an egui UI), so clip rectangles land in the right place; nothing is
+    /// drawn outside `visible_px` (`[x, y, width, height]` of the target, which must lie
+    /// inside it: egui's clip rectangle of the scene, clamped to the target).
+    pub fn paint_at(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        origin_px: [u32; 2],
+        visible_px: [u32; 4],
+    ) {
         let [vw, vh] = self.viewport;
+        let [cx, cy, cw, ch] = visible_px;
         let scissor = |pass: &mut wgpu::RenderPass<'_>, clip: &Option<[Vec2; 2]>| -> bool {
             let (x0, y0, x1, y1) = match clip {
                 None => (0, 0, vw, vh),
@@ -463,10 +471,16 @@ impl Renderer {
                     )
                 }
             };
+            // In the target's pixels, inside what may be drawn.
+            let (x0, y0) = ((origin_px[0] + x0).max(cx), (origin_px[1] + y0).max(cy));
+            let (x1, y1) = (
+                (origin_px[0] + x1).min(cx + cw),
+                (origin_px[1] + y1).min(cy + ch),
+            );
             if x1 <= x0 || y1 <= y0 {
                 return false;
             }
-            pass.set_scissor_rect(origin_px[0] + x0, origin_px[1] + y0, x1 - x0, y1 - y0);
+            pass.set_scissor_rect(x0, y0, x1 - x0, y1 - y0);
             true
         };
         pass.set_bind_group(0, &self.globals_bind_group, &[]);
