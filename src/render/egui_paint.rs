@@ -73,6 +73,9 @@ pub struct EguiPainter {
     textures: std::collections::HashMap<TextureId, GpuTexture>,
     vertices: GrowBuffer,
     indices: GrowBuffer,
+    /// This frame's meshes, concatenated (kept between frames to reuse the allocation).
+    cpu_vertices: Vec<egui::epaint::Vertex>,
+    cpu_indices: Vec<u32>,
     draws: Vec<Draw>,
     target_px: [u32; 2],
     /// Textures to free before the next frame (see [`FrameCallback`]).
@@ -213,6 +216,8 @@ impl EguiPainter {
                 wgpu::BufferUsages::INDEX,
                 1 << 16,
             ),
+            cpu_vertices: Vec::new(),
+            cpu_indices: Vec::new(),
             draws: Vec::new(),
             target_px: [1, 1],
             to_free: Vec::new(),
@@ -335,8 +340,10 @@ impl EguiPainter {
     ) {
         self.target_px = target_px;
         self.draws.clear();
-        let mut vertices: Vec<egui::epaint::Vertex> = Vec::new();
-        let mut indices: Vec<u32> = Vec::new();
+        let mut vertices = std::mem::take(&mut self.cpu_vertices);
+        let mut indices = std::mem::take(&mut self.cpu_indices);
+        vertices.clear();
+        indices.clear();
         for p in primitives {
             let scissor = scissor_px(p.clip_rect, pixels_per_point, target_px);
             if scissor[2] == 0 || scissor[3] == 0 {
@@ -376,6 +383,8 @@ impl EguiPainter {
             .write(device, queue, bytemuck::cast_slice(&vertices));
         self.indices
             .write(device, queue, bytemuck::cast_slice(&indices));
+        self.cpu_vertices = vertices;
+        self.cpu_indices = indices;
         let globals = Globals {
             screen_size: [
                 target_px[0] as f32 / pixels_per_point,
