@@ -291,13 +291,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let mut bad = 0;
             for path in &worlds {
                 match load_world(path) {
-                    Ok(w) => eprintln!(
-                        "ok: {} ({}: {} obstacles, {} moving)",
-                        path.display(),
-                        w.name,
-                        w.obstacles.len(),
-                        w.moving_obstacles.len()
-                    ),
+                    Ok(w) => {
+                        eprintln!(
+                            "ok: {} ({}: {} obstacles, {} moving)",
+                            path.display(),
+                            w.name,
+                            w.obstacles.len(),
+                            w.moving_obstacles.len()
+                        );
+                        for warning in w.controller.loop_warnings() {
+                            eprintln!("warning: {}: [controller] {warning}", path.display());
+                        }
+                    }
                     Err(e) => {
                         eprintln!("error: {e}");
                         bad += 1;

@@ -117,6 +117,11 @@ fn the_controller_does_not_chatter_in_any_world() {
             t.len(),
             run.displacements.len()
         );
+        assert!(
+            w.controller.loop_warnings().is_empty(),
+            "{path}: {:?}",
+            w.controller.loop_warnings()
+        );
         let rms_alpha =
             (t.iter().map(|s| s.control.error.alpha.powi(2)).sum::<f64>() / t.len() as f64).sqrt();
         assert!(rms_alpha < 0.02, "{path}: rms alpha_e {rms_alpha} rad");

@@ -525,6 +525,12 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
                 0.001,
             );
         });
+    for warning in w.controller.loop_warnings() {
+        ui.colored_label(
+            egui::Color32::from_rgb(230, 160, 40),
+            format!("Warning: {warning}"),
+        );
+    }
     ui.add_space(6.0);
     ui.heading("Robot (Khepera II)");
     egui::Grid::new("robot_params")

@@ -339,6 +339,47 @@ impl Default for ControllerParams {
     }
 }
 
+impl ControllerParams {
+    /// What would make the discrete control loop overshoot at every step (and the wheels
+    /// chatter), one plain sentence each; empty when nothing does. Inside the boundary
+    /// layers the loops are proportional with gains k1/phi (along the path), k2/phi_2 (heading)
+    /// and v_r^2/kappa (lateral); each must stay at most 1/dt.
+    pub fn loop_warnings(&self) -> Vec<String> {
+        // f32 throughout, so that the figures print as the world file writes them.
+        let dt = self.dt;
+        let mut out = Vec::new();
+        let k1 = self.k1 / self.boundary_layer;
+        if k1 * dt > 1.0 {
+            out.push(format!(
+                "k1/phi = {k1} /s is above 1/dt = {} /s: the along-path loop overshoots every \
+                 step; raise boundary_layer to at least k1*dt = {}",
+                1.0 / dt,
+                self.k1 * dt
+            ));
+        }
+        let k2 = self.k2 / self.boundary_layer_angle;
+        if k2 * dt > 1.0 {
+            out.push(format!(
+                "k2/phi_2 = {k2} /s is above 1/dt = {} /s: the heading loop overshoots every \
+                 step; raise boundary_layer_angle to at least k2*dt = {} rad",
+                1.0 / dt,
+                self.k2 * dt
+            ));
+        }
+        let v_r = self.reference_speed;
+        let lateral = v_r * v_r / self.lateral_scale;
+        if lateral * dt > 1.0 {
+            out.push(format!(
+                "the lateral gain v_r^2/kappa = {lateral} /s is above 1/dt = {} /s: the wheels \
+                 chatter; set lateral_scale to about v_r^2/25 = {}",
+                1.0 / dt,
+                v_r * v_r / 25.0
+            ));
+        }
+        out
+    }
+}
+
 /// A whole world: what a world file holds, validated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
@@ -437,5 +478,50 @@ impl WorldError {
             (Some(l), None) => format!("{}:{}: {}", self.path, l, self.message),
             _ => format!("{}: {}", self.path, self.message),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loop_warnings_name_the_loop_that_overshoots() {
+        assert!(ControllerParams::default().loop_warnings().is_empty());
+        // S4 as it was (metres, one phi = 0.005 for both surfaces): both loops overshoot.
+        let s4_before = ControllerParams {
+            k1: 1.0,
+            boundary_layer: 0.005,
+            boundary_layer_angle: 0.005,
+            reference_speed: 0.3,
+            ..Default::default()
+        };
+        let w = s4_before.loop_warnings();
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(
+            w[0].contains("boundary_layer to at least k1*dt = 0.01"),
+            "{}",
+            w[0]
+        );
+        assert!(w[1].contains("boundary_layer_angle"), "{}", w[1]);
+        // S2a as it was (mm, v_r = 100 mm/s, kappa = 1): the lateral loop.
+        let s2a_before = ControllerParams {
+            k1: 40.0,
+            boundary_layer: 1.0,
+            reference_speed: 100.0,
+            ..Default::default()
+        };
+        let w = s2a_before.loop_warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("lateral_scale to about v_r^2/25 = 400"),
+            "{}",
+            w[0]
+        );
+        let s2a_now = ControllerParams {
+            lateral_scale: 400.0,
+            ..s2a_before
+        };
+        assert!(s2a_now.loop_warnings().is_empty());
     }
 }
