@@ -1169,14 +1169,13 @@ fn panel_frame(ui: &egui::Ui) -> egui::Frame {
 /// callback resources, and the [`crate::render::egui_paint::TakeOver`] plugin that makes the
 /// painter draw every frame (egui-wgpu's own shader is very slow on software rasterizers).
 pub fn install_renderer(render_state: &egui_wgpu::RenderState, ctx: &egui::Context) {
-    crate::render::egui_paint::install(render_state);
-    ctx.add_plugin(crate::render::egui_paint::TakeOver::default());
+    crate::render::egui_paint::install(render_state, ctx);
 }
 
 /// Opens the application window and runs until it closes. `opened` is the world given on the
 /// command line with its path; without it the last world of the previous session is reopened
 /// when it still loads, else the built-in S1. With `frame_stats: Some(options)` the window
-/// is 1280x720 without vsync, runs the scripted measurement of [`stats`] for its frames, prints
+/// is 1280x720 without vsync, runs the scripted measurement (`app::stats`) for its frames, prints
 /// its figures and closes (the user's saved settings are neither read nor written).
 pub fn run_native(
     opened: Option<(World, PathBuf)>,

@@ -109,18 +109,7 @@ impl FrameStats {
     /// Runs the script for this frame and records the previous one; returns whether this
     /// frame edits the world.
     pub fn begin_frame(&mut self, app: &mut DpnaApp) -> (Instant, bool) {
-        let now = Instant::now();
-        if let Some((start, ui_ms, replanned, replan_in_frame)) = self.last_start.take()
-            && self.frame > WARM_UP
-        {
-            self.samples.push(Sample {
-                interval_ms: (now - start).as_secs_f64() * 1e3,
-                ui_ms,
-                replanned,
-                replan_in_frame,
-            });
-        }
-        self.frame += 1;
+        let now = self.next_frame();
         app.layers = Layers::all();
         app.frame = super::ViewFrame::Displacement;
         let n = app.run.displacements.len().max(1);
@@ -138,19 +127,25 @@ impl FrameStats {
 
     /// Records the previous frame of a bare session (this one draws nothing).
     pub fn bare_frame(&mut self) {
+        let now = self.next_frame();
+        self.last_start = Some((now, 0.0, false, false));
+    }
+
+    /// Starts a frame: records the previous one (after the warm-up); returns the time now.
+    fn next_frame(&mut self) -> Instant {
         let now = Instant::now();
-        if let Some((start, ..)) = self.last_start.take()
+        if let Some((start, ui_ms, replanned, replan_in_frame)) = self.last_start.take()
             && self.frame > WARM_UP
         {
             self.samples.push(Sample {
                 interval_ms: (now - start).as_secs_f64() * 1e3,
-                ui_ms: 0.0,
-                replanned: false,
-                replan_in_frame: false,
+                ui_ms,
+                replanned,
+                replan_in_frame,
             });
         }
         self.frame += 1;
-        self.last_start = Some((now, 0.0, false, false));
+        now
     }
 
     /// Records how long this frame's `ui` took, and whether its replan (if it edited) is

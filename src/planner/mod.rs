@@ -1,4 +1,4 @@
-//! Local planners: DPNA (the paper, section III) and DPNA-GA (ref. [17], the baseline).
+//! Local planners: DPNA (the paper, section III) and DPNA-GA (ref. \[17\], the baseline).
 //!
 //! Both share one displacement pipeline: scan -> delimiting polygon DP (eq. 3-4) -> virtual
 //! polygon r_pv and obstacle points u^O (eq. 5-6) -> candidate points in the r_d disk (eq. 7-8)
@@ -24,7 +24,7 @@ pub enum PlannerKind {
     /// The paper's planner: N candidates, the smallest F wins.
     #[default]
     Dpna,
-    /// The genetic-algorithm baseline of ref. [17].
+    /// The genetic-algorithm baseline of ref. \[17\].
     DpnaGa,
 }
 

@@ -1,13 +1,13 @@
 //! A scene view inside an egui UI: [`SceneCallback`] is the payload of an egui paint
 //! callback that [`super::egui_paint::EguiPainter`] draws with the shared [`Renderer`] in
-//! its place among egui's shapes (see [`super::egui_paint::take_over`]).
+//! its place among egui's shapes (see [`super::egui_paint::TakeOver`]).
 //!
 //! Setup, once: [`super::egui_paint::install`] puts the painter and the renderer into
-//! egui-wgpu's callback resources. Each frame: build a `DrawData` and a camera whose viewport
-//! is the rectangle's size in **pixels** (`rect.size() * pixels_per_point`), then
-//! `ui.painter().add(SceneCallback::paint_callback(rect, data, camera))`, and end the egui
-//! pass with `take_over`. One renderer holds one frame's buffers, so this draws one scene
-//! view per egui frame.
+//! egui-wgpu's callback resources and the plugin into the egui context. Each frame: build a
+//! `DrawData` and a camera whose viewport is the rectangle's size in **pixels**
+//! (`rect.size() * pixels_per_point`), then
+//! `ui.painter().add(SceneCallback::paint_callback(rect, data, camera))`. One renderer holds
+//! one frame's buffers, so this draws one scene view per egui frame (the first).
 //!
 //! [`Renderer`]: super::renderer::Renderer
 

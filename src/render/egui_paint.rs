@@ -328,8 +328,9 @@ impl EguiPainter {
     }
 
     /// Uploads the meshes of `primitives` for a target of `target_px` pixels at
-    /// `pixels_per_point`. A paint callback that is a [`SceneCallback`] becomes a scene draw
-    /// (its scene must already be prepared in the [`Renderer`]); other callbacks are skipped.
+    /// `pixels_per_point`. The first paint callback that is a [`SceneCallback`] becomes a
+    /// scene draw (its scene must already be prepared in the [`Renderer`], which holds one);
+    /// other callbacks are skipped.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -366,7 +367,8 @@ impl EguiPainter {
                     });
                 }
                 Primitive::Callback(cb) => {
-                    if cb.callback.downcast_ref::<SceneCallback>().is_none() {
+                    let first_scene = !self.draws.iter().any(|d| matches!(d, Draw::Scene { .. }));
+                    if !first_scene || cb.callback.downcast_ref::<SceneCallback>().is_none() {
                         continue;
                     }
                     let v = scissor_px(cb.rect, pixels_per_point, target_px);
@@ -532,19 +534,22 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 }
 
 /// Puts an [`EguiPainter`] and the scene [`Renderer`] for `render_state`'s target format into
-/// egui-wgpu's callback resources. Then add [`TakeOver`] to the egui context.
-pub fn install(render_state: &egui_wgpu::RenderState) {
+/// egui-wgpu's callback resources, and the [`TakeOver`] plugin that uses them into `ctx`.
+pub fn install(render_state: &egui_wgpu::RenderState, ctx: &egui::Context) {
     let format = render_state.target_format;
     let painter = EguiPainter::new(&render_state.device, format);
     let renderer = Renderer::new(&render_state.device, format);
-    let mut egui_renderer = render_state.renderer.write();
-    egui_renderer.callback_resources.insert(painter);
-    egui_renderer.callback_resources.insert(renderer);
+    {
+        let mut egui_renderer = render_state.renderer.write();
+        egui_renderer.callback_resources.insert(painter);
+        egui_renderer.callback_resources.insert(renderer);
+    }
+    ctx.add_plugin(TakeOver::default());
 }
 
 /// An egui plugin that, at the end of every pass, tessellates egui's shapes itself and
 /// replaces them with one [`FrameCallback`] that draws them (and the [`SceneCallback`]s among
-/// them) with the [`EguiPainter`] put in place by [`install`]. Texture changes still reach
+/// them) with the [`EguiPainter`] put in place by [`install`], which adds the plugin. Texture changes still reach
 /// egui-wgpu as well; the painter keeps its own copies.
 #[derive(Default)]
 pub struct TakeOver {

@@ -292,17 +292,16 @@ pub fn world_to_toml(world: &World) -> String {
     let c = &world.controller;
     let _ = write!(
         s,
-        "\n[controller]\nk1 = {}\nk2 = {}\nboundary_layer = {}\nreference_speed = {}\ndt = {}\n",
+        "\n[controller]\nk1 = {}\nk2 = {}\nboundary_layer = {}\nboundary_layer_angle = {}\n\
+         reference_speed = {}\nlateral_scale = {}\ndt = {}\n",
         num(c.k1),
         num(c.k2),
         num(c.boundary_layer),
+        num(c.boundary_layer_angle),
         num(c.reference_speed),
+        num(c.lateral_scale),
         num(c.dt)
     );
-    let _ = writeln!(s, "boundary_layer_angle = {}", num(c.boundary_layer_angle));
-    if c.lateral_scale != 1.0 {
-        let _ = writeln!(s, "lateral_scale = {}", num(c.lateral_scale));
-    }
     for o in &world.obstacles {
         let _ = write!(s, "\n[[obstacles]]\n{}\n", shape_line(o));
     }

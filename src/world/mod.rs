@@ -347,36 +347,40 @@ impl ControllerParams {
     pub fn loop_warnings(&self) -> Vec<String> {
         // f32 throughout, so that the figures print as the world file writes them.
         let dt = self.dt;
-        let mut out = Vec::new();
-        let k1 = self.k1 / self.boundary_layer;
-        if k1 * dt > 1.0 {
-            out.push(format!(
-                "k1/phi = {k1} /s is above 1/dt = {} /s: the along-path loop overshoots every \
-                 step; raise boundary_layer to at least k1*dt = {}",
-                1.0 / dt,
-                self.k1 * dt
-            ));
-        }
-        let k2 = self.k2 / self.boundary_layer_angle;
-        if k2 * dt > 1.0 {
-            out.push(format!(
-                "k2/phi_2 = {k2} /s is above 1/dt = {} /s: the heading loop overshoots every \
-                 step; raise boundary_layer_angle to at least k2*dt = {} rad",
-                1.0 / dt,
-                self.k2 * dt
-            ));
-        }
         let v_r = self.reference_speed;
-        let lateral = v_r * v_r / self.lateral_scale;
-        if lateral * dt > 1.0 {
-            out.push(format!(
-                "the lateral gain v_r^2/kappa = {lateral} /s is above 1/dt = {} /s: the wheels \
-                 chatter; set lateral_scale to about v_r^2/25 = {}",
-                1.0 / dt,
-                v_r * v_r / 25.0
-            ));
-        }
-        out
+        let loops = [
+            (
+                "k1/phi",
+                self.k1 / self.boundary_layer,
+                "the along-path loop overshoots every step",
+                format!("raise boundary_layer to at least k1*dt = {}", self.k1 * dt),
+            ),
+            (
+                "k2/phi_2",
+                self.k2 / self.boundary_layer_angle,
+                "the heading loop overshoots every step",
+                format!(
+                    "raise boundary_layer_angle to at least k2*dt = {} rad",
+                    self.k2 * dt
+                ),
+            ),
+            (
+                "the lateral gain v_r^2/kappa",
+                v_r * v_r / self.lateral_scale,
+                "the wheels chatter",
+                format!("set lateral_scale to about v_r^2/25 = {}", v_r * v_r / 25.0),
+            ),
+        ];
+        loops
+            .into_iter()
+            .filter(|(_, gain, ..)| gain * dt > 1.0)
+            .map(|(name, gain, effect, fix)| {
+                format!(
+                    "{name} = {gain} /s is above 1/dt = {} /s: {effect}; {fix}",
+                    1.0 / dt
+                )
+            })
+            .collect()
     }
 }
 
