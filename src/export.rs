@@ -87,6 +87,50 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
     }
 }
 
+/// Checks every output of `opts` before any work starts: the frame directory is created (or
+/// must be a directory) and a frame can be written in it, the GIF's path is not a directory
+/// and can be written. Leaves no file behind (the directory stays).
+pub fn check_outputs(opts: &ExportOptions) -> Result<(), ExportError> {
+    if let Some(dir) = &opts.out_dir {
+        if dir.exists() && !dir.is_dir() {
+            return Err(ExportError::Io {
+                path: dir.clone(),
+                cause: std::io::Error::new(
+                    std::io::ErrorKind::NotADirectory,
+                    "it exists and is not a directory",
+                ),
+            });
+        }
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+        let first = frame_path(dir, 0);
+        crate::atomic_file::check_writable(&first).map_err(io_err(&first))?;
+    }
+    if let Some(gif) = &opts.gif {
+        check_file_output(gif)?;
+    }
+    Ok(())
+}
+
+/// Checks that `path` can be written as a file: not a directory, its directory exists and
+/// takes a new file. Leaves nothing behind.
+pub fn check_file_output(path: &Path) -> Result<(), ExportError> {
+    if path.is_dir() {
+        return Err(ExportError::Io {
+            path: path.to_path_buf(),
+            cause: std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "it is a directory, not a file name",
+            ),
+        });
+    }
+    crate::atomic_file::check_writable(path).map_err(io_err(path))
+}
+
+/// Frame `i`'s file in `dir`: `frame_0000.png`, ...
+pub fn frame_path(dir: &Path, i: usize) -> PathBuf {
+    dir.join(format!("frame_{i:04}.png"))
+}
+
 /// A byte buffer shared between the GIF encoder (which owns its writer) and its caller.
 #[derive(Clone, Default)]
 struct SharedBytes(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
@@ -129,9 +173,7 @@ pub fn export(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<ExportStats, ExportError> {
     let started = web_time::Instant::now();
-    if let Some(dir) = &opts.out_dir {
-        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    }
+    check_outputs(opts)?;
     let layers = opts.layers.unwrap_or(match opts.mode {
         FrameMode::Displacements => Layers::displacement_default(),
         FrameMode::Time => Layers::motion_default(),
@@ -151,18 +193,15 @@ pub fn export(
         // encoder writes its trailer when dropped, where errors would be lost).
         let gif_bytes = SharedBytes::default();
         let mut gif = match &gif_path {
-            Some(p) => {
-                // Fail before rendering when the file cannot be written at all.
-                crate::atomic_file::check_writable(p).map_err(io_err(p))?;
-                Some(GifWriter::new(gif_bytes.clone(), fps)?)
-            }
+            Some(_) => Some(GifWriter::new(gif_bytes.clone(), fps)?),
             None => None,
         };
         for (i, img) in rx {
             let t = web_time::Instant::now();
             if let Some(dir) = &out_dir {
-                let path = dir.join(format!("frame_{i:04}.png"));
-                std::fs::write(&path, encode_png(&img)?).map_err(io_err(&path))?;
+                // Atomic: a failed write (a full disk) leaves no truncated frame.
+                let path = frame_path(dir, i);
+                crate::atomic_file::write(&path, &encode_png(&img)?).map_err(io_err(&path))?;
             }
             match gif.as_mut() {
                 Some(g) => g.push(img)?,

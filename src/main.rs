@@ -111,22 +111,55 @@ enum Command {
     },
 }
 
-/// lavapipe warns on every start when XDG_RUNTIME_DIR is unset (as in CI and containers):
-/// point it at a private directory of our own before any thread exists.
-fn quiet_lavapipe() {
-    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
-        return;
-    }
-    let dir = std::env::temp_dir().join(format!("dpna-runtime-{}", std::process::id()));
-    if std::fs::create_dir_all(&dir).is_ok() {
+/// Input the user can fix that is found outside world files (an output path that cannot be
+/// written): one error line and exit status 2, like a bad world file.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct BadInput(String);
+
+/// lavapipe warns on every start when XDG_RUNTIME_DIR is unset (as in CI and containers). For
+/// the commands that make a GPU context, this points it at a private directory of our own,
+/// created before any thread exists and removed when `main` returns (also after an error or
+/// a panic, which unwinds through it); other commands create nothing.
+struct RuntimeDir(Option<PathBuf>);
+
+impl RuntimeDir {
+    fn for_gpu_commands() -> Self {
+        if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+            return Self(None);
+        }
+        let dir = std::env::temp_dir().join(format!("dpna-runtime-{}", std::process::id()));
+        if std::fs::create_dir_all(&dir).is_err() {
+            return Self(None);
+        }
         #[cfg(unix)]
         {
             use std::os::unix::fs::PermissionsExt;
             let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
         }
-        // SAFETY: called first thing in main, before any other thread is started.
+        // SAFETY: called in main before any other thread is started.
         unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+        Self(Some(dir))
     }
+}
+
+impl Drop for RuntimeDir {
+    fn drop(&mut self) {
+        if let Some(dir) = &self.0 {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
+}
+
+/// Whether `command` makes a GPU context (a window or the headless renderer).
+fn uses_gpu(command: &Option<Command>) -> bool {
+    matches!(
+        command,
+        None | Some(Command::Gui { .. })
+            | Some(Command::Render { .. })
+            | Some(Command::Bench { render: true, .. })
+            | Some(Command::Bench { plot: Some(_), .. })
+    )
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -166,19 +199,30 @@ fn parse_planner(s: &str) -> Result<PlannerKind, String> {
 }
 
 fn main() -> ExitCode {
-    quiet_lavapipe();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
+        Err(e) if e.use_stderr() => {
+            // One line, as for every other bad input: clap's first line names the problem.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("error: invalid arguments");
+            eprintln!("{first} (see dpna --help)");
+            return ExitCode::from(2);
+        }
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            return ExitCode::SUCCESS;
         }
     };
+    let _runtime_dir = uses_gpu(&cli.command).then(RuntimeDir::for_gpu_commands);
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
             if let Some(w) = e.downcast_ref::<WorldError>() {
                 eprintln!("error: {w}");
+                return ExitCode::from(2);
+            }
+            if let Some(b) = e.downcast_ref::<BadInput>() {
+                eprintln!("error: {b}");
                 return ExitCode::from(2);
             }
             eprintln!("error: {e:#}");
@@ -245,8 +289,6 @@ fn run(cli: Cli) -> Result<ExitCode> {
             planner,
         }) => {
             let w = load_world(&world)?;
-            let run = dpna::sim::simulate(&w, planner);
-            let mut renderer = dpna::headless::HeadlessRenderer::new()?;
             let opts = dpna::export::ExportOptions {
                 width: size.0,
                 height: size.1,
@@ -261,6 +303,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 gif: gif.clone(),
                 cancel: None,
             };
+            // Outputs first: a path that cannot be written is bad input, found before the run.
+            dpna::export::check_outputs(&opts).map_err(|e| BadInput(e.to_string()))?;
+            let run = dpna::sim::simulate(&w, planner);
+            let mut renderer = dpna::headless::HeadlessRenderer::new()?;
             let bar = indicatif::ProgressBar::new(0);
             bar.set_style(
                 indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {elapsed}")
@@ -322,6 +368,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             plot,
             ..
         }) => {
+            if let Some(path) = &plot {
+                dpna::export::check_file_output(path).map_err(|e| BadInput(e.to_string()))?;
+            }
             let cfg = dpna::bench::SweepConfig {
                 repeats: repeats as usize,
                 ..Default::default()

@@ -11,6 +11,7 @@ use crate::control::{ControlOutput, Pose, Reference, SlidingModeController, rk4_
 use crate::planner::{self, Displacement, MotionEnd, PlanInput, PlannerKind};
 use crate::sensing::SensorWorld;
 use crate::world::World;
+use crate::world::budget::{self, RunBudget};
 use glam::Vec2;
 use serde::Serialize;
 
@@ -106,6 +107,8 @@ pub struct Simulation {
     kind: PlannerKind,
     sensors: SensorWorld,
     controller: SlidingModeController,
+    /// Most control steps one displacement may take ([`RunBudget::steps_per_displacement`]).
+    steps_cap: u64,
     step: u64,
     pose: Pose,
     goal_index: usize,
@@ -172,6 +175,7 @@ impl Simulation {
         };
         Self {
             sensors: SensorWorld::new(&world),
+            steps_cap: RunBudget::of(&world).steps_per_displacement,
             world,
             kind,
             controller,
@@ -272,9 +276,8 @@ impl Simulation {
         let w = &self.world;
         let dt = w.controller.dt as f64;
         let xi = w.planner.tolerance as f64;
-        let v_max = (w.controller.reference_speed as f64).min(0.8 * w.robot.max_wheel_speed as f64);
-        // Turning on the spot uses up to 80 % of the wheel speed limit: w = 2 V / L.
-        let w_max = 1.6 * w.robot.max_wheel_speed as f64 / w.robot.wheel_base as f64;
+        let v_max = budget::cruise_speed(w);
+        let w_max = budget::turn_rate(w);
         let reference = Reference::new(
             (self.pose.x, self.pose.y),
             self.pose.alpha,
@@ -283,7 +286,7 @@ impl Simulation {
             2.0 * v_max,
             w_max,
         );
-        let settle = (0.5 * reference.duration()).max(2.0);
+        let settle = budget::settle_time(reference.duration());
         let radius = w.robot.radius;
         let safety = w.planner.moving_safety.unwrap_or(radius);
         let t0 = self.time();
@@ -319,6 +322,10 @@ impl Simulation {
                 displacement: index,
             });
             let here = vec(self.pose);
+            // The world's budget caps every displacement (validation keeps it small).
+            if local_step >= self.steps_cap {
+                return (MotionEnd::Timeout, here);
+            }
             if tau >= reference.duration() {
                 let (tx, ty) = reference.target();
                 let dist = ((self.pose.x - tx).powi(2) + (self.pose.y - ty).powi(2)).sqrt();
@@ -346,7 +353,7 @@ impl Simulation {
     /// Holds the robot still for `seconds` (zero wheel speeds), recording the samples.
     fn hold(&mut self, seconds: f64, index: u32) {
         let dt = self.world.controller.dt as f64;
-        let steps = (seconds / dt).ceil() as u64;
+        let steps = ((seconds / dt).ceil() as u64).min(self.steps_cap);
         for _ in 0..steps {
             self.step += 1;
             self.trajectory.push(TrackSample {

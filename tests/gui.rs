@@ -189,10 +189,12 @@ fn a_slow_replan_never_blocks_the_frame() {
     a.replan_wait = std::time::Duration::ZERO;
     let mut h = harness(a, false);
     h.run();
-    // A replan that takes long: no obstacles, and the largest candidate count allowed.
+    // A replan that takes long: no obstacles, and the largest candidate count allowed (with
+    // as many displacements as the run's memory budget then allows).
     let mut w = h.state().world.clone();
     w.obstacles.clear();
     w.planner.candidates = 100_000;
+    w.planner.max_displacements = 30;
     let before = h.state().run.waypoints.clone();
     assert!(h.state_mut().apply_edit(w.clone(), None));
     // The edit is in the world at once; the frame did not wait for its plan.
@@ -282,20 +284,16 @@ fn export_view_png_and_run_gif_from_the_app() {
         "no temporary files left"
     );
 
-    // A failing export is a message, not a panic.
-    h.state_mut()
-        .export_png(dir.join("missing-dir").join("x.png"));
-    assert!(
-        h.state_mut()
-            .wait_for_export(std::time::Duration::from_secs(120))
-    );
-    assert!(
-        h.state()
-            .error
-            .as_deref()
-            .unwrap_or("")
-            .contains("export failed")
-    );
+    // A path that cannot be written is refused before any work, with a message (no panic,
+    // no export started); so is a directory given as the file.
+    for bad in [dir.join("missing-dir").join("x.png"), dir.clone()] {
+        h.state_mut().export_png(bad.clone());
+        assert!(!h.state().exporting(), "no export started for {bad:?}");
+        let error = h.state().error.clone().unwrap_or_default();
+        assert!(error.contains("cannot export"), "{error}");
+        h.state_mut().export_gif(bad);
+        assert!(!h.state().exporting());
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -1,6 +1,6 @@
 //! One test per malformed world file in tests/invalid_worlds/: the error names the file, the
-//! line where the parser knows it, and the broken rule. `dpna check` and `dpna plan` exit 2 and
-//! print nothing on stdout.
+//! line of the broken key (or of its table) where the parser knows it, and the broken rule.
+//! `dpna check` and `dpna plan` exit 2 and print nothing on stdout.
 
 use std::process::Command;
 
@@ -32,7 +32,7 @@ fn check(name: &str, line: Option<usize>, rule: &str) {
 fn absurd_max_displacements() {
     check(
         "absurd_max_displacements",
-        Some(5),
+        Some(6),
         "planner max_displacements must be between 1 and 100000",
     );
 }
@@ -41,7 +41,7 @@ fn absurd_max_displacements() {
 fn absurd_rotations() {
     check(
         "absurd_rotations",
-        Some(5),
+        Some(6),
         "planner rotations must be between 1 and 3600",
     );
 }
@@ -50,8 +50,8 @@ fn absurd_rotations() {
 fn binary() {
     check(
         "binary",
-        None,
-        "not a text file (it contains NUL bytes): expected a TOML world file",
+        Some(2),
+        "not a text file (a NUL byte here): expected a TOML world file",
     );
 }
 
@@ -59,7 +59,7 @@ fn binary() {
 fn empty() {
     check(
         "empty",
-        None,
+        Some(1),
         "the file is empty: a world needs at least `name`, `start` and `goal`",
     );
 }
@@ -77,7 +77,7 @@ fn empty_goals() {
 fn epsilon_too_big() {
     check(
         "epsilon_too_big",
-        Some(5),
+        Some(6),
         "planner epsilon must lie in (0, 0.1] (paper, section III.B)",
     );
 }
@@ -86,7 +86,7 @@ fn epsilon_too_big() {
 fn epsilon_zero() {
     check(
         "epsilon_zero",
-        Some(5),
+        Some(6),
         "planner epsilon must lie in (0, 0.1] (paper, section III.B)",
     );
 }
@@ -167,7 +167,7 @@ fn missing_start() {
 fn moving_zero_speed() {
     check(
         "moving_zero_speed",
-        Some(5),
+        Some(8),
         "moving obstacle #1 speed must be > 0",
     );
 }
@@ -199,7 +199,7 @@ fn negative_radius() {
 fn negative_speed() {
     check(
         "negative_speed",
-        Some(5),
+        Some(6),
         "controller reference_speed must be a finite number > 0",
     );
 }
@@ -208,8 +208,8 @@ fn negative_speed() {
 fn not_utf8() {
     check(
         "not_utf8",
-        None,
-        "not a text file (invalid UTF-8): expected a TOML world file",
+        Some(1),
+        "not a text file (invalid UTF-8 at byte 0): expected a TOML world file",
     );
 }
 
@@ -235,7 +235,7 @@ fn polygon_two_points() {
 fn search_radius_too_big() {
     check(
         "search_radius_too_big",
-        Some(5),
+        Some(7),
         "planner search_radius r_d = 9.5 must not exceed r_pv = max_range*(1-epsilon) = 9",
     );
 }
@@ -325,7 +325,7 @@ fn wrong_type() {
 fn zero_candidates() {
     check(
         "zero_candidates",
-        Some(5),
+        Some(6),
         "planner candidates must be between 1 and 100000",
     );
 }
@@ -334,7 +334,7 @@ fn zero_candidates() {
 fn zero_dt() {
     check(
         "zero_dt",
-        Some(5),
+        Some(6),
         "controller dt must be a finite number > 0",
     );
 }
@@ -343,7 +343,7 @@ fn zero_dt() {
 fn negative_lateral_scale() {
     check(
         "negative_lateral_scale",
-        Some(5),
+        Some(6),
         "controller lateral_scale must be a finite number > 0",
     );
 }
@@ -352,7 +352,7 @@ fn negative_lateral_scale() {
 fn zero_robot_radius() {
     check(
         "zero_robot_radius",
-        Some(5),
+        Some(6),
         "robot radius must be a finite number > 0",
     );
 }
@@ -361,7 +361,7 @@ fn zero_robot_radius() {
 fn zero_sensors() {
     check(
         "zero_sensors",
-        Some(5),
+        Some(6),
         "planner sensors must be between 1 and 3600",
     );
 }
@@ -370,7 +370,7 @@ fn zero_sensors() {
 fn zero_wheel_speed() {
     check(
         "zero_wheel_speed",
-        Some(5),
+        Some(6),
         "robot max_wheel_speed must be a finite number > 0",
     );
 }

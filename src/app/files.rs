@@ -79,6 +79,10 @@ pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
         app.error = Some("nothing to export yet: the view has not been drawn".into());
         return;
     };
+    if let Err(e) = crate::export::check_file_output(&path) {
+        app.error = Some(format!("cannot export: {e}"));
+        return;
+    }
     let scene = crate::render::scene::build_scene(
         &app.run,
         app.scene_frame(),
@@ -121,6 +125,10 @@ pub const GIF_SIZE: (u32, u32) = (960, 540);
 /// --gif`'s layers), on a background thread through the headless renderer.
 pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
     use crate::export::{ExportOptions, FrameMode, export};
+    if let Err(e) = crate::export::check_file_output(&path) {
+        app.error = Some(format!("cannot export: {e}"));
+        return;
+    }
     let run = app.run.clone();
     let label = format!("exporting {}", path.display());
     app.export = Some(ExportJob::spawn(label, true, move |progress: &Progress| {

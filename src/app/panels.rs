@@ -7,10 +7,7 @@ use super::{DpnaApp, Tool, ViewFrame};
 use crate::planner::PlannerKind;
 use crate::render::scene::{Layer, Layers};
 
-/// Limits of `src/world/validate.rs` (K = n*q, N, M).
-const MAX_RAYS: usize = 36_000;
-const MAX_CANDIDATES: u32 = 100_000;
-const MAX_DISPLACEMENTS: u32 = 100_000;
+use crate::world::budget::{MAX_CANDIDATES, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_RAYS};
 
 /// Every keyboard shortcut, as (keys, what it does).
 pub const SHORTCUTS: &[(&str, &str)] = &[
@@ -392,7 +389,7 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
             changed |= row_f32(ui, param!("T", "revisit penalty", "C = T when a candidate lies within r_d of an earlier position, else 1 (eq. 14)."), &mut p.revisit_penalty, 0.001..=1.0e9, 1.0);
             changed |= row_f32(ui, param!("ξ", "tolerance", "Goal tolerance: the goal is reached when closer than ξ (eq. 15)."), &mut p.tolerance, 0.001..=1.0e5, 0.01);
             changed |= row_u32(ui, param!("M_max", "max displacements", "Upper bound on the number of displacements M."), &mut p.max_displacements, 1..=MAX_DISPLACEMENTS);
-            changed |= row_u32(ui, param!("e", "escape growth", "How many times r_d and N may grow by 1.5× in one displacement when every safe candidate is a revisit; 0 = off."), &mut p.escape_growth, 0..=10);
+            changed |= row_u32(ui, param!("e", "escape growth", "How many times r_d and N may grow by 1.5× in one displacement when every safe candidate is a revisit; 0 = off."), &mut p.escape_growth, 0..=MAX_ESCAPE_GROWTH);
             ui.label(RichText::new("seed").strong().monospace());
             ui.label("random seed");
             changed |= ui

@@ -148,7 +148,7 @@ impl Layers {
     }
 
     /// Parses a comma-separated list of layer names; `all` stands for every layer, and a
-    /// leading `-` removes a layer (`all,-field`).
+    /// leading `-` removes a layer (`all,-field`). A list that selects nothing is an error.
     pub fn parse(list: &str) -> Result<Self, String> {
         let mut set = Self::NONE;
         for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -172,6 +172,11 @@ impl Layers {
             } else {
                 set.with(*layer)
             };
+        }
+        if set == Self::NONE {
+            return Err(format!(
+                "the layer list `{list}` selects no layer: the frames would be blank (try `all`)"
+            ));
         }
         Ok(set)
     }
@@ -890,6 +895,14 @@ mod tests {
                 .unwrap_err()
                 .contains("unknown layer")
         );
+        for blank in ["", " , ", "all,-all", "-robot"] {
+            assert!(
+                Layers::parse(blank)
+                    .unwrap_err()
+                    .contains("selects no layer"),
+                "{blank:?}"
+            );
+        }
     }
 
     #[test]

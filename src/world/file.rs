@@ -3,6 +3,7 @@
 //! Parsing goes in two steps: serde into the raw file structs below (syntax, types, unknown
 //! fields; spans kept), then [`super::validate`] checks every rule and builds a [`World`].
 
+use super::budget::MAX_FILE_BYTES;
 use super::validate::validate;
 use super::{ControllerParams, MotionMode, PlannerParams, RobotParams, Shape, World, WorldError};
 use glam::Vec2;
@@ -120,19 +121,24 @@ impl<'a> Locator<'a> {
     }
 
     /// The error for field `key` inside the table at `span`: points at `key = ...` when the key
-    /// is written there, else at the table.
+    /// is written there, else at the table. A `[table]`'s span may be its header alone, so the
+    /// search runs on to the next table header.
     pub fn at_key(&self, span: Range<usize>, key: &str, message: impl Into<String>) -> WorldError {
-        let end = span.end.min(self.text.len());
-        let start = span.start.min(end);
-        let body = &self.text[start..end];
-        let mut offset = 0;
-        for line in body.split_inclusive('\n') {
+        let start = span.start.min(self.text.len());
+        let end = span.end.clamp(start, self.text.len());
+        // An inline table's span is the whole table; a header's runs on to the next header.
+        let header = self.text[start..].starts_with('[');
+        let mut offset = start;
+        for (i, line) in self.text[start..].split_inclusive('\n').enumerate() {
             let trimmed = line.trim_start();
+            if offset >= end && (!header || (i > 0 && trimmed.starts_with('['))) {
+                break;
+            }
             if let Some(rest) = trimmed.strip_prefix(key)
                 && rest.trim_start().starts_with('=')
             {
                 let indent = line.len() - trimmed.len();
-                return self.error(Some(start + offset + indent), message);
+                return self.error(Some(offset + indent), message);
             }
             offset += line.len();
         }
@@ -143,16 +149,25 @@ impl<'a> Locator<'a> {
 /// Parses and validates a world from TOML text; `path` names it in errors.
 pub fn parse_world(text: &str, path: &str) -> Result<World, WorldError> {
     let loc = Locator::new(path, text);
-    if text.trim().is_empty() {
+    if text.len() as u64 > MAX_FILE_BYTES {
         return Err(loc.error(
             None,
+            format!(
+                "the text is {} bytes, larger than a world file may be ({MAX_FILE_BYTES} bytes)",
+                text.len()
+            ),
+        ));
+    }
+    if text.trim().is_empty() {
+        return Err(loc.error(
+            Some(0),
             "the file is empty: a world needs at least `name`, `start` and `goal`",
         ));
     }
-    if text.contains('\0') {
+    if let Some(nul) = text.find('\0') {
         return Err(loc.error(
-            None,
-            "not a text file (it contains NUL bytes): expected a TOML world file",
+            Some(nul),
+            "not a text file (a NUL byte here): expected a TOML world file",
         ));
     }
     let raw: RawWorld = toml::from_str(text).map_err(|e| {
@@ -169,17 +184,37 @@ pub fn parse_world(text: &str, path: &str) -> Result<World, WorldError> {
 pub fn load_world(path: impl AsRef<Path>) -> Result<World, WorldError> {
     let path = path.as_ref();
     let shown = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| WorldError {
+    let error = |message: String| WorldError {
         path: shown.clone(),
         line: None,
         column: None,
-        message: format!("cannot read the file: {e}"),
-    })?;
-    let text = String::from_utf8(bytes).map_err(|_| WorldError {
-        path: shown.clone(),
-        line: None,
-        column: None,
-        message: "not a text file (invalid UTF-8): expected a TOML world file".into(),
+        message,
+    };
+    let file =
+        std::fs::File::open(path).map_err(|e| error(format!("cannot read the file: {e}")))?;
+    if file.metadata().is_ok_and(|m| m.is_dir()) {
+        return Err(error("is a directory, not a world file".into()));
+    }
+    // Read at most one byte past the limit: /dev/zero or a huge file is refused, not read.
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(file, MAX_FILE_BYTES + 1),
+        &mut bytes,
+    )
+    .map_err(|e| error(format!("cannot read the file: {e}")))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(error(format!(
+            "the file is larger than a world file may be ({MAX_FILE_BYTES} bytes)"
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        // The position of the first byte that is not UTF-8.
+        let good = e.utf8_error().valid_up_to();
+        let text = String::from_utf8_lossy(&e.as_bytes()[..good]).into_owned();
+        Locator::new(&shown, &text).error(
+            Some(good),
+            format!("not a text file (invalid UTF-8 at byte {good}): expected a TOML world file"),
+        )
     })?;
     parse_world(&text, &shown)
 }

@@ -4,6 +4,7 @@
 //! Units: world units (whatever the file's `units` label says) and seconds; angles in the file
 //! are degrees, inside the program radians. World frame: x right, y up.
 
+pub mod budget;
 mod file;
 mod validate;
 

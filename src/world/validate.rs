@@ -1,21 +1,14 @@
 //! Every rule a world file must keep, checked once, with the position of the broken value.
 
+use super::budget::{
+    self, MAX_CANDIDATES, MAX_COORD, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_MOVING_OBSTACLES,
+    MAX_OBSTACLES, MAX_POLYGON_VERTICES, MAX_RAYS, MAX_TOTAL_VERTICES,
+};
 use super::file::{Locator, RawPoint, RawShape, RawWorld};
 use super::{Bounds, MovingObstacle, Shape, Start, World, WorldError};
 use crate::geom::{polygon_self_intersects, polygon_signed_area};
 use glam::Vec2;
 use std::ops::Range;
-
-/// Largest K = n*q accepted.
-pub const MAX_RAYS: usize = 36_000;
-/// Largest N accepted.
-pub const MAX_CANDIDATES: u32 = 100_000;
-/// Largest max_displacements accepted.
-pub const MAX_DISPLACEMENTS: u32 = 100_000;
-/// Largest number of obstacles (static plus moving) accepted.
-pub const MAX_OBSTACLES: usize = 1_000_000;
-/// Largest coordinate magnitude accepted (f32 keeps ~1e-3 resolution there).
-pub const MAX_COORD: f64 = 1.0e6;
 
 fn finite(v: f64, what: &str, loc: &Locator, span: &Range<usize>) -> Result<f32, WorldError> {
     if !v.is_finite() {
@@ -82,6 +75,15 @@ fn shape_of(
         return Ok(Shape::Rect { min, max });
     }
     let raw = polygon.as_ref().expect("one shape is present");
+    if raw.len() > MAX_POLYGON_VERTICES {
+        return Err(loc.at(
+            span.clone(),
+            format!(
+                "{what} polygon has {} points (at most {MAX_POLYGON_VERTICES})",
+                raw.len()
+            ),
+        ));
+    }
     if raw.len() < 3 {
         return Err(loc.at(
             span.clone(),
@@ -231,11 +233,11 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
                 format!("planner moving_safety must be a finite number >= 0, got {m}"),
             );
         }
-        if planner.escape_growth > 10 {
+        if planner.escape_growth > MAX_ESCAPE_GROWTH {
             return err(
                 "escape_growth",
                 format!(
-                    "planner escape_growth must be between 0 and 10, got {}",
+                    "planner escape_growth must be between 0 and {MAX_ESCAPE_GROWTH}, got {}",
                     planner.escape_growth
                 ),
             );
@@ -306,6 +308,34 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
         return Err(loc.error(
             None,
             format!("too many obstacles: {total} (at most {MAX_OBSTACLES})"),
+        ));
+    }
+    if raw.moving_obstacles.len() > MAX_MOVING_OBSTACLES {
+        return Err(loc.at(
+            raw.moving_obstacles[MAX_MOVING_OBSTACLES].span(),
+            format!(
+                "too many moving obstacles: {} (at most {MAX_MOVING_OBSTACLES})",
+                raw.moving_obstacles.len()
+            ),
+        ));
+    }
+    let polygon_points = |p: &Option<Vec<RawPoint>>| p.as_ref().map_or(0, Vec::len);
+    let vertices: usize = raw
+        .obstacles
+        .iter()
+        .map(|o| polygon_points(&o.get_ref().polygon))
+        .chain(
+            raw.moving_obstacles
+                .iter()
+                .map(|m| polygon_points(&m.get_ref().polygon) + m.get_ref().path.len()),
+        )
+        .sum();
+    if vertices > MAX_TOTAL_VERTICES {
+        return Err(loc.error(
+            None,
+            format!(
+                "too many points: the polygons and moving-obstacle paths have {vertices} together (at most {MAX_TOTAL_VERTICES})"
+            ),
         ));
     }
     let mut obstacles = Vec::with_capacity(raw.obstacles.len());
@@ -418,14 +448,33 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
                 ));
             }
         }
-        if t0 {
-            for (i, m) in moving_obstacles.iter().enumerate() {
-                if m.shape.distance_to_point(p) <= radius {
-                    return Err(loc.at(
-                        span.clone(),
-                        format!("{what} {p} overlaps moving obstacle #{} at t = 0 (robot radius {radius} counted)", i + 1),
-                    ));
-                }
+        for (i, m) in moving_obstacles.iter().enumerate() {
+            if t0 && m.shape.distance_to_point(p) <= radius {
+                return Err(loc.at(
+                    span.clone(),
+                    format!("{what} {p} overlaps moving obstacle #{} at t = 0 (robot radius {radius} counted)", i + 1),
+                ));
+            }
+            // A goal is never free where a moving obstacle stays for ever: one whose path
+            // has no length, or a `once` path's end.
+            let parked = if m.path_length() <= 0.0 {
+                Some(m.shape.clone())
+            } else if m.mode == super::MotionMode::Once {
+                Some(
+                    m.shape
+                        .translated(*m.path.last().expect("path has points") - m.path[0]),
+                )
+            } else {
+                None
+            };
+            if !t0
+                && let Some(shape) = parked
+                && shape.distance_to_point(p) <= radius
+            {
+                return Err(loc.at(
+                    span.clone(),
+                    format!("{what} {p} is inside or touching moving obstacle #{}, which comes to rest there (robot radius {radius} counted)", i + 1),
+                ));
             }
         }
         Ok(())
@@ -435,7 +484,7 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
         place_check(*g, "goal", span, false)?;
     }
 
-    Ok(World {
+    let world = World {
         name,
         description: raw.description.clone(),
         units: raw.units.clone(),
@@ -447,5 +496,29 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
         controller,
         obstacles,
         moving_obstacles,
+    };
+    check_budget(&world, &raw, loc)?;
+    Ok(world)
+}
+
+/// Refuses a world whose worst case exceeds a limit ([`budget::check`]), at the key that sets
+/// it (or at its table, or without a position when the world file has no such table).
+fn check_budget(world: &World, raw: &RawWorld, loc: &Locator) -> Result<(), WorldError> {
+    let Err(e) = budget::check(world) else {
+        return Ok(());
+    };
+    let controller = raw.controller.as_ref().map(|t| t.span());
+    let robot = raw.robot.as_ref().map(|t| t.span());
+    let planner = raw.planner.as_ref().map(|t| t.span());
+    // The key's own table first; a step budget can also be blown by the robot's or the
+    // planner's values (wheel_base, search_radius), so point at whichever table is there.
+    let span = match e.table {
+        "controller" => controller.or(robot).or(planner),
+        "robot" => robot.or(controller).or(planner),
+        _ => planner,
+    };
+    Err(match span {
+        Some(span) => loc.at_key(span, e.key, e.message),
+        None => loc.error(None, e.message),
     })
 }
