@@ -158,11 +158,11 @@ pub fn check(world: &World) -> Result<RunBudget, BudgetError> {
             table: "controller",
             key: "dt",
             message: format!(
-                "one displacement may take up to {steps} control steps (at most {MAX_STEPS_PER_DISPLACEMENT}): its reference lasts up to {:.4e} s (a half turn at {:.4e} rad/s, then {:.4e} units at {:.4e} units/s) plus settling, at dt = {:?} s; raise dt or the speeds (reference_speed, max_wheel_speed), or shorten search_radius",
-                max_reference_duration(world),
-                turn_rate(world),
-                max_segment(world),
-                cruise_speed(world),
+                "one displacement may take up to {steps} control steps (at most {MAX_STEPS_PER_DISPLACEMENT}): its reference lasts up to {} s (a half turn at {} rad/s, then {} units at {} units/s) plus settling, at dt = {:?} s; raise dt or the speeds (reference_speed, max_wheel_speed), or lower wheel_base or search_radius",
+                figure(max_reference_duration(world)),
+                figure(turn_rate(world)),
+                figure(max_segment(world)),
+                figure(cruise_speed(world)),
                 world.controller.dt,
             ),
         });
@@ -219,6 +219,15 @@ pub fn check(world: &World) -> Result<RunBudget, BudgetError> {
     Ok(b)
 }
 
+/// A number with 4 significant digits, in exponent form only when it is very large or small.
+fn figure(x: f64) -> String {
+    if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.3e}")
+    } else {
+        format!("{}", (x * 1e4).round() / 1e4)
+    }
+}
+
 /// Bytes as a short human figure ("1.5 GiB", "300 MiB", "12 KiB").
 pub fn human_bytes(bytes: u64) -> String {
     const KIB: f64 = 1024.0;
@@ -260,6 +269,14 @@ mod tests {
         let mut w = s1();
         w.robot.wheel_base = 1e30;
         assert!(RunBudget::of(&w).steps_per_displacement > MAX_STEPS_PER_DISPLACEMENT);
+    }
+
+    #[test]
+    fn figures_read_well() {
+        assert_eq!(figure(3.08051), "3.0805");
+        assert_eq!(figure(1.4726e29), "1.473e29");
+        assert_eq!(figure(2.5e-7), "2.500e-7");
+        assert_eq!(figure(0.0), "0");
     }
 
     #[test]
