@@ -185,15 +185,88 @@ fn a_new_goal_mid_run_replans_from_the_current_state() {
 #[test]
 fn goals_are_visited_in_order() {
     let mut w = load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml")).unwrap();
-    w.goals = vec![glam::Vec2::new(35.0, 5.0), glam::Vec2::new(30.0, 25.0)];
+    let (first, second) = (glam::Vec2::new(35.0, 5.0), glam::Vec2::new(30.0, 25.0));
+    w.goals = vec![first, second];
+    let xi = w.planner.tolerance;
     let run = simulate(&w, PlannerKind::Dpna);
     assert_eq!(run.status, RunStatus::Reached);
-    let first_leg_end = run
-        .trajectory
-        .iter()
-        .position(|s| ((s.pose.x - 35.0).powi(2) + (s.pose.y - 5.0).powi(2)).sqrt() <= 0.2)
-        .expect("passes the first goal");
-    assert!(first_leg_end < run.trajectory.len() - 1);
-    assert!(run.displacements.iter().any(|d| d.goal_index == 1));
+    // The goal index never goes back, and both legs are planned.
+    let legs: Vec<usize> = run.displacements.iter().map(|d| d.goal_index).collect();
+    assert!(legs.windows(2).all(|p| p[0] <= p[1]), "{legs:?}");
+    assert_eq!((legs[0], *legs.last().unwrap()), (0, 1));
+    // Every displacement of the first leg plans towards the first goal, and the second leg
+    // starts where the first goal was reached (within xi).
+    let switch = legs.iter().position(|&g| g == 1).unwrap();
+    assert!(run.displacements[..switch].iter().all(|d| d.goal == first));
+    assert!(
+        (run.displacements[switch].position - first).length() <= xi,
+        "the second leg starts at {}, not at the first goal",
+        run.displacements[switch].position
+    );
+    assert!(run.displacements[switch..].iter().all(|d| d.goal == second));
     assert!(common::run_min_clearance(&run) >= 0.0);
+}
+
+/// Every local objective of every shipped world, for both planners, is the goal (when it is
+/// in reach with a finite F) or else the candidate of smallest finite F (the first of equals),
+/// computed here apart from the planner's own choice.
+#[test]
+fn every_choice_is_the_goal_in_reach_or_the_argmin_of_f() {
+    for (path, w) in worlds() {
+        for kind in [PlannerKind::Dpna, PlannerKind::DpnaGa] {
+            let run = simulate(&w, kind);
+            for d in &run.displacements {
+                let finite = |c: &&dpna::planner::Candidate| c.terms.f.is_finite();
+                let goal = d
+                    .candidates
+                    .iter()
+                    .position(|c| c.point == d.goal && c.terms.f.is_finite());
+                let mut argmin: Option<usize> = None;
+                for (i, c) in d.candidates.iter().enumerate().filter(|(_, c)| finite(c)) {
+                    if argmin.is_none_or(|b| c.terms.f < d.candidates[b].terms.f) {
+                        argmin = Some(i);
+                    }
+                }
+                assert_eq!(
+                    d.chosen,
+                    goal.or(argmin),
+                    "{path} {kind:?} displacement {}",
+                    d.index
+                );
+            }
+        }
+    }
+}
+
+/// What the escape rule does, measured: the visit-counted revisit penalty alone gets the robot
+/// out of the U trap (the same 30 displacements without the rule), and the rule shortens the
+/// S corridor (109 displacements with it, 156 without).
+#[test]
+fn the_escape_rule_shortens_the_corridor_but_the_u_trap_needs_only_the_revisit_penalty() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
+    let count = |name: &str, escape: u32| {
+        let mut w = load_world(format!("{dir}/{name}.toml")).unwrap();
+        w.planner.escape_growth = escape;
+        let run = simulate(&w, PlannerKind::Dpna);
+        assert_eq!(
+            run.status,
+            RunStatus::Reached,
+            "{name}, escape_growth {escape}"
+        );
+        (
+            run.displacement_count(),
+            run.displacements
+                .iter()
+                .map(|d| d.escape_steps)
+                .sum::<u32>(),
+        )
+    };
+    let (with, grown) = count("corridor", 3);
+    let (without, _) = count("corridor", 0);
+    assert!(grown > 0, "the rule acts in the corridor");
+    assert!(
+        without as f64 > 1.3 * with as f64,
+        "{with} with the rule, {without} without"
+    );
+    assert_eq!(count("u_trap", 3).0, count("u_trap", 0).0);
 }

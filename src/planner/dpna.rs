@@ -115,3 +115,39 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod choice_tests {
+    use super::*;
+    use crate::planner::Terms;
+
+    fn with_f(fs: &[f32]) -> Vec<Candidate> {
+        fs.iter()
+            .map(|&f| Candidate {
+                point: Vec2::ZERO,
+                terms: Terms {
+                    d_of: 0.0,
+                    d_o: 0.0,
+                    repulsion: 0.0,
+                    revisit: 0.0,
+                    b: 0.0,
+                    f,
+                    outside_dp: false,
+                    unsafe_path: false,
+                    revisited: false,
+                    visits: 0,
+                },
+            })
+            .collect()
+    }
+
+    #[test]
+    fn best_index_takes_the_smallest_finite_f_and_the_first_of_equals() {
+        let inf = f32::INFINITY;
+        assert_eq!(best_index(&with_f(&[inf, 3.0, 2.0, 2.0, 5.0])), Some(2));
+        assert_eq!(best_index(&with_f(&[4.0, inf, 1.5])), Some(2));
+        assert_eq!(best_index(&with_f(&[0.5, 0.5])), Some(0));
+        assert_eq!(best_index(&with_f(&[inf, inf])), None);
+        assert_eq!(best_index(&[]), None);
+    }
+}

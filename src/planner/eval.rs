@@ -447,4 +447,46 @@ mod tests {
         assert_eq!(t.revisit, 0.0, "alpha = 0 switches C off (eq. 9, 12)");
         assert!((t.f - t.d_of).abs() < 1e-6);
     }
+
+    #[test]
+    fn the_revisit_term_counts_every_earlier_position_within_r_d_but_never_at_the_goal() {
+        // A wall ahead so that alpha = 1; three earlier positions, two within r_d = 2 of the
+        // probe point (-1, 0), one farther.
+        let k = 72;
+        let ranges: Vec<f32> = (0..k).map(|i| if i == 0 { 5.0 } else { 10.0 }).collect();
+        let scan = ring_scan(ranges);
+        let u_o = scan.obstacle_points(9.0);
+        assert!(!u_o.is_empty());
+        let params = PlannerParams {
+            search_radius: 2.0,
+            revisit_penalty: 7.0,
+            ..Default::default()
+        };
+        let earlier = [
+            Vec2::new(-1.5, 0.0),
+            Vec2::new(-1.0, 1.5),
+            Vec2::new(-4.0, 0.0),
+        ];
+        let goal = Vec2::new(-1.2, 0.1);
+        let e = Evaluator::new(
+            &scan,
+            &u_o,
+            goal,
+            &earlier,
+            &params,
+            &RobotParams::default(),
+            2.0,
+        );
+        let t = e.evaluate(Vec2::new(-1.0, 0.0));
+        assert_eq!(t.visits, 2);
+        assert!(t.revisited);
+        assert_eq!(t.revisit, 7.0 * 2.0, "alpha C = 1 * T * visits");
+        assert!((t.f - (t.d_of + 1.0 / t.d_o + 14.0)).abs() < 1e-4);
+        // Not revisited: C = 1.
+        let fresh = e.evaluate(Vec2::new(1.0, 1.0));
+        assert_eq!((fresh.visits, fresh.revisit), (0, 1.0));
+        // The goal, though within r_d of two earlier positions, is never a revisit.
+        let g = e.evaluate(goal);
+        assert_eq!((g.visits, g.revisited, g.revisit), (0, false, 1.0));
+    }
 }

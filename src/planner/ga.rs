@@ -110,3 +110,162 @@ pub fn choose(
         },
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensing::Scan;
+    use crate::world::RobotParams;
+
+    /// Runs the GA at the origin of an open scan with a wall ahead, goal far away.
+    fn run_with(
+        crossover: f32,
+        mutation: f32,
+        j: u32,
+        h: u32,
+    ) -> (Vec<Candidate>, Option<usize>, GaTrace, usize) {
+        let k = 360;
+        let ranges = (0..k)
+            .map(|i| if !(20..340).contains(&i) { 3.0 } else { 10.0 })
+            .collect();
+        let scan = Scan {
+            origin: Vec2::ZERO,
+            theta0: 0.0,
+            gamma: std::f32::consts::TAU / k as f32,
+            max_range: 10.0,
+            ranges,
+        };
+        let params = PlannerParams {
+            ga_population: j,
+            ga_generations: h,
+            ga_crossover_rate: crossover,
+            ga_mutation_rate: mutation,
+            ..Default::default()
+        };
+        let u_o = scan.obstacle_points(params.virtual_radius());
+        let e = Evaluator::new(
+            &scan,
+            &u_o,
+            Vec2::new(0.0, 30.0),
+            &[],
+            &params,
+            &RobotParams {
+                radius: 0.5,
+                ..Default::default()
+            },
+            2.0,
+        );
+        let (c, i, t) = choose(&e, &params, 2);
+        // Most of the disk is safe, so every comparison below compares finite F.
+        let finite = c.iter().filter(|c| c.terms.f.is_finite()).count();
+        assert!(finite * 10 > c.len() * 9, "{finite} of {} finite", c.len());
+        (c, i, t, params.ga_population as usize)
+    }
+
+    fn run(crossover: f32, mutation: f32) -> (Vec<Candidate>, Option<usize>, GaTrace, usize) {
+        run_with(crossover, mutation, 8, 12)
+    }
+
+    /// Whether `p` lies on the segment between two of `parents` (within rounding).
+    fn between(p: Vec2, parents: &[Vec2]) -> bool {
+        parents.iter().any(|&a| {
+            parents.iter().any(|&b| {
+                let ab = b - a;
+                let t = if ab.length_squared() > 0.0 {
+                    ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (a + ab * t - p).length() < 1e-4
+            })
+        })
+    }
+
+    #[test]
+    fn the_elite_survives_and_the_best_f_never_gets_worse() {
+        let (evaluated, chosen, trace, j) = run(0.8, 0.1);
+        assert_eq!(trace.generations.len(), 13);
+        assert_eq!(
+            evaluated.len(),
+            j + 12 * (j - 1),
+            "the elite is not evaluated again"
+        );
+        let cost = |i: u32| evaluated[i as usize].terms.f;
+        for g in 1..trace.generations.len() {
+            let previous = &trace.generations[g - 1];
+            let best = previous
+                .iter()
+                .copied()
+                .min_by(|a, b| cost(*a).total_cmp(&cost(*b)));
+            assert_eq!(
+                Some(trace.generations[g][0]),
+                best,
+                "generation {g} starts with the elite"
+            );
+            assert!(trace.best_f[g] <= trace.best_f[g - 1]);
+        }
+        assert_eq!(chosen, super::super::dpna::best_index(&evaluated));
+    }
+
+    #[test]
+    fn selection_alone_copies_parents_and_crossover_blends_them() {
+        let points = |evaluated: &[Candidate], generation: &[u32]| -> Vec<Vec2> {
+            generation
+                .iter()
+                .map(|&i| evaluated[i as usize].point)
+                .collect()
+        };
+        // No crossover, no mutation: every child is a copy of a tournament winner.
+        let (evaluated, _, trace, _) = run(0.0, 0.0);
+        for g in 1..trace.generations.len() {
+            let parents = points(&evaluated, &trace.generations[g - 1]);
+            for child in points(&evaluated, &trace.generations[g]) {
+                assert!(
+                    parents.contains(&child),
+                    "generation {g}: {child} is no parent"
+                );
+            }
+        }
+        // Crossover always, no mutation: children lie between two parents, and not all are
+        // copies.
+        let (evaluated, _, trace, _) = run(1.0, 0.0);
+        let mut blended = 0;
+        for g in 1..trace.generations.len() {
+            let parents = points(&evaluated, &trace.generations[g - 1]);
+            for child in points(&evaluated, &trace.generations[g]) {
+                assert!(between(child, &parents), "generation {g}: {child}");
+                blended += !parents.contains(&child) as usize;
+            }
+        }
+        assert!(blended > 20, "{blended} children blended");
+        // Mutation always: children leave the segments between their parents.
+        let (evaluated, _, trace, _) = run(0.0, 1.0);
+        let mut moved = 0;
+        for g in 1..trace.generations.len() {
+            let parents = points(&evaluated, &trace.generations[g - 1]);
+            for child in points(&evaluated, &trace.generations[g])[1..].iter() {
+                moved += !between(*child, &parents) as usize;
+                assert!(child.length() <= 2.0 + 1e-4, "mutants stay in the r_d disk");
+            }
+        }
+        assert!(moved > 60, "{moved} of 84 children mutated");
+    }
+
+    #[test]
+    fn tournament_selection_favours_the_better_individual() {
+        // Selection alone (no crossover or mutation) over 6 generations of 40: the population
+        // fills with copies of good individuals, so its mean F falls well below the initial one.
+        let (evaluated, _, trace, _) = run_with(0.0, 0.0, 40, 6);
+        let mean_f = |g: &[u32]| {
+            let f: Vec<f32> = g.iter().map(|&i| evaluated[i as usize].terms.f).collect();
+            assert!(f.iter().all(|f| f.is_finite()));
+            f.iter().sum::<f32>() / f.len() as f32
+        };
+        let (first, last) = (mean_f(&trace.generations[0]), mean_f(&trace.generations[6]));
+        let best = trace.best_f[6];
+        assert!(
+            last - best < 0.25 * (first - best),
+            "mean F {first} -> {last}, best {best}"
+        );
+    }
+}

@@ -239,3 +239,176 @@ pub fn plan(
         scan: input.scan,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scan at the origin that sees `range` in every direction except a wall `wall` ahead
+    /// (rays within 20 degrees of +x), K = 360 (the body check's corner allowance 2 r gamma
+    /// is then small: 0.1 at the wall).
+    fn scan(range: f32, wall: Option<f32>) -> Scan {
+        let k = 360;
+        let ranges = (0..k)
+            .map(|i| {
+                let a = (i as f32).to_radians();
+                match wall {
+                    Some(w) if a.cos() > 20.0f32.to_radians().cos() => w / a.cos(),
+                    _ => range,
+                }
+            })
+            .collect();
+        Scan {
+            origin: Vec2::ZERO,
+            theta0: 0.0,
+            gamma: std::f32::consts::TAU / k as f32,
+            max_range: 10.0,
+            ranges,
+        }
+    }
+
+    fn plan_with(
+        scan: Scan,
+        goal: Vec2,
+        earlier: &[Vec2],
+        params: &PlannerParams,
+        kind: PlannerKind,
+    ) -> Displacement {
+        let robot = RobotParams {
+            radius: 0.5,
+            ..Default::default()
+        };
+        let input = PlanInput {
+            index: 3,
+            time: 0.0,
+            heading: 0.0,
+            goal,
+            goal_index: 0,
+            earlier_positions: earlier,
+            scan,
+        };
+        plan(kind, input, params, &robot)
+    }
+
+    fn params(r_d: f32, n: u32, escape_growth: u32) -> PlannerParams {
+        PlannerParams {
+            search_radius: r_d,
+            candidates: n,
+            escape_growth,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_goal_in_reach_wins_even_where_another_point_has_a_smaller_f() {
+        // The goal sits 0.8 in front of a wall at 3: its repulsion is 1/0.8 = 1.25, and points
+        // a little back from it have a smaller F (at (1.9, 0): 0.3 + 1/1.1 = 1.21), since the
+        // repulsion falls faster than d_of grows while d_O < 1.
+        let goal = Vec2::new(2.2, 0.0);
+        for kind in [PlannerKind::Dpna, PlannerKind::DpnaGa] {
+            let d = plan_with(scan(10.0, Some(3.0)), goal, &[], &params(2.5, 500, 3), kind);
+            let chosen = d.chosen.expect("the goal is safe");
+            assert_eq!(d.candidates[chosen].point, goal, "{kind:?}");
+            let best = dpna::best_index(&d.candidates).unwrap();
+            assert!(
+                d.candidates[best].terms.f < d.candidates[chosen].terms.f,
+                "{kind:?}: the goal must not be the argmin here, or this test shows nothing"
+            );
+        }
+    }
+
+    #[test]
+    fn without_the_goal_in_reach_the_argmin_of_f_wins() {
+        let goal = Vec2::new(20.0, 5.0);
+        for kind in [PlannerKind::Dpna, PlannerKind::DpnaGa] {
+            let d = plan_with(scan(10.0, Some(3.0)), goal, &[], &params(2.0, 500, 3), kind);
+            let chosen = d.chosen.unwrap();
+            let f = d.candidates[chosen].terms.f;
+            assert!(d.candidates.iter().all(|c| c.terms.f >= f), "{kind:?}");
+            assert_eq!(d.escape_steps, 0);
+        }
+    }
+
+    #[test]
+    fn the_escape_rule_grows_r_d_and_n_by_half_until_a_point_is_new() {
+        // One earlier position at the robot: every point within r_d = 2 of it is a revisit
+        // (the revisit radius is the file's r_d, 2). Growing once to r_d = 3 finds new ground.
+        let goal = Vec2::new(100.0, 0.0);
+        let here = [Vec2::ZERO];
+        let d = plan_with(
+            scan(10.0, None),
+            goal,
+            &here,
+            &params(2.0, 400, 3),
+            PlannerKind::Dpna,
+        );
+        assert_eq!(d.escape_steps, 1);
+        assert_eq!(d.search_radius, 3.0);
+        assert_eq!(d.candidates.len(), 600, "N x 1.5");
+        let chosen = d.chosen_candidate().unwrap();
+        assert!(!chosen.terms.revisited);
+        assert!(chosen.point.length() > 2.0);
+        // Switched off, the same displacement keeps r_d and picks a revisit.
+        let off = plan_with(
+            scan(10.0, None),
+            goal,
+            &here,
+            &params(2.0, 400, 0),
+            PlannerKind::Dpna,
+        );
+        assert_eq!((off.escape_steps, off.search_radius), (0, 2.0));
+        assert_eq!(off.candidates.len(), 400);
+        assert!(off.chosen_candidate().unwrap().terms.revisited);
+    }
+
+    #[test]
+    fn the_escape_rule_stops_at_its_limit_and_at_r_pv() {
+        // Earlier positions fill the disk of radius 8 around the robot: every point within
+        // r_pv = 9 is a revisit.
+        let mut earlier = Vec::new();
+        for i in -8..=8 {
+            for j in -8..=8 {
+                let p = Vec2::new(i as f32, j as f32);
+                if p.length() <= 8.0 {
+                    earlier.push(p);
+                }
+            }
+        }
+        let goal = Vec2::new(100.0, 0.0);
+        // Two steps allowed: 2 -> 3 -> 4.5, N 400 -> 600 -> 900, and still a revisit.
+        let d = plan_with(
+            scan(10.0, None),
+            goal,
+            &earlier,
+            &params(2.0, 400, 2),
+            PlannerKind::Dpna,
+        );
+        assert_eq!((d.escape_steps, d.search_radius), (2, 4.5));
+        assert_eq!(d.candidates.len(), 900);
+        assert!(d.chosen_candidate().unwrap().terms.revisited);
+        // Ten allowed: r_d stops growing at r_pv = 9 (2, 3, 4.5, 6.75, 9).
+        let d = plan_with(
+            scan(10.0, None),
+            goal,
+            &earlier,
+            &params(2.0, 400, 10),
+            PlannerKind::Dpna,
+        );
+        assert_eq!((d.escape_steps, d.search_radius), (4, 9.0));
+        assert_eq!(d.candidates.len(), 400 * 3 / 2 * 3 / 2 * 3 / 2 * 3 / 2);
+    }
+
+    #[test]
+    fn nothing_safe_means_no_objective() {
+        // Walls at 0.4 all around a robot of radius 0.5: no segment keeps the body clear.
+        let d = plan_with(
+            scan(0.4, None),
+            Vec2::new(5.0, 0.0),
+            &[],
+            &params(2.0, 300, 3),
+            PlannerKind::Dpna,
+        );
+        assert_eq!(d.chosen, None);
+        assert!(d.candidates.iter().all(|c| c.terms.f.is_infinite()));
+    }
+}
