@@ -164,6 +164,40 @@ fn a_100000_gon_is_checked_and_one_more_vertex_is_refused() {
 }
 
 #[test]
+fn too_many_obstacles_or_movers_are_refused() {
+    let discs = |n: usize, table: &str, extra: &str| {
+        let mut s = String::from(
+            "name = \"many\"\nstart = { position = [-10.0, -10.0] }\ngoal = [-20.0, -10.0]\n",
+        );
+        for i in 0..n {
+            s.push_str(&format!(
+                "[[{table}]]\ncircle = {{ center = [{}.0, {}.0], radius = 0.1 }}\n{extra}",
+                i % 1000,
+                i / 1000
+            ));
+        }
+        s
+    };
+    let e = parse_world(&discs(100_001, "obstacles", ""), "many.toml").unwrap_err();
+    assert!(
+        e.message
+            .contains("too many obstacles: 100001 (at most 100000)"),
+        "{e}"
+    );
+    let moving = discs(
+        1_001,
+        "moving_obstacles",
+        "path = [[0.0, 0.0], [1.0, 0.0]]\nspeed = 1.0\n",
+    );
+    let e = parse_world(&moving, "many.toml").unwrap_err();
+    assert!(
+        e.message
+            .contains("too many moving obstacles: 1001 (at most 1000)"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_20_mb_file_and_dev_zero_are_refused_unread() {
     let dir = scratch("big-file");
     let path = dir.join("big.toml");

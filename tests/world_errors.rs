@@ -374,3 +374,156 @@ fn zero_wheel_speed() {
         "robot max_wheel_speed must be a finite number > 0",
     );
 }
+
+#[test]
+fn too_many_rays() {
+    check(
+        "too_many_rays",
+        Some(7),
+        "planner sensors*rotations = K must be between 3 and 36000, got 72000",
+    );
+}
+
+#[test]
+fn too_few_rays() {
+    check(
+        "too_few_rays",
+        Some(7),
+        "planner sensors*rotations = K must be between 3 and 36000, got 2",
+    );
+}
+
+#[test]
+fn zero_max_range() {
+    check(
+        "zero_max_range",
+        Some(6),
+        "planner max_range (must be a finite number > 0), got 0",
+    );
+}
+
+#[test]
+fn negative_tolerance() {
+    check(
+        "negative_tolerance",
+        Some(6),
+        "planner tolerance (must be a finite number > 0), got -0.1",
+    );
+}
+
+#[test]
+fn zero_revisit_penalty() {
+    check(
+        "zero_revisit_penalty",
+        Some(6),
+        "planner revisit_penalty (must be a finite number > 0), got 0",
+    );
+}
+
+#[test]
+fn negative_safety_margin() {
+    check(
+        "negative_safety_margin",
+        Some(6),
+        "planner safety_margin must be a finite number >= 0, got -1",
+    );
+}
+
+#[test]
+fn nan_moving_safety() {
+    check(
+        "nan_moving_safety",
+        Some(6),
+        "planner moving_safety must be a finite number >= 0, got NaN",
+    );
+}
+
+#[test]
+fn escape_growth_too_big() {
+    check(
+        "escape_growth_too_big",
+        Some(6),
+        "planner escape_growth must be between 0 and 10, got 11",
+    );
+}
+
+#[test]
+fn ga_population_one() {
+    check(
+        "ga_population_one",
+        Some(6),
+        "planner ga_population J must be between 2 and 10000, got 1",
+    );
+}
+
+#[test]
+fn ga_zero_generations() {
+    check(
+        "ga_zero_generations",
+        Some(6),
+        "planner ga_generations H must be between 1 and 100000, got 0",
+    );
+}
+
+#[test]
+fn ga_crossover_above_one() {
+    check(
+        "ga_crossover_above_one",
+        Some(6),
+        "planner ga_crossover_rate must lie in [0, 1], got 1.5",
+    );
+}
+
+#[test]
+fn ga_negative_mutation() {
+    check(
+        "ga_negative_mutation",
+        Some(6),
+        "planner ga_mutation_rate must lie in [0, 1], got -0.1",
+    );
+}
+
+#[test]
+fn dt_too_long() {
+    check(
+        "dt_too_long",
+        Some(6),
+        "controller dt must be at most 1 s, got 2",
+    );
+}
+
+#[test]
+fn zero_area_polygon() {
+    check(
+        "zero_area_polygon",
+        Some(5),
+        "obstacle #1 polygon has zero area (its points lie on one line)",
+    );
+}
+
+#[test]
+fn moving_without_path() {
+    check(
+        "moving_without_path",
+        Some(7),
+        "moving obstacle #1 needs a `path` with at least one point",
+    );
+}
+
+#[test]
+fn start_in_moving_obstacle() {
+    check(
+        "start_in_moving_obstacle",
+        Some(2),
+        "start [1, 1] overlaps moving obstacle #1 at t = 0 (robot radius 2.75 counted)",
+    );
+}
+
+#[test]
+fn goal_where_mover_parks() {
+    check(
+        "goal_where_mover_parks",
+        Some(3),
+        "goal [20, 20] is inside or touching moving obstacle #1, which comes to rest there",
+    );
+}

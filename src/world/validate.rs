@@ -94,6 +94,12 @@ fn shape_of(
         .iter()
         .map(|p| point(p, &format!("{what} polygon point"), loc, span))
         .collect::<Result<Vec<_>, _>>()?;
+    if v[1] != v[0] && v.iter().all(|p| (v[1] - v[0]).perp_dot(*p - v[0]) == 0.0) {
+        return Err(loc.at(
+            span.clone(),
+            format!("{what} polygon has zero area (its points lie on one line)"),
+        ));
+    }
     if polygon_self_intersects(&v) {
         return Err(loc.at(
             span.clone(),
