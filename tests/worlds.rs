@@ -97,25 +97,30 @@ fn dpna_reaches_every_world_without_collision() {
     reaches_without_collision(PlannerKind::Dpna, None);
 }
 
-/// The sliding mode controller does not chatter in any shipped world: the wheel speeds keep
-/// their sign within a displacement (they flip at its ends: stops and turns in place), and
-/// the tracking error stays small. Before the controller read s2 as atan(v_r y_e / kappa),
-/// with its own angle boundary layer, S2a flipped V_R in 1209 of 2221 steps.
+/// Wheel-speed sign changes of V_R in each displacement of `run`, the largest.
+fn most_flips_in_one_displacement(run: &dpna::sim::Run) -> usize {
+    let mut flips = vec![0usize; run.displacements.len() + 1];
+    for p in run.trajectory.windows(2) {
+        if p[0].control.v_right.signum() != p[1].control.v_right.signum() {
+            flips[p[1].displacement as usize] += 1;
+        }
+    }
+    flips.into_iter().max().unwrap_or(0)
+}
+
+/// The sliding mode controller does not chatter in any shipped world: V_R changes sign at most
+/// 4 times in any one displacement (at its ends: the stop, the turn in place), and the
+/// tracking error stays small. Before the controller read s2 as atan(v_r y_e / kappa), with
+/// its own angle boundary layer, S2a flipped V_R in 1209 of 2221 steps.
 #[test]
 fn the_controller_does_not_chatter_in_any_world() {
     for (path, w) in worlds() {
         let run = simulate(&w, PlannerKind::Dpna);
         let t = &run.trajectory;
-        let flips = t
-            .windows(2)
-            .filter(|p| p[0].control.v_right.signum() != p[1].control.v_right.signum())
-            .count();
-        let per_displacement = flips as f64 / run.displacements.len().max(1) as f64;
+        let most = most_flips_in_one_displacement(&run);
         assert!(
-            per_displacement <= 6.0,
-            "{path}: V_R changes sign {flips} times in {} steps ({} displacements)",
-            t.len(),
-            run.displacements.len()
+            most <= 4,
+            "{path}: V_R changes sign {most} times in one displacement"
         );
         assert!(
             w.controller.loop_warnings().is_empty(),
@@ -125,6 +130,33 @@ fn the_controller_does_not_chatter_in_any_world() {
         let rms_alpha =
             (t.iter().map(|s| s.control.error.alpha.powi(2)).sum::<f64>() / t.len() as f64).sqrt();
         assert!(rms_alpha < 0.02, "{path}: rms alpha_e {rms_alpha} rad");
+    }
+}
+
+/// The same for the BARN worlds (in metres, with the Jackal), when the shared
+/// benchmarks are beside the repository (as in CI): all 50.
+#[test]
+fn the_controller_does_not_chatter_in_barn_worlds() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/benchmarks/barn");
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        eprintln!("skipped: no {dir}");
+        return;
+    };
+    let mut paths: Vec<_> = entries
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    assert_eq!(paths.len(), 50);
+    for path in &paths {
+        let w = load_world(path).unwrap();
+        let run = simulate(&w, PlannerKind::Dpna);
+        let most = most_flips_in_one_displacement(&run);
+        assert!(
+            most <= 4,
+            "{}: {most} flips in one displacement",
+            path.display()
+        );
     }
 }
 
