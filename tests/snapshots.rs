@@ -13,10 +13,27 @@ use std::path::PathBuf;
 const W: u32 = 640;
 const H: u32 = 360;
 
-/// Channel difference above which a pixel counts as changed, and the share of changed pixels
-/// allowed (covers rounding differences between Mesa builds, not a changed picture).
-const PIXEL_TOLERANCE: u8 = 24;
-const MAX_CHANGED: f64 = 0.001;
+/// What counts as the same picture. Measured on this project's machines (lavapipe, Mesa 22.3,
+/// two runs and two renderers): frames are identical bit for bit; against references rendered
+/// on an earlier build of the same stack, at most 2/255 in any channel on about 350 pixels
+/// (anti-aliased edges). So a channel may differ by up to `NOISE` anywhere, and at most
+/// `MAX_CHANGED` pixels may differ by more: the objective's star (about 150 pixels), a marker
+/// or one digit of the header (about 40) is more than that.
+const NOISE: u8 = 3;
+const MAX_CHANGED: usize = 20;
+
+/// Pixels of `a` and `b` whose largest channel difference exceeds `NOISE`.
+fn changed_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> Vec<(u32, u32)> {
+    a.enumerate_pixels()
+        .zip(b.pixels())
+        .filter(|((_, _, p), q)| {
+            p.0.iter()
+                .zip(q.0.iter())
+                .any(|(x, y)| x.abs_diff(*y) > NOISE)
+        })
+        .map(|((x, y, _), _)| (x, y))
+        .collect()
+}
 
 fn run(name: &str) -> dpna::sim::Run {
     let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
@@ -28,62 +45,41 @@ fn check(name: &str, img: &image::RgbaImage) {
     let reference = dir.join(format!("{name}.png"));
     let update = std::env::var_os("UPDATE_SNAPSHOTS").is_some_and(|v| v != "0");
     let old = image::open(&reference).ok().map(|i| i.to_rgba8());
-    let changed = old.as_ref().map(|o| {
-        if o.dimensions() != img.dimensions() {
-            return usize::MAX;
-        }
-        o.pixels()
-            .zip(img.pixels())
-            .filter(|(a, b)| {
-                a.0.iter()
-                    .zip(b.0.iter())
-                    .any(|(x, y)| x.abs_diff(*y) > PIXEL_TOLERANCE)
-            })
-            .count()
-    });
-    let limit = (MAX_CHANGED * (W * H) as f64) as usize;
-    match changed {
-        Some(n) if n <= limit => {}
-        _ if update => {
+    if update {
+        if old.as_ref() != Some(img) {
             img.save(&reference).unwrap();
             eprintln!("updated {}", reference.display());
         }
-        None => {
-            let new = dir.join(format!("{name}.new.png"));
-            img.save(&new).unwrap();
-            panic!(
-                "no reference {}; wrote {} (run with UPDATE_SNAPSHOTS=1 to accept)",
-                reference.display(),
-                new.display()
-            );
-        }
-        Some(n) => {
-            let new = dir.join(format!("{name}.new.png"));
-            img.save(&new).unwrap();
-            let old = old.unwrap();
-            if old.dimensions() == img.dimensions() {
-                let diff = image::RgbaImage::from_fn(W, H, |x, y| {
-                    let (a, b) = (old.get_pixel(x, y), img.get_pixel(x, y));
-                    let d =
-                        a.0.iter()
-                            .zip(b.0.iter())
-                            .map(|(p, q)| p.abs_diff(*q))
-                            .max()
-                            .unwrap();
-                    if d > PIXEL_TOLERANCE {
-                        image::Rgba([255, 0, 0, 255])
-                    } else {
-                        image::Rgba([a.0[0] / 3 + 170, a.0[1] / 3 + 170, a.0[2] / 3 + 170, 255])
-                    }
-                });
-                diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
-            }
-            panic!(
-                "{name}: {n} pixels differ from {} (limit {limit}); see {name}.new.png and {name}.diff.png, or UPDATE_SNAPSHOTS=1",
-                reference.display()
-            );
-        }
+        return;
     }
+    let new = dir.join(format!("{name}.new.png"));
+    let Some(old) = old else {
+        img.save(&new).unwrap();
+        panic!(
+            "no reference {}; wrote {} (run with UPDATE_SNAPSHOTS=1 to accept)",
+            reference.display(),
+            new.display()
+        );
+    };
+    assert_eq!(old.dimensions(), img.dimensions(), "{name}: size changed");
+    let changed = changed_pixels(&old, img);
+    if changed.len() <= MAX_CHANGED {
+        return;
+    }
+    img.save(&new).unwrap();
+    let mut diff = image::RgbaImage::from_fn(W, H, |x, y| {
+        let a = old.get_pixel(x, y);
+        image::Rgba([a.0[0] / 3 + 170, a.0[1] / 3 + 170, a.0[2] / 3 + 170, 255])
+    });
+    for &(x, y) in &changed {
+        diff.put_pixel(x, y, image::Rgba([255, 0, 0, 255]));
+    }
+    diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
+    panic!(
+        "{name}: {} pixels differ by more than {NOISE}/255 from {} (limit {MAX_CHANGED}); see {name}.new.png and {name}.diff.png, or UPDATE_SNAPSHOTS=1",
+        changed.len(),
+        reference.display()
+    );
 }
 
 fn render(
@@ -142,14 +138,36 @@ fn headless_frames_match_their_snapshots() {
     );
 }
 
+/// Two renderers draw the same frame bit for bit, and the DP layer's blue is where the DP
+/// is: many pixels of it with the layer on, none without.
 #[test]
-fn rendering_is_deterministic() {
-    let mut h = HeadlessRenderer::new_cpu().expect("adapter");
+fn rendering_is_deterministic_across_renderers_and_draws_the_dp_in_blue() {
     let s1 = run("s1");
-    let a = render(&mut h, &s1, Frame::Displacement(3), Layers::all());
-    let b = render(&mut h, &s1, Frame::Displacement(3), Layers::all());
-    assert_eq!(a.as_raw(), b.as_raw());
-    // And the frame is not blank: many colours, the DP's blue among them.
-    let distinct: std::collections::HashSet<[u8; 4]> = a.pixels().map(|p| p.0).collect();
-    assert!(distinct.len() > 100, "{} colours", distinct.len());
+    let mut h1 = HeadlessRenderer::new_cpu().expect("adapter");
+    let a = render(&mut h1, &s1, Frame::Displacement(3), Layers::all());
+    let again = render(&mut h1, &s1, Frame::Displacement(3), Layers::all());
+    let mut h2 = HeadlessRenderer::new_cpu().expect("adapter");
+    let b = render(&mut h2, &s1, Frame::Displacement(3), Layers::all());
+    assert_eq!(a.as_raw(), again.as_raw(), "one renderer, twice");
+    assert_eq!(a.as_raw(), b.as_raw(), "two renderers");
+    // DP_BLUE = (0.12, 0.47, 0.71): a thin anti-aliased dash, so its pixels are that blue
+    // blended with the background: blue well above red, above green.
+    let blue = |img: &image::RgbaImage| {
+        img.pixels()
+            .filter(|p| {
+                let [r, g, b, _] = p.0.map(i32::from);
+                b - r > 40 && b > g
+            })
+            .count()
+    };
+    let only_dp = Layers::NONE.with(Layer::Dp);
+    let with = blue(&render(&mut h1, &s1, Frame::Displacement(3), only_dp));
+    let without = blue(&render(
+        &mut h1,
+        &s1,
+        Frame::Displacement(3),
+        Layers::NONE.with(Layer::Obstacles),
+    ));
+    assert!(with > 300, "{with} DP-blue pixels with the DP layer");
+    assert_eq!(without, 0, "DP-blue pixels without it");
 }
