@@ -183,8 +183,10 @@ fn snapshot_plots_panel_s1() {
     h.snapshot("app_plots_s1");
 }
 
+/// An edit whose replan is slow is applied at once, the old run stays on screen and frames go
+/// on being drawn while the plan is made in the background; then the new run replaces it.
 #[test]
-fn a_slow_replan_never_blocks_the_frame() {
+fn a_slow_replan_runs_in_the_background_while_frames_go_on() {
     let mut a = app();
     a.replan_wait = std::time::Duration::ZERO;
     let mut h = harness(a, false);
@@ -202,6 +204,11 @@ fn a_slow_replan_never_blocks_the_frame() {
     assert!(h.state().replanning(), "the replan runs in the background");
     assert_ne!(h.state().run.world, w, "the old run is still on screen");
     h.step();
+    assert!(
+        h.state().replanning(),
+        "a frame was drawn while the replan still runs"
+    );
+    assert_ne!(h.state().run.world, w, "and it showed the old run");
     let end = std::time::Instant::now() + std::time::Duration::from_secs(300);
     while h.state().replanning() && std::time::Instant::now() < end {
         h.step();
@@ -235,9 +242,19 @@ fn export_view_png_and_run_gif_from_the_app() {
             (view.height() * ppp).round() as u32
         )
     );
-    // Not blank: the white background and dark obstacles are both there.
-    let dark = img.pixels().filter(|p| p.0[0] < 100).count();
+    // Not blank, not black: the light background fills most of it, and the dark obstacles
+    // are there.
+    let dark = img
+        .pixels()
+        .filter(|p| p.0[..3].iter().all(|c| *c < 100))
+        .count();
+    let light = img
+        .pixels()
+        .filter(|p| p.0[..3].iter().all(|c| *c > 200))
+        .count();
+    let total = (img.width() * img.height()) as usize;
     assert!(dark > 1000, "{dark} dark pixels");
+    assert!(light > total / 3, "{light} light pixels of {total}");
 
     let gif = dir.join("run.gif");
     h.state_mut().export_gif(gif.clone());

@@ -170,6 +170,9 @@ fn field_shader_matches_cpu_mirror() {
         },
     });
     let img = h.render(&dd, &cam, &[], w, hgt).unwrap();
+    // What the field is blended over.
+    let background = h.render(&DrawData::new(), &cam, &[], w, hgt).unwrap();
+    let mut hatched = 0;
     let class = |p: Vec2| {
         let v = evaluate(&params, &inputs, p);
         (v.blocked, v.revisited)
@@ -193,19 +196,36 @@ fn field_shader_matches_cpu_mirror() {
             checked += 1;
             match c {
                 (true, _) => {
-                    // Hatch or background: grey levels only.
+                    // B = inf: a faint grey hatch (grey 0.35 at up to 22 %) over the
+                    // background, nothing else: grey levels, never lighter than the
+                    // background, and on the hatch's lines darker.
                     blocked += 1;
+                    let bg = background.get_pixel(x, y).0;
                     assert!(
-                        got[0] == got[1] && got[1] == got[2],
-                        "blocked {p:?}: {got:?}"
+                        got[0] == got[1] && got[1] == got[2] && got[0] <= bg[0],
+                        "blocked {p:?}: {got:?} over {bg:?}"
                     );
+                    let darkest = (0.35 * 0.22 + bg[0] as f32 / 255.0 * 0.78) * 255.0;
+                    assert!(got[0] as f32 >= darkest - 2.0, "blocked {p:?}: {got:?}");
+                    hatched += (got[0] as u32 + 2 < bg[0] as u32) as usize;
                 }
                 (false, true) => {
+                    // C = T: the map's colour at F without the penalty (one earlier position:
+                    // T - 1 less), greyed to its luma, lightened towards 0.92 by 45 %, drawn
+                    // at 80 % over the background.
                     grey += 1;
-                    assert!(
-                        got[0].abs_diff(got[1]) <= 1 && got[1].abs_diff(got[2]) <= 1,
-                        "revisited {p:?}: {got:?}"
-                    );
+                    let t = (v.f_finite - (50.0 - 1.0) - 4.0) / 10.0;
+                    let rgb = colormap(t);
+                    let luma = 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2];
+                    let bg = background.get_pixel(x, y).0;
+                    for i in 0..3 {
+                        let grey = luma + (0.92 - luma) * 0.45;
+                        let e = (grey * 0.8 + bg[i] as f32 / 255.0 * 0.2) * 255.0;
+                        assert!(
+                            (got[i] as f32 - e).abs() <= 4.0,
+                            "revisited {p:?}: got {got:?}, expected {e} (t = {t})"
+                        );
+                    }
                 }
                 (false, false) => {
                     colored += 1;
@@ -224,6 +244,10 @@ fn field_shader_matches_cpu_mirror() {
     assert!(
         checked > 500 && colored > 100 && grey > 20 && blocked > 50,
         "{checked} {colored} {grey} {blocked}"
+    );
+    assert!(
+        hatched * 6 > blocked,
+        "{hatched} of {blocked} blocked pixels on the hatch"
     );
 }
 

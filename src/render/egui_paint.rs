@@ -655,8 +655,14 @@ mod tests {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
+        });
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size: 64 * 4 * 48,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
         });
         let view = target.create_view(&Default::default());
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -677,9 +683,53 @@ mod tests {
             });
             painter.paint(&mut pass, Some(&scene));
         }
-        queue.submit([encoder.finish()]);
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &target,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(64 * 4),
+                    rows_per_image: Some(48),
+                },
+            },
+            wgpu::Extent3d {
+                width: 64,
+                height: 48,
+                depth_or_array_layers: 1,
+            },
+        );
+        let submission = queue.submit([encoder.finish()]);
         let error = pollster::block_on(scope.pop());
         assert!(error.is_none(), "{error:?}");
+        readback
+            .slice(..)
+            .map_async(wgpu::MapMode::Read, |r| r.unwrap());
+        device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(submission),
+                timeout: None,
+            })
+            .unwrap();
+        let pixels = readback.slice(..).get_mapped_range().unwrap().to_vec();
+        let at = |x: usize, y: usize| &pixels[(y * 64 + x) * 4..(y * 64 + x) * 4 + 3];
+        // The scene fills the target from (45, 30) on (its background red, or its blue
+        // square), and nothing of it lands outside: the rest stays the cleared white.
+        for y in 0..48 {
+            for x in 0..64 {
+                let p = at(x, y);
+                if x >= 46 && y >= 31 {
+                    assert!(p == [255, 0, 0] || p == [0, 0, 255], "({x}, {y}) {p:?}");
+                } else if x < 45 || y < 30 {
+                    assert_eq!(p, [255, 255, 255], "({x}, {y}) outside the view");
+                }
+            }
+        }
     }
 
     #[test]
