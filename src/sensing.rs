@@ -353,4 +353,29 @@ mod tests {
         assert!((s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 4, 10.0).ranges[0] - 4.0).abs() < 1e-4);
         assert_eq!(s.scan(Vec2::ZERO, 0.0, 5.0, 0.0, 4, 10.0).ranges[0], 10.0);
     }
+
+    #[test]
+    fn moving_obstacle_is_also_sensed_where_it_will_be_within_the_horizon() {
+        // The disc moves up from (5, 0) at 1 unit/s. At t = 0 with a 4 s horizon, the scan
+        // also sees it at (5, 1) .. (5, 4), not beyond.
+        let w = world(
+            "[[moving_obstacles]]\ncircle = { center = [5.0, 0.0], radius = 1.0 }\n\
+             path = [[5.0, 0.0], [5.0, 10.0]]\nspeed = 1.0\n",
+        );
+        let s = SensorWorld::new(&w);
+        let now = s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 360, 10.0);
+        let ahead = s.scan(Vec2::ZERO, 0.0, 0.0, 4.0, 360, 10.0);
+        // Ray 39 (39 degrees) points at (5, 4): empty now; with the horizon it meets the
+        // swept discs (first the one at (5, 3), at 5.19).
+        assert_eq!(now.ranges[39], 10.0);
+        let at_4s = 41f32.sqrt() - 1.0;
+        assert!((4.5..=at_4s).contains(&ahead.ranges[39]), "{}", ahead.ranges[39]);
+        // Ray 0 sees where it is now in both; ray 60 points at (5, 8.7), past the horizon.
+        assert!((ahead.ranges[0] - 4.0).abs() < 1e-4);
+        assert_eq!((now.ranges[60], ahead.ranges[60]), (10.0, 10.0));
+        // Later, the prediction moves with it: at t = 4 the disc is at (5, 4) itself.
+        let later = s.scan(Vec2::ZERO, 0.0, 4.0, 0.0, 360, 10.0);
+        assert!((later.ranges[39] - at_4s).abs() < 0.1);
+        assert_eq!(later.ranges[0], 10.0);
+    }
 }
