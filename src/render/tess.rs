@@ -664,14 +664,15 @@ mod tests {
     }
 
     #[test]
-    fn ear_clipping_degenerate_input_does_not_panic() {
+    fn ear_clipping_degenerate_input_gives_valid_indices_and_no_area_from_nothing() {
         let bow = [
             Vec2::new(0.0, 0.0),
             Vec2::new(1.0, 1.0),
             Vec2::new(1.0, 0.0),
             Vec2::new(0.0, 1.0),
         ];
-        let _ = triangulate(&bow);
+        let t = triangulate(&bow);
+        assert!(t.len() <= 2 && t.iter().flatten().all(|&i| i < 4), "{t:?}");
         assert!(triangulate(&bow[..2]).is_empty());
         let line = [
             Vec2::ZERO,
@@ -679,7 +680,9 @@ mod tests {
             Vec2::new(2.0, 0.0),
             Vec2::new(3.0, 0.0),
         ];
-        let _ = triangulate(&line);
+        let t = triangulate(&line);
+        assert!(t.iter().flatten().all(|&i| i < 4), "{t:?}");
+        assert_eq!(poly_area(&line, &t), 0.0, "a line covers no area");
     }
 
     #[test]
