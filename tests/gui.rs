@@ -52,6 +52,8 @@ fn arrow_keys_step_the_displacement() {
     h.key_press(Key::ArrowLeft);
     h.run();
     assert_eq!(h.state().displacement, 2);
+    // The window title follows (DESIGN.md section 7).
+    assert_eq!(h.state().window_title(), "dpna: S1, m = 2 / 10");
 }
 
 #[test]

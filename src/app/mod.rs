@@ -278,6 +278,8 @@ pub struct DpnaApp {
     pub(crate) frame_stats: Option<stats::FrameStats>,
     pub(crate) replanner: worker::Replanner,
     pub(crate) export: Option<worker::ExportJob>,
+    /// The title last sent to the window.
+    shown_title: String,
 }
 
 impl DpnaApp {
@@ -332,6 +334,7 @@ impl DpnaApp {
             replan_wait: std::time::Duration::from_millis(12),
             replanner: worker::Replanner::default(),
             export: None,
+            shown_title: String::new(),
         };
         app.clamp_timeline();
         app
@@ -710,6 +713,23 @@ impl DpnaApp {
         if self.show_help {
             panels::help_overlay(self, &ctx);
         }
+        // The title says what is on screen once it has been drawn (DESIGN.md section 7).
+        let title = self.window_title();
+        if title != self.shown_title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.shown_title = title;
+        }
+    }
+
+    /// The window title: `dpna: <world name>, m = <i> / <M>`, the displacement on screen and
+    /// the run's number of displacements.
+    pub fn window_title(&self) -> String {
+        format!(
+            "dpna: {}, m = {} / {}",
+            self.world.name,
+            self.displacement,
+            self.run.displacement_count()
+        )
     }
 
     fn handle_keys(&mut self, ctx: &egui::Context) {
