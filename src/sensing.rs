@@ -369,7 +369,11 @@ mod tests {
         // swept discs (first the one at (5, 3), at 5.19).
         assert_eq!(now.ranges[39], 10.0);
         let at_4s = 41f32.sqrt() - 1.0;
-        assert!((4.5..=at_4s).contains(&ahead.ranges[39]), "{}", ahead.ranges[39]);
+        assert!(
+            (4.5..=at_4s).contains(&ahead.ranges[39]),
+            "{}",
+            ahead.ranges[39]
+        );
         // Ray 0 sees where it is now in both; ray 60 points at (5, 8.7), past the horizon.
         assert!((ahead.ranges[0] - 4.0).abs() < 1e-4);
         assert_eq!((now.ranges[60], ahead.ranges[60]), (10.0, 10.0));

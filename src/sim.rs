@@ -393,6 +393,10 @@ pub fn simulate(world: &World, kind: PlannerKind) -> Run {
 /// Replans `run` from its state at time `t` towards new `goals` (the paper's Fig. 9: the goal
 /// moved while the robot drives): the trace up to `t` is kept, the displacement in progress is
 /// cut there, and the simulation continues from the robot's pose at `t`.
+///
+/// `goals` is the whole goal list after the edit, leg for leg (empty: unchanged). The goals
+/// reached before `t` stay reached: the robot continues on the leg it was on (goal i of the
+/// new list, at most the last), and only that leg's earlier positions count as revisits.
 pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
     let mut world = run.world.clone();
     if !goals.is_empty() {
@@ -418,7 +422,15 @@ pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
     }
     let mut waypoints = vec![run.waypoints[0]];
     waypoints.extend(displacements.iter().filter_map(|d| d.arrival));
-    let leg_positions = displacements.iter().map(|d| d.position).collect();
+    let leg = displacements
+        .last()
+        .map_or(0, |d| d.goal_index)
+        .min(world.goals.len() - 1);
+    let leg_positions = displacements
+        .iter()
+        .filter(|d| d.goal_index == leg)
+        .map(|d| d.position)
+        .collect();
     let dt = world.controller.dt as f64;
     let step = (now.t / dt).round() as u64;
     Simulation::resume(
@@ -426,7 +438,7 @@ pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
         run.planner,
         step,
         pose,
-        0,
+        leg,
         leg_positions,
         displacements,
         waypoints,

@@ -109,6 +109,35 @@ fn world_text(
     s
 }
 
+/// The world of `text`, made valid by dropping each obstacle the validator names (one on the
+/// start or goal) rather than discarding the world, which would bias the sample towards empty
+/// worlds. None when the world is invalid for another reason.
+fn valid_world(
+    text: &str,
+    obstacles: &[Obstacle],
+    rebuild: impl Fn(&[Obstacle]) -> String,
+) -> Option<dpna::world::World> {
+    let mut kept = obstacles.to_vec();
+    let mut text = text.to_string();
+    loop {
+        match dpna::world::parse_world(&text, "random") {
+            Ok(w) => return Some(w),
+            Err(e) => {
+                let k: usize = e
+                    .message
+                    .split("obstacle #")
+                    .nth(1)?
+                    .split(|c: char| !c.is_ascii_digit())
+                    .next()?
+                    .parse()
+                    .ok()?;
+                kept.remove(k - 1);
+                text = rebuild(&kept);
+            }
+        }
+    }
+}
+
 fn check_run(world: &dpna::world::World, kind: PlannerKind) -> Result<(), TestCaseError> {
     let run = dpna::sim::simulate(world, kind);
     prop_assert!(run.displacements.len() <= world.planner.max_displacements as usize + 1);
@@ -171,22 +200,279 @@ proptest! {
                 Obstacle::Polygon(x, y, rr, n, rot, j) => Obstacle::Polygon(x * size / 60.0, y * size / 60.0, rr * r / 3.0, n, rot, j),
             })
             .collect();
+        // Start and goal clear of the walls (by 1.2 R), so that every world is valid.
+        let inside = |u: f64| 1.2 * r + u * (size - 2.4 * r);
         let text = world_text(
             size,
             bounded,
             r,
             planner,
             speed,
-            (start.0 * size, start.1 * size, start.2),
-            (goal.0 * size, goal.1 * size),
+            (inside(start.0), inside(start.1), start.2),
+            (inside(goal.0), inside(goal.1)),
             &obstacles,
         );
-        // Worlds whose start or goal overlaps an obstacle (or polygons that cross) are invalid:
-        // the loader rejects them, which the error tests cover.
-        let world = dpna::world::parse_world(&text, "random");
-        prop_assume!(world.is_ok());
-        let world = world.unwrap();
+        let world = valid_world(&text, &obstacles, |obstacles| world_text(
+            size,
+            bounded,
+            r,
+            planner,
+            speed,
+            (inside(start.0), inside(start.1), start.2),
+            (inside(goal.0), inside(goal.1)),
+            obstacles,
+        ));
+        let world = world.expect("a valid world once the obstacles on start or goal are gone");
         check_run(&world, PlannerKind::Dpna)?;
         check_run(&world, PlannerKind::DpnaGa)?;
+    }
+}
+
+/// A moving obstacle as generated: start point and direction of its path (in [0, 1] of the
+/// room), path length factor, disc radius factor, speed as a share of the reference speed,
+/// and its mode.
+type Mover = (f64, f64, f64, f64, f64, f64, usize);
+
+/// A world of the Khepera's room (40 x 30 cm) written at `scale` (0.01: metres, 1: cm, 10:
+/// mm), with static `obstacles`, `movers`, `goals` in order and controller gains `k1`, `k2`.
+fn dynamic_world_text(
+    scale: f64,
+    obstacles: &[Obstacle],
+    movers: &[Mover],
+    goals: &[(f64, f64)],
+    (k1, k2): (f64, f64),
+    seed: u64,
+) -> String {
+    let r = 2.75;
+    let inside = |u: f64, side: f64| scale * (1.3 * r + u * (side - 2.6 * r));
+    let mut s = String::new();
+    let _ = writeln!(s, "name = \"dynamic\"");
+    let _ = writeln!(
+        s,
+        "bounds = {{ min = [0.0, 0.0], max = [{}, {}] }}",
+        40.0 * scale,
+        30.0 * scale
+    );
+    let _ = writeln!(
+        s,
+        "start = {{ position = [{}, {}], heading_deg = 30.0 }}",
+        5.0 * scale,
+        5.0 * scale
+    );
+    let points: Vec<String> = goals
+        .iter()
+        .map(|g| format!("[{}, {}]", inside(g.0, 40.0), inside(g.1, 30.0)))
+        .collect();
+    let _ = writeln!(s, "goals = [{}]", points.join(", "));
+    let _ = writeln!(
+        s,
+        "[robot]\nradius = {}\nwheel_base = {}\nmax_wheel_speed = {}",
+        r * scale,
+        5.3 * scale,
+        20.0 * scale
+    );
+    let _ = writeln!(
+        s,
+        "[planner]\nmax_range = {}\nsearch_radius = {}\ntolerance = {}\nmax_displacements = 60\nseed = {seed}",
+        10.0 * scale,
+        4.0 * scale,
+        0.2 * scale
+    );
+    // k1 (a speed), phi (a length) and v_r scale with the unit, kappa with its square: the
+    // loop gains k1/phi and v_r^2/kappa stay as in cm.
+    let _ = writeln!(
+        s,
+        "[controller]\nk1 = {}\nk2 = {k2}\nboundary_layer = {}\nreference_speed = {}\nlateral_scale = {}",
+        k1 * scale,
+        0.05 * scale,
+        5.0 * scale,
+        scale * scale
+    );
+    for o in obstacles {
+        let _ = writeln!(s, "[[obstacles]]");
+        match o {
+            Obstacle::Circle(x, y, rr) => {
+                let _ = writeln!(
+                    s,
+                    "circle = {{ center = [{}, {}], radius = {} }}",
+                    x * scale,
+                    y * scale,
+                    rr * scale
+                );
+            }
+            Obstacle::Rect(x, y, w, h) => {
+                let _ = writeln!(
+                    s,
+                    "rect = {{ min = [{}, {}], max = [{}, {}] }}",
+                    x * scale,
+                    y * scale,
+                    (x + w) * scale,
+                    (y + h) * scale
+                );
+            }
+            Obstacle::Polygon(x, y, rr, n, rot, jitter) => {
+                let pts: Vec<String> = (0..*n)
+                    .map(|i| {
+                        let a = rot + i as f64 * std::f64::consts::TAU / *n as f64;
+                        let q = rr * (1.0 + 0.2 * jitter[i]);
+                        format!(
+                            "[{}, {}]",
+                            (x + q * a.cos()) * scale,
+                            (y + q * a.sin()) * scale
+                        )
+                    })
+                    .collect();
+                let _ = writeln!(s, "polygon = [{}]", pts.join(", "));
+            }
+        }
+    }
+    for &(x, y, dir, len, rr, speed, mode) in movers {
+        let (x0, y0) = (inside(x, 40.0), inside(y, 30.0));
+        let a = dir * std::f64::consts::TAU;
+        let l = scale * (5.0 + 20.0 * len);
+        let _ = writeln!(
+            s,
+            "[[moving_obstacles]]\ncircle = {{ center = [{x0}, {y0}], radius = {} }}\npath = [[{x0}, {y0}], [{}, {}]]\nspeed = {}\nmode = \"{}\"",
+            scale * rr,
+            x0 + l * a.cos(),
+            y0 + l * a.sin(),
+            speed * 5.0 * scale,
+            ["ping-pong", "loop", "once"][mode]
+        );
+    }
+    s
+}
+
+/// The world of `text`, valid: each static obstacle or moving obstacle the validator names
+/// (on the start, on a goal, parked on a goal) is dropped, and the text rebuilt.
+fn valid_dynamic_world(
+    mut obstacles: Vec<Obstacle>,
+    mut movers: Vec<Mover>,
+    build: impl Fn(&[Obstacle], &[Mover]) -> String,
+) -> dpna::world::World {
+    loop {
+        let text = build(&obstacles, &movers);
+        match dpna::world::parse_world(&text, "dynamic") {
+            Ok(w) => return w,
+            Err(e) => {
+                let named = |marker: &str| -> Option<usize> {
+                    e.message
+                        .split(marker)
+                        .nth(1)?
+                        .split(|c: char| !c.is_ascii_digit())
+                        .next()?
+                        .parse::<usize>()
+                        .ok()
+                };
+                if let Some(k) = named("moving obstacle #") {
+                    movers.remove(k - 1);
+                } else if let Some(k) = named("obstacle #") {
+                    obstacles.remove(k - 1);
+                } else {
+                    panic!("generated an invalid world: {e}\n{text}");
+                }
+            }
+        }
+    }
+}
+
+/// Clearance of the robot from the walls and static obstacles only (moving obstacles can
+/// still run into the robot: issue 12).
+fn static_clearance(run: &dpna::sim::Run) -> f64 {
+    let mut world = run.world.clone();
+    world.moving_obstacles.clear();
+    run.trajectory
+        .iter()
+        .map(|s| common::clearance(&world, s.pose.x, s.pose.y, s.t))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn check_dynamic_run(run: &dpna::sim::Run) -> Result<(), TestCaseError> {
+    let w = &run.world;
+    let budget = dpna::world::budget::RunBudget::of(w);
+    prop_assert!(run.displacements.len() <= w.planner.max_displacements as usize);
+    prop_assert!(run.trajectory.len() as u64 <= budget.samples);
+    let legs: Vec<usize> = run.displacements.iter().map(|d| d.goal_index).collect();
+    prop_assert!(
+        legs.windows(2).all(|p| p[0] <= p[1]),
+        "goals out of order: {:?}",
+        legs
+    );
+    for s in &run.trajectory {
+        prop_assert!(s.pose.x.is_finite() && s.pose.y.is_finite() && s.pose.alpha.is_finite());
+        prop_assert!(s.control.v_right.abs() <= w.robot.max_wheel_speed as f64 + 1e-6);
+    }
+    let clearance = static_clearance(run);
+    prop_assert!(
+        clearance >= -1e-4 * w.robot.radius as f64,
+        "touches a wall or static obstacle: clearance {}",
+        clearance
+    );
+    let json = serde_json::to_string(&dpna::report::plan_report(run, false)).unwrap();
+    prop_assert!(!json.contains("NaN"));
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+
+    /// Moving obstacles (ping-pong, loop and once paths up to 0.8 of the reference speed),
+    /// one to three goals, controller gains anywhere in their chatter-free range, the same
+    /// room in metres, centimetres and millimetres, and a replan towards the goals in reverse
+    /// at a random time: every run ends within its budget, visits its goals in order, stays
+    /// finite, and never touches a wall or static obstacle.
+    #[test]
+    fn dynamic_multi_goal_worlds_at_any_scale_end_in_order_and_clear_of_static_obstacles(
+        scale in prop::sample::select(vec![0.01, 1.0, 10.0]),
+        obstacles in prop::collection::vec(obstacle(40.0, 2.0), 0..10),
+        movers in prop::collection::vec(
+            (0.0..1.0f64, 0.0..1.0f64, 0.0..1.0f64, 0.0..1.0f64, 0.5..2.5f64, 0.1..0.8f64, 0usize..3),
+            1..4,
+        ),
+        goals in prop::collection::vec((0.0..1.0f64, 0.0..1.0f64), 1..4),
+        gains in (1.0..4.0f64, 1.0..4.5f64),
+        replan_at in 0.05..0.95f64,
+        seed in any::<u64>(),
+    ) {
+        let world = valid_dynamic_world(obstacles, movers, |o, m| {
+            dynamic_world_text(scale, o, m, &goals, gains, seed)
+        });
+        prop_assert!(world.controller.loop_warnings().is_empty());
+        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+        check_dynamic_run(&run)?;
+        // Mid-run, the goals reversed: the trace up to then is kept, the rest replanned.
+        let t = replan_at * run.duration();
+        let mut reversed = world.goals.clone();
+        reversed.reverse();
+        let resumed = dpna::sim::replan_from(&run, t, reversed).run();
+        let kept = run.sample_index_at(t) + 1;
+        prop_assert_eq!(&resumed.trajectory[..kept], &run.trajectory[..kept]);
+        check_dynamic_run(&resumed)?;
+    }
+
+    /// Liveness: with a corridor at least six robot radii wide from start to goal (obstacles
+    /// anywhere else), DPNA reaches the goal. A planner that gives up, or wanders, fails.
+    #[test]
+    fn with_a_wide_open_corridor_the_goal_is_reached(
+        obstacles in prop::collection::vec(obstacle(60.0, 3.0), 0..30),
+        seed in any::<u64>(),
+    ) {
+        let r = 2.75;
+        // Keep the obstacles whose every point is more than 3 R from the line y = 30.
+        let away = |y: f64, extent: f64| (y - 30.0).abs() - extent > 3.0 * r;
+        let kept: Vec<Obstacle> = obstacles
+            .into_iter()
+            .filter(|o| match o {
+                Obstacle::Circle(_, y, rr) => away(*y, *rr),
+                Obstacle::Rect(_, y, _, h) => away(*y, 0.0) && away(y + h, 0.0) && (y - 30.0).signum() == (y + h - 30.0).signum(),
+                Obstacle::Polygon(_, y, rr, ..) => away(*y, 1.2 * rr),
+            })
+            .collect();
+        let planner = (8, 45, 10.0 / r, 0.44, 0.1, 500, 0.2 / r, seed, false);
+        let text = world_text(60.0, true, r, planner, 20.0, (6.0, 30.0, 0.0), (54.0, 30.0), &kept);
+        let world = dpna::world::parse_world(&text, "corridor").expect("valid by construction");
+        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+        prop_assert_eq!(run.status, dpna::sim::RunStatus::Reached, "{} obstacles", kept.len());
+        prop_assert!(common::run_min_clearance(&run) >= 0.0);
     }
 }

@@ -239,6 +239,41 @@ fn goals_are_visited_in_order() {
     assert!(common::run_min_clearance(&run) >= 0.0);
 }
 
+/// Moving the last goal while the robot is on its way there (the app's goal drag during
+/// playback) keeps the goals already reached: the robot does not go back to goal 1.
+#[test]
+fn moving_a_goal_mid_run_keeps_the_goals_already_reached() {
+    let mut w = load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml")).unwrap();
+    let (first, second) = (glam::Vec2::new(35.0, 5.0), glam::Vec2::new(30.0, 25.0));
+    w.goals = vec![first, second];
+    let run = simulate(&w, PlannerKind::Dpna);
+    // Two displacements into the second leg: away from the first goal.
+    let on_second = run
+        .displacements
+        .iter()
+        .filter(|d| d.goal_index == 1)
+        .nth(2)
+        .unwrap();
+    assert!((on_second.position - first).length() > 2.0);
+    let t = on_second.time + 0.5;
+    let moved = glam::Vec2::new(28.0, 22.0);
+    let resumed = dpna::sim::replan_from(&run, t, vec![first, moved]).run();
+    assert_eq!(resumed.status, RunStatus::Reached);
+    let later: Vec<_> = resumed
+        .displacements
+        .iter()
+        .filter(|d| d.time >= t)
+        .collect();
+    assert!(!later.is_empty());
+    assert!(
+        later.iter().all(|d| d.goal_index == 1 && d.goal == moved),
+        "after the edit every displacement heads for the moved second goal"
+    );
+    let end = resumed.trajectory.last().unwrap();
+    assert!(((end.pose.x - 28.0).powi(2) + (end.pose.y - 22.0).powi(2)).sqrt() <= 0.2);
+    assert!(common::run_min_clearance(&resumed) >= 0.0);
+}
+
 /// Every local objective of every shipped world, for both planners, is the goal (when it is
 /// in reach with a finite F) or else the candidate of smallest finite F (the first of equals),
 /// computed here apart from the planner's own choice.
