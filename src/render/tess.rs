@@ -633,8 +633,15 @@ mod tests {
         let t = triangulate(&l);
         assert_eq!(t.len(), 4);
         assert!((poly_area(&l, &t) - 3.0).abs() < 1e-5);
-        // Every triangle is non-degenerate and inside the polygon's box.
-        assert!(t.iter().all(|t| t.iter().all(|&i| (i as usize) < l.len())));
+        // Every triangle is non-degenerate and inside the polygon (the L's notch is not
+        // covered: its centroid test would fail for a triangle across it).
+        for tri in &t {
+            assert!(tri.iter().all(|&i| (i as usize) < l.len()));
+            let [a, b, c] = tri.map(|i| l[i as usize]);
+            assert!((b - a).perp_dot(c - a).abs() > 1e-6, "degenerate {tri:?}");
+            let centroid = (a + b + c) / 3.0;
+            assert!(crate::geom::point_in_polygon(centroid, &l), "{tri:?} outside");
+        }
     }
 
     #[test]
