@@ -640,7 +640,10 @@ mod tests {
             let [a, b, c] = tri.map(|i| l[i as usize]);
             assert!((b - a).perp_dot(c - a).abs() > 1e-6, "degenerate {tri:?}");
             let centroid = (a + b + c) / 3.0;
-            assert!(crate::geom::point_in_polygon(centroid, &l), "{tri:?} outside");
+            assert!(
+                crate::geom::point_in_polygon(centroid, &l),
+                "{tri:?} outside"
+            );
         }
     }
 
