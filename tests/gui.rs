@@ -185,6 +185,24 @@ fn snapshot_plots_panel_s1() {
     h.snapshot("app_plots_s1");
 }
 
+/// A parameter edit that would blow the run's budget (dt at the panel's minimum: 300
+/// displacements of 50 000 steps) is refused with the budget's reason; the world stays.
+#[test]
+fn an_edit_beyond_the_budget_is_refused_with_its_reason() {
+    let mut h = harness(app(), false);
+    h.run();
+    let before = h.state().world.clone();
+    let mut w = before.clone();
+    w.controller.dt = 1e-4;
+    assert!(!h.state_mut().apply_edit(w, None));
+    let error = h.state().error.clone().unwrap_or_default();
+    assert!(
+        error.contains("edit rejected") && error.contains("lower max_displacements to at most"),
+        "{error}"
+    );
+    assert_eq!(h.state().world, before);
+}
+
 /// An edit whose replan is slow is applied at once, the old run stays on screen and frames go
 /// on being drawn while the plan is made in the background; then the new run replaces it.
 #[test]
