@@ -93,13 +93,11 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
 pub fn check_outputs(opts: &ExportOptions) -> Result<(), ExportError> {
     if let Some(dir) = &opts.out_dir {
         if dir.exists() && !dir.is_dir() {
-            return Err(ExportError::Io {
-                path: dir.clone(),
-                cause: std::io::Error::new(
-                    std::io::ErrorKind::NotADirectory,
-                    "it exists and is not a directory",
-                ),
-            });
+            return Err(refused(
+                dir,
+                std::io::ErrorKind::NotADirectory,
+                "it exists and is not a directory",
+            ));
         }
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
         let first = frame_path(dir, 0);
@@ -115,15 +113,21 @@ pub fn check_outputs(opts: &ExportOptions) -> Result<(), ExportError> {
 /// takes a new file. Leaves nothing behind.
 pub fn check_file_output(path: &Path) -> Result<(), ExportError> {
     if path.is_dir() {
-        return Err(ExportError::Io {
-            path: path.to_path_buf(),
-            cause: std::io::Error::new(
-                std::io::ErrorKind::IsADirectory,
-                "it is a directory, not a file name",
-            ),
-        });
+        return Err(refused(
+            path,
+            std::io::ErrorKind::IsADirectory,
+            "it is a directory, not a file name",
+        ));
     }
     crate::atomic_file::check_writable(path).map_err(io_err(path))
+}
+
+/// The error for an output `path` refused before any work, with `why`.
+fn refused(path: &Path, kind: std::io::ErrorKind, why: &str) -> ExportError {
+    ExportError::Io {
+        path: path.to_path_buf(),
+        cause: std::io::Error::new(kind, why),
+    }
 }
 
 /// Frame `i`'s file in `dir`: `frame_0000.png`, ...

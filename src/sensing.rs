@@ -81,6 +81,20 @@ pub struct Scan {
     pub ranges: Vec<f32>,
 }
 
+#[cfg(test)]
+impl Scan {
+    /// A test scan taken at the origin, ray 0 along +x, d_max = 10, with the given s_k.
+    pub(crate) fn around_origin(ranges: Vec<f32>) -> Self {
+        Self {
+            origin: Vec2::ZERO,
+            theta0: 0.0,
+            gamma: std::f32::consts::TAU / ranges.len() as f32,
+            max_range: 10.0,
+            ranges,
+        }
+    }
+}
+
 impl Scan {
     /// K, the number of rays.
     pub fn len(&self) -> usize {

@@ -437,11 +437,13 @@ proptest! {
         let tables = format!(
             "\n[robot]\nwheel_base = {wheel_base}\nmax_wheel_speed = {max_wheel_speed}\n\n[planner]\nsearch_radius = {search_radius}\ncandidates = {candidates}\nescape_growth = {escape_growth}\nmax_displacements = {max_displacements}\nga_population = {ga_population}\nga_generations = {ga_generations}\n\n[controller]\ndt = {dt}\nreference_speed = {reference_speed}\n"
         );
-        let Ok(w) = world(&tables) else {
-            // Refused: it names a limit (the budget), never anything else.
-            let e = world(&tables).unwrap_err();
-            prop_assert!(e.message.contains("at most"), "{}", e);
-            return Ok(());
+        let w = match world(&tables) {
+            Ok(w) => w,
+            Err(e) => {
+                // Refused: it names a limit (the budget), never anything else.
+                prop_assert!(e.message.contains("at most"), "{}", e);
+                return Ok(());
+            }
         };
         let b = RunBudget::of(&w);
         let kind = if ga { PlannerKind::DpnaGa } else { PlannerKind::Dpna };

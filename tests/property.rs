@@ -35,6 +35,59 @@ fn obstacle(size: f64, r: f64) -> impl Strategy<Value = Obstacle> {
     ]
 }
 
+/// Appends the `[[obstacles]]` tables of `obstacles`, every length multiplied by `scale`.
+fn write_obstacles(s: &mut String, obstacles: &[Obstacle], scale: f64) {
+    for o in obstacles {
+        let _ = writeln!(s, "[[obstacles]]");
+        match o {
+            Obstacle::Circle(x, y, rr) => {
+                let _ = writeln!(
+                    s,
+                    "circle = {{ center = [{}, {}], radius = {} }}",
+                    x * scale,
+                    y * scale,
+                    rr * scale
+                );
+            }
+            Obstacle::Rect(x, y, w, h) => {
+                let _ = writeln!(
+                    s,
+                    "rect = {{ min = [{}, {}], max = [{}, {}] }}",
+                    x * scale,
+                    y * scale,
+                    (x + w) * scale,
+                    (y + h) * scale
+                );
+            }
+            Obstacle::Polygon(x, y, rr, n, rot, jitter) => {
+                let pts: Vec<String> = (0..*n)
+                    .map(|i| {
+                        let a = rot + i as f64 * std::f64::consts::TAU / *n as f64;
+                        let q = rr * (1.0 + 0.2 * jitter[i]);
+                        format!(
+                            "[{}, {}]",
+                            (x + q * a.cos()) * scale,
+                            (y + q * a.sin()) * scale
+                        )
+                    })
+                    .collect();
+                let _ = writeln!(s, "polygon = [{}]", pts.join(", "));
+            }
+        }
+    }
+}
+
+/// The 1-based index that follows `marker` in a validation `message` ("obstacle #3 ...").
+fn named(message: &str, marker: &str) -> Option<usize> {
+    message
+        .split(marker)
+        .nth(1)?
+        .split(|c: char| !c.is_ascii_digit())
+        .next()?
+        .parse()
+        .ok()
+}
+
 #[allow(clippy::too_many_arguments)]
 fn world_text(
     size: f64,
@@ -80,32 +133,7 @@ fn world_text(
         0.5 * speed,
         0.02 * r
     );
-    for o in obstacles {
-        let _ = writeln!(s, "[[obstacles]]");
-        match o {
-            Obstacle::Circle(x, y, rr) => {
-                let _ = writeln!(s, "circle = {{ center = [{x}, {y}], radius = {rr} }}");
-            }
-            Obstacle::Rect(x, y, w, h) => {
-                let _ = writeln!(
-                    s,
-                    "rect = {{ min = [{x}, {y}], max = [{}, {}] }}",
-                    x + w,
-                    y + h
-                );
-            }
-            Obstacle::Polygon(x, y, rr, n, rot, jitter) => {
-                let pts: Vec<String> = (0..*n)
-                    .map(|i| {
-                        let a = rot + i as f64 * std::f64::consts::TAU / *n as f64;
-                        let q = rr * (1.0 + 0.2 * jitter[i]);
-                        format!("[{}, {}]", x + q * a.cos(), y + q * a.sin())
-                    })
-                    .collect();
-                let _ = writeln!(s, "polygon = [{}]", pts.join(", "));
-            }
-        }
-    }
+    write_obstacles(&mut s, obstacles, 1.0);
     s
 }
 
@@ -123,15 +151,7 @@ fn valid_world(
         match dpna::world::parse_world(&text, "random") {
             Ok(w) => return Some(w),
             Err(e) => {
-                let k: usize = e
-                    .message
-                    .split("obstacle #")
-                    .nth(1)?
-                    .split(|c: char| !c.is_ascii_digit())
-                    .next()?
-                    .parse()
-                    .ok()?;
-                kept.remove(k - 1);
+                kept.remove(named(&e.message, "obstacle #")? - 1);
                 text = rebuild(&kept);
             }
         }
@@ -288,44 +308,7 @@ fn dynamic_world_text(
         5.0 * scale,
         scale * scale
     );
-    for o in obstacles {
-        let _ = writeln!(s, "[[obstacles]]");
-        match o {
-            Obstacle::Circle(x, y, rr) => {
-                let _ = writeln!(
-                    s,
-                    "circle = {{ center = [{}, {}], radius = {} }}",
-                    x * scale,
-                    y * scale,
-                    rr * scale
-                );
-            }
-            Obstacle::Rect(x, y, w, h) => {
-                let _ = writeln!(
-                    s,
-                    "rect = {{ min = [{}, {}], max = [{}, {}] }}",
-                    x * scale,
-                    y * scale,
-                    (x + w) * scale,
-                    (y + h) * scale
-                );
-            }
-            Obstacle::Polygon(x, y, rr, n, rot, jitter) => {
-                let pts: Vec<String> = (0..*n)
-                    .map(|i| {
-                        let a = rot + i as f64 * std::f64::consts::TAU / *n as f64;
-                        let q = rr * (1.0 + 0.2 * jitter[i]);
-                        format!(
-                            "[{}, {}]",
-                            (x + q * a.cos()) * scale,
-                            (y + q * a.sin()) * scale
-                        )
-                    })
-                    .collect();
-                let _ = writeln!(s, "polygon = [{}]", pts.join(", "));
-            }
-        }
-    }
+    write_obstacles(&mut s, obstacles, scale);
     for &(x, y, dir, len, rr, speed, mode) in movers {
         let (x0, y0) = (inside(x, 40.0), inside(y, 30.0));
         let a = dir * std::f64::consts::TAU;
@@ -355,18 +338,9 @@ fn valid_dynamic_world(
         match dpna::world::parse_world(&text, "dynamic") {
             Ok(w) => return w,
             Err(e) => {
-                let named = |marker: &str| -> Option<usize> {
-                    e.message
-                        .split(marker)
-                        .nth(1)?
-                        .split(|c: char| !c.is_ascii_digit())
-                        .next()?
-                        .parse::<usize>()
-                        .ok()
-                };
-                if let Some(k) = named("moving obstacle #") {
+                if let Some(k) = named(&e.message, "moving obstacle #") {
                     movers.remove(k - 1);
-                } else if let Some(k) = named("obstacle #") {
+                } else if let Some(k) = named(&e.message, "obstacle #") {
                     obstacles.remove(k - 1);
                 } else {
                     panic!("generated an invalid world: {e}\n{text}");

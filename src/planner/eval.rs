@@ -365,17 +365,6 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
 mod tests {
     use super::*;
 
-    fn ring_scan(ranges: Vec<f32>) -> Scan {
-        let k = ranges.len();
-        Scan {
-            origin: Vec2::ZERO,
-            theta0: 0.0,
-            gamma: std::f32::consts::TAU / k as f32,
-            max_range: 10.0,
-            ranges,
-        }
-    }
-
     #[test]
     fn terms_add_up_and_follow_the_paper() {
         // A wall at distance 3 straight ahead (rays within +-20 degrees of +x).
@@ -390,7 +379,7 @@ mod tests {
                 }
             })
             .collect();
-        let scan = ring_scan(ranges);
+        let scan = Scan::around_origin(ranges);
         let u_o = scan.obstacle_points(9.0);
         let robot = RobotParams {
             radius: 0.5,
@@ -432,7 +421,7 @@ mod tests {
 
     #[test]
     fn no_obstacles_means_pure_attraction() {
-        let scan = ring_scan(vec![10.0; 36]);
+        let scan = Scan::around_origin(vec![10.0; 36]);
         let e = Evaluator::new(
             &scan,
             &[],
@@ -454,7 +443,7 @@ mod tests {
         // probe point (-1, 0), one farther.
         let k = 72;
         let ranges: Vec<f32> = (0..k).map(|i| if i == 0 { 5.0 } else { 10.0 }).collect();
-        let scan = ring_scan(ranges);
+        let scan = Scan::around_origin(ranges);
         let u_o = scan.obstacle_points(9.0);
         assert!(!u_o.is_empty());
         let params = PlannerParams {

@@ -124,17 +124,11 @@ mod tests {
         j: u32,
         h: u32,
     ) -> (Vec<Candidate>, Option<usize>, GaTrace, usize) {
-        let k = 360;
-        let ranges = (0..k)
-            .map(|i| if !(20..340).contains(&i) { 3.0 } else { 10.0 })
-            .collect();
-        let scan = Scan {
-            origin: Vec2::ZERO,
-            theta0: 0.0,
-            gamma: std::f32::consts::TAU / k as f32,
-            max_range: 10.0,
-            ranges,
-        };
+        let scan = Scan::around_origin(
+            (0..360)
+                .map(|i| if !(20..340).contains(&i) { 3.0 } else { 10.0 })
+                .collect(),
+        );
         let params = PlannerParams {
             ga_population: j,
             ga_generations: h,

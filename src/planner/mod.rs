@@ -248,23 +248,17 @@ mod tests {
     /// (rays within 20 degrees of +x), K = 360 (the body check's corner allowance 2 r gamma
     /// is then small: 0.1 at the wall).
     fn scan(range: f32, wall: Option<f32>) -> Scan {
-        let k = 360;
-        let ranges = (0..k)
-            .map(|i| {
-                let a = (i as f32).to_radians();
-                match wall {
-                    Some(w) if a.cos() > 20.0f32.to_radians().cos() => w / a.cos(),
-                    _ => range,
-                }
-            })
-            .collect();
-        Scan {
-            origin: Vec2::ZERO,
-            theta0: 0.0,
-            gamma: std::f32::consts::TAU / k as f32,
-            max_range: 10.0,
-            ranges,
-        }
+        Scan::around_origin(
+            (0..360)
+                .map(|i| {
+                    let a = (i as f32).to_radians();
+                    match wall {
+                        Some(w) if a.cos() > 20.0f32.to_radians().cos() => w / a.cos(),
+                        _ => range,
+                    }
+                })
+                .collect(),
+        )
     }
 
     fn plan_with(

@@ -136,7 +136,7 @@ impl RunBudget {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{message}")]
 pub struct BudgetError {
-    /// The world file's table of that key: `planner`, `controller` or `robot`.
+    /// The world file's table of that key: `planner` or `controller`.
     pub table: &'static str,
     /// The key to change.
     pub key: &'static str,

@@ -462,21 +462,9 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
                 ));
             }
             // A goal is never free where a moving obstacle stays for ever: one whose path
-            // has no length, or a `once` path's end.
-            let parked = if m.path_length() <= 0.0 {
-                Some(m.shape.clone())
-            } else if m.mode == super::MotionMode::Once {
-                Some(
-                    m.shape
-                        .translated(*m.path.last().expect("path has points") - m.path[0]),
-                )
-            } else {
-                None
-            };
-            if !t0
-                && let Some(shape) = parked
-                && shape.distance_to_point(p) <= radius
-            {
+            // has no length, or a `once` path's end (where it is at t = infinity).
+            let rests = m.path_length() <= 0.0 || m.mode == super::MotionMode::Once;
+            if !t0 && rests && m.shape_at(f64::INFINITY).distance_to_point(p) <= radius {
                 return Err(loc.at(
                     span.clone(),
                     format!("{what} {p} is inside or touching moving obstacle #{}, which comes to rest there (robot radius {radius} counted)", i + 1),
@@ -520,7 +508,6 @@ fn check_budget(world: &World, raw: &RawWorld, loc: &Locator) -> Result<(), Worl
     // planner's values (wheel_base, search_radius), so point at whichever table is there.
     let span = match e.table {
         "controller" => controller.or(robot).or(planner),
-        "robot" => robot.or(controller).or(planner),
         _ => planner,
     };
     Err(match span {
