@@ -10,7 +10,7 @@
 //   eq. 11    d_O  = min_i |p - u^O_i|             distance to the nearest obstacle point
 //   eq. 12    alpha = 1 if L > 0 else 0            (passed in by the CPU)
 //   eq. 13    B = 0 if p is inside the delimiting polygon DP and safe, +inf otherwise;
-//             "inside DP" interpolates the two neighbouring scan rays (star-shaped polygon);
+//             "inside DP": on u_R's side of the chord between the two neighbouring rays;
 //             "safe": rho <= free_len[bin(phi)], the CPU's per-direction safety table
 //   eq. 14    C = T * (number of earlier positions u_R(l) with |p - u_R(l)| < r_d), or 1 if none
 //
@@ -18,7 +18,10 @@
 // lists per cell the obstacle points that can be nearest in it and the earlier positions that
 // can be within the revisit radius (exact, not an approximation).
 //
-// Keep this the only copy of F on the GPU; `render::field::evaluate` is its CPU mirror.
+// This is the only copy of F on the GPU. `render::field::evaluate` is its CPU mirror, and both
+// it and the planner compute F with `planner::eval::finite_part` and `b_tests`; the test
+// `tests/field_agreement.rs` runs `cs_probe` below at the planner's candidates of every shipped
+// world and compares the three.
 //
 // Derivatives (fwidth) are taken before any non-uniform branch or discard (WGSL uniformity).
 
@@ -60,6 +63,8 @@ struct FieldUniform {
 @group(1) @binding(4) var<storage, read> free_len: array<f32>;
 
 const TAU: f32 = 6.28318530717959;
+// d_O is floored at this before alpha / d_O: `planner::eval::D_O_FLOOR` (a test compares them).
+const D_O_FLOOR: f32 = 1e-4;
 
 struct VsOut {
     @builtin(position) clip: vec4<f32>,
@@ -149,19 +154,22 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
         let e = p - cell_points[cell.x + i];
         d_o2 = min(d_o2, dot(e, e));
     }
-    let d_o = max(sqrt(d_o2), 1e-4);
+    let d_o = max(sqrt(d_o2), D_O_FLOOR);
 
-    // eq. 14, T once per earlier position within the revisit radius
+    // eq. 14, T once per earlier position within the revisit radius; the goal is never a
+    // revisit (as in the planner).
     var visits = 0u;
     let rr = field.revisit_radius * field.revisit_radius;
     for (var i = 0u; i < n_earlier; i = i + 1u) {
         let e = p - cell_points[cell.z + i];
         visits = visits + select(0u, 1u, dot(e, e) < rr);
     }
+    visits = select(visits, 0u, all(p == field.goal));
     let revisited = visits > 0u;
     let c = select(1.0, field.revisit_penalty * f32(visits), revisited);
 
-    // eq. 13: inside the star-shaped DP, by the two neighbouring rays.
+    // eq. 13: inside the star-shaped DP: on u_R's side of the edge between the two rays
+    // around phi (`sensing::dp_contains`, the same formula).
     var inside = false;
     if field.n_rays > 0u {
         let k = field.n_rays;
@@ -170,13 +178,14 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
         rel = rel - floor(rel / TAU) * TAU;
         let k0 = min(u32(floor(rel / gamma)), k - 1u);
         let k1 = (k0 + 1u) % k;
-        let delta = clamp(rel - f32(k0) * gamma, 0.0, gamma);
-        let s0 = ranges[k0];
-        let s1 = ranges[k1];
-        // Chord P0 = s0 e(theta_k0) .. P1 = s1 e(theta_k1); equals s0 at delta = 0, s1 at gamma.
-        let den = s0 * sin(delta) + s1 * sin(gamma - delta);
-        let r_edge = select(0.0, s0 * s1 * sin(gamma) / den, den > 0.0);
-        inside = rho < r_edge;
+        let t0 = field.theta0 + f32(k0) * gamma;
+        let t1 = field.theta0 + f32(k1) * gamma;
+        let a = ranges[k0] * vec2<f32>(cos(t0), sin(t0));
+        let b = ranges[k1] * vec2<f32>(cos(t1), sin(t1));
+        let edge = b - a;
+        let cross_p = edge.x * (d.y - a.y) - edge.y * (d.x - a.x);
+        let cross_o = edge.x * (-a.y) + edge.y * a.x;
+        inside = rho == 0.0 || cross_p * cross_o > 0.0;
     }
     var safe = false;
     if field.n_bins > 0u {
@@ -242,4 +251,20 @@ fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
         a = op * 0.8;
     }
     return vec4<f32>(rgb * a, a);
+}
+
+// Probe: F at given world points by the same `evaluate` (for the agreement test). Out: (F
+// without B, 1 if B = inf, 1 if C = T, 0). Points within r_d (+0.1 %) of u_R are in the region.
+@group(2) @binding(0) var<storage, read> probe_points: array<vec2<f32>>;
+@group(2) @binding(1) var<storage, read_write> probe_out: array<vec4<f32>>;
+
+@compute @workgroup_size(64)
+fn cs_probe(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if i >= arrayLength(&probe_points) {
+        return;
+    }
+    let v = evaluate(probe_points[i], field.r_d * 1e-3);
+    probe_out[i] = vec4<f32>(v.f_finite, select(0.0, 1.0, v.blocked),
+        select(0.0, 1.0, v.revisited), 0.0);
 }

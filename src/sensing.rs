@@ -140,15 +140,10 @@ impl Scan {
     /// the origin, so only the edge between the two rays around p's angle is tested: O(1).
     pub fn contains(&self, p: Vec2) -> bool {
         let d = p - self.origin;
-        star_contains(
-            self.origin,
-            self.theta0,
-            self.gamma,
-            self.len(),
-            d,
-            d.y.atan2(d.x),
-            |k| self.dp_point(k),
-        )
+        let offsets: Vec<Vec2> = (0..self.len())
+            .map(|k| self.dp_point(k) - self.origin)
+            .collect();
+        dp_contains(&offsets, self.theta0, d, d.y.atan2(d.x))
     }
 
     /// u^O(m) (eq. 5-6): the DP points within `r_pv` of u_R, in ray order.
@@ -254,27 +249,38 @@ impl SensorWorld {
     }
 }
 
-/// Whether the point `origin + d` (world angle `phi` = atan2 of `d`, passed in because callers
-/// usually know it) lies strictly inside the star-shaped polygon around `origin` whose vertex k
-/// (`vertex(k)`, k < `rays`) lies on the ray at `theta0 + k*gamma`: only the edge between the
-/// two rays around that angle is tested, O(1).
-pub fn star_contains(
-    origin: Vec2,
-    theta0: f32,
-    gamma: f32,
-    rays: usize,
-    d: Vec2,
-    phi: f32,
-    vertex: impl Fn(usize) -> Vec2,
-) -> bool {
+/// The DP's vertices relative to u_R, `s_k (cos, sin)(theta0 + k gamma)` with gamma = 2 pi / K,
+/// in ray order: what [`dp_contains`] tests against.
+pub fn dp_offsets(ranges: &[f32], theta0: f32) -> Vec<Vec2> {
+    let gamma = std::f32::consts::TAU / ranges.len().max(1) as f32;
+    unit_circle(theta0 as f64, gamma as f64, ranges.len())
+        .into_iter()
+        .zip(ranges)
+        .map(|(u, s)| u * *s)
+        .collect()
+}
+
+/// Whether the point `u_R + d` (world angle `phi` = atan2 of `d`, passed in because callers
+/// usually know it) lies strictly inside the delimiting polygon whose vertices relative to u_R
+/// are `offsets` ([`dp_offsets`]), eq. 13's "inside DP". The DP is star-shaped around u_R, so
+/// only the edge between the two rays around `phi` is tested: `d` must lie on u_R's side of
+/// it, O(1). No rays: outside.
+///
+/// The one inside test: the planner's [`crate::planner::Evaluator`], [`Scan::contains`] and
+/// the field's CPU mirror call it, and `shaders/field.wgsl` writes the same formula.
+pub fn dp_contains(offsets: &[Vec2], theta0: f32, d: Vec2, phi: f32) -> bool {
+    let k = offsets.len();
+    if k == 0 {
+        return false;
+    }
     if d.length_squared() == 0.0 {
         return true;
     }
+    let gamma = std::f32::consts::TAU / k as f32;
     let rel = crate::geom::wrap_2pi(phi - theta0);
-    let k0 = ((rel / gamma) as usize).min(rays - 1);
-    let a = vertex(k0) - origin;
-    let b = vertex((k0 + 1) % rays) - origin;
-    // p is inside iff it lies on the origin's side of the edge a-b.
+    let k0 = ((rel / gamma) as usize).min(k - 1);
+    let a = offsets[k0];
+    let b = offsets[(k0 + 1) % k];
     let edge = b - a;
     edge.perp_dot(d - a) * edge.perp_dot(-a) > 0.0
 }

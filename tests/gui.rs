@@ -574,3 +574,29 @@ fn hovering_and_clicking_a_candidate_inspects_it() {
     click(&mut h, p);
     assert_eq!(h.state().selected_candidate, Some(hovered));
 }
+
+/// The Parameters tab shows one row for every parameter of the table that validation reads
+/// (the GA's once DPNA-GA is the planner), so a key added to `PARAMS` is editable at once.
+#[test]
+fn the_parameters_tab_has_a_row_for_every_parameter_of_the_table() {
+    use dpna::world::params::{PARAMS, Reader};
+    let mut h = harness(app(), false);
+    h.state_mut().tab = dpna::app::SideTab::Parameters;
+    h.run();
+    let shown =
+        |h: &Harness<'static, DpnaApp>, label: &str| h.query_all_by_label(label).next().is_some();
+    for spec in PARAMS {
+        assert_eq!(
+            shown(&h, spec.label),
+            spec.reader == Reader::All,
+            "{} ({})",
+            spec.key,
+            spec.label
+        );
+    }
+    h.key_press(Key::D);
+    h.run();
+    for spec in PARAMS {
+        assert!(shown(&h, spec.label), "{} with DPNA-GA", spec.key);
+    }
+}

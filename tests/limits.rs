@@ -80,7 +80,7 @@ fn a_tiny_dt_is_refused_with_its_limit_at_its_line() {
 fn a_tiny_speed_or_a_huge_wheel_base_is_refused() {
     let e = refused("\n[controller]\nreference_speed = 1e-6\n");
     assert!(e.message.contains("(at most 200000)"), "{e}");
-    let e = refused("\n[robot]\nwheel_base = 1e30\n");
+    let e = refused("\n[robot]\nwheel_base = 1e5\n");
     assert_eq!(e.line, Some(10), "{e}");
     assert!(e.message.contains("a half turn at"), "{e}");
     let e = refused("\n[robot]\nmax_wheel_speed = 1e-7\n");

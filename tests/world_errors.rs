@@ -335,7 +335,7 @@ fn zero_dt() {
     check(
         "zero_dt",
         Some(6),
-        "controller dt must be a finite number > 0",
+        "controller dt must lie in (0, 1] s, got 0",
     );
 }
 
@@ -398,7 +398,7 @@ fn zero_max_range() {
     check(
         "zero_max_range",
         Some(6),
-        "planner max_range (must be a finite number > 0), got 0",
+        "planner max_range must be a finite number > 0, got 0",
     );
 }
 
@@ -407,7 +407,7 @@ fn negative_tolerance() {
     check(
         "negative_tolerance",
         Some(6),
-        "planner tolerance (must be a finite number > 0), got -0.1",
+        "planner tolerance must be a finite number > 0, got -0.1",
     );
 }
 
@@ -416,7 +416,7 @@ fn zero_revisit_penalty() {
     check(
         "zero_revisit_penalty",
         Some(6),
-        "planner revisit_penalty (must be a finite number > 0), got 0",
+        "planner revisit_penalty must be a finite number > 0, got 0",
     );
 }
 
@@ -452,7 +452,7 @@ fn ga_population_one() {
     check(
         "ga_population_one",
         Some(6),
-        "planner ga_population J must be between 2 and 10000, got 1",
+        "planner ga_population must be between 2 and 10000, got 1",
     );
 }
 
@@ -461,7 +461,7 @@ fn ga_zero_generations() {
     check(
         "ga_zero_generations",
         Some(6),
-        "planner ga_generations H must be between 1 and 100000, got 0",
+        "planner ga_generations must be between 1 and 100000, got 0",
     );
 }
 
@@ -488,7 +488,7 @@ fn dt_too_long() {
     check(
         "dt_too_long",
         Some(6),
-        "controller dt must be at most 1 s, got 2",
+        "controller dt must lie in (0, 1] s, got 2",
     );
 }
 
@@ -526,4 +526,30 @@ fn goal_where_mover_parks() {
         Some(3),
         "goal [20, 20] is inside or touching moving obstacle #1, which comes to rest there",
     );
+}
+
+/// Validation reads the parameter table: every key's value just outside its table range is
+/// refused, at the key's own line, with the key named.
+#[test]
+fn every_parameter_out_of_its_table_range_is_refused_at_its_key() {
+    use dpna::world::params::PARAMS;
+    for spec in PARAMS {
+        if matches!(spec.key, "sampler" | "seed") {
+            continue;
+        }
+        let bad = spec.range.max * 2.0 + 1.0;
+        let text = format!(
+            "name = \"t\"\nstart = {{ position = [0.0, 0.0] }}\ngoal = [5.0, 0.0]\n\n[{}]\n# one key\n{} = {}\n",
+            spec.section.table(),
+            spec.key,
+            if spec.range.max.fract() == 0.0 && spec.step == 1.0 {
+                format!("{}", bad as u64)
+            } else {
+                format!("{bad:?}")
+            }
+        );
+        let e = dpna::world::parse_world(&text, "t.toml").expect_err(spec.key);
+        assert_eq!(e.line, Some(7), "{}: {e}", spec.key);
+        assert!(e.message.contains(spec.key), "{}: {e}", spec.key);
+    }
 }

@@ -7,7 +7,8 @@ use super::{DpnaApp, Tool, ViewFrame};
 use crate::planner::PlannerKind;
 use crate::render::scene::{Layer, Layers};
 
-use crate::world::budget::{MAX_CANDIDATES, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_RAYS};
+use crate::world::Sampler;
+use crate::world::params::{self, Field, Param, Parameters, Reader, Section};
 
 /// Every keyboard shortcut, as (keys, what it does).
 pub const SHORTCUTS: &[(&str, &str)] = &[
@@ -307,265 +308,151 @@ fn terms_grid(ui: &mut egui::Ui, id: &str, p: glam::Vec2, t: &crate::planner::Te
         });
 }
 
-struct Param<'a> {
-    symbol: &'a str,
-    name: &'a str,
-    tip: &'a str,
-}
-
-fn row_f32(
-    ui: &mut egui::Ui,
-    p: Param<'_>,
-    v: &mut f32,
-    range: std::ops::RangeInclusive<f32>,
-    speed: f64,
-) -> bool {
-    ui.label(RichText::new(p.symbol).strong().monospace())
-        .on_hover_text(p.tip);
-    ui.label(p.name).on_hover_text(p.tip);
-    let lo = *range.start();
-    let hi = *range.end();
-    let r = ui
-        .add(
-            egui::DragValue::new(v)
-                .range(range)
-                .speed(speed)
-                .max_decimals(4),
+/// One row of the Parameters panel: the symbol, the label and a widget for `spec`'s value,
+/// held to the range validation accepts (narrowed by its coupling, given the other values).
+/// Returns whether the value changed.
+fn param_row(ui: &mut egui::Ui, spec: &Param, params: &mut Parameters) -> bool {
+    let range = spec.range_in(params);
+    let tip = if spec.unit.is_empty() {
+        format!("{} ({}: {})", spec.help, spec.key, range.interval())
+    } else {
+        format!(
+            "{} ({}, {}: {})",
+            spec.help,
+            spec.key,
+            spec.unit,
+            range.interval()
         )
-        .on_hover_text(p.tip);
-    *v = v.clamp(lo, hi);
-    ui.end_row();
-    r.changed()
-}
-
-fn row_u32(
-    ui: &mut egui::Ui,
-    p: Param<'_>,
-    v: &mut u32,
-    range: std::ops::RangeInclusive<u32>,
-) -> bool {
-    ui.label(RichText::new(p.symbol).strong().monospace())
-        .on_hover_text(p.tip);
-    ui.label(p.name).on_hover_text(p.tip);
-    let lo = *range.start();
-    let hi = *range.end();
-    let r = ui
-        .add(egui::DragValue::new(v).range(range).speed(1.0))
-        .on_hover_text(p.tip);
-    *v = (*v).clamp(lo, hi);
-    ui.end_row();
-    r.changed()
-}
-
-macro_rules! param {
-    ($s:expr, $n:expr, $t:expr) => {
-        Param {
-            symbol: $s,
-            name: $n,
-            tip: $t,
+    };
+    ui.label(RichText::new(spec.symbol).strong().monospace())
+        .on_hover_text(&tip);
+    let name = ui.label(spec.label).on_hover_text(&tip).id;
+    let (lo, hi) = (range.lowest(), range.max.max(range.lowest()));
+    let changed = match (spec.field)(params) {
+        Field::Real(v) => real_widget(ui, v, lo, hi, spec.step, name),
+        Field::OptionalReal(v) => {
+            let mut set = v.is_some();
+            let toggled = ui
+                .checkbox(&mut set, "")
+                .labelled_by(name)
+                .on_hover_text("Unticked: the default")
+                .changed();
+            if toggled {
+                *v = set.then_some(lo.max(0.0) as f32);
+            }
+            let edited = match v {
+                Some(x) => real_widget(ui, x, lo, hi, spec.step, name),
+                None => false,
+            };
+            toggled || edited
+        }
+        Field::Count(v) => {
+            let (lo, hi) = (lo.ceil() as u32, hi.floor() as u32);
+            let r = ui.add(egui::DragValue::new(v).range(lo..=hi).speed(spec.step));
+            *v = (*v).clamp(lo, hi.max(lo));
+            r.labelled_by(name).on_hover_text(&tip).changed()
+        }
+        Field::Seed(v) => {
+            let r = ui.add(egui::DragValue::new(v));
+            r.labelled_by(name).on_hover_text(&tip).changed()
+        }
+        Field::Sampler(v) => {
+            let before = *v;
+            egui::ComboBox::from_id_salt(spec.key)
+                .selected_text(sampler_name(*v))
+                .show_ui(ui, |ui| {
+                    for s in [Sampler::Sunflower, Sampler::Uniform] {
+                        ui.selectable_value(v, s, sampler_name(s));
+                    }
+                })
+                .response
+                .labelled_by(name);
+            *v != before
         }
     };
+    ui.end_row();
+    changed
 }
 
-/// Right panel, Parameters tab: every planner, controller and robot value, clamped to the
-/// ranges a world file accepts; any change replans at once.
-pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
-    let mut w = app.world.clone();
-    let mut changed = false;
-    ui.heading("Planner (DPNA)");
-    egui::Grid::new("planner_params")
-        .num_columns(3)
-        .striped(false)
-        .show(ui, |ui| {
-            let p = &mut w.planner;
-            changed |= row_u32(ui, param!("n", "sensors", "Number of distance sensors around the robot (section III.A)."), &mut p.sensors, 1..=3600);
-            let q_max = (MAX_RAYS as u32 / p.sensors.max(1)).clamp(1, 3600);
-            changed |= row_u32(ui, param!("q", "rotations", "Scan positions per sensor: the robot turns q times, so K = n·q rays, γ = 360°/K."), &mut p.rotations, 1..=q_max);
-            changed |= row_f32(ui, param!("d_max", "sensor range", "Maximum range of a distance sensor; s_k = min(d_k, d_max) (eq. 3)."), &mut p.max_range, 0.01..=1.0e5, 0.05);
-            changed |= row_f32(ui, param!("ε", "epsilon", "r_pv = d_max·(1 − ε), the virtual polygon's radius (eq. 4); 0 < ε ≤ 0.1."), &mut p.epsilon, 0.001..=0.1, 0.001);
-            let r_pv = p.max_range * (1.0 - p.epsilon);
-            changed |= row_f32(ui, param!("r_d", "search radius", "Radius of the disk around u_R where the N candidates lie (eq. 7-8); at most r_pv."), &mut p.search_radius, 0.01..=r_pv.max(0.01), 0.02);
-            changed |= row_u32(ui, param!("N", "candidates", "Number of candidate points per displacement (eq. 7-8)."), &mut p.candidates, 1..=MAX_CANDIDATES);
-            changed |= row_f32(ui, param!("T", "revisit penalty", "C = T when a candidate lies within r_d of an earlier position, else 1 (eq. 14)."), &mut p.revisit_penalty, 0.001..=1.0e9, 1.0);
-            changed |= row_f32(ui, param!("ξ", "tolerance", "Goal tolerance: the goal is reached when closer than ξ (eq. 15)."), &mut p.tolerance, 0.001..=1.0e5, 0.01);
-            changed |= row_u32(ui, param!("M_max", "max displacements", "Upper bound on the number of displacements M."), &mut p.max_displacements, 1..=MAX_DISPLACEMENTS);
-            changed |= row_u32(ui, param!("e", "escape growth", "How many times r_d and N may grow by 1.5× in one displacement when every safe candidate is a revisit; 0 = off."), &mut p.escape_growth, 0..=MAX_ESCAPE_GROWTH);
-            ui.label(RichText::new("seed").strong().monospace());
-            ui.label("random seed");
-            changed |= ui
-                .add(egui::DragValue::new(&mut p.seed))
-                .on_hover_text("Seed of every random choice (sampler rotation, GA).")
-                .changed();
-            ui.end_row();
-        });
-    if app.planner == PlannerKind::DpnaGa {
-        ui.heading("DPNA-GA");
-        egui::Grid::new("ga_params")
-            .num_columns(3)
-            .striped(false)
-            .show(ui, |ui| {
-                let p = &mut w.planner;
-                changed |= row_u32(
-                    ui,
-                    param!("J", "population", "GA population size."),
-                    &mut p.ga_population,
-                    2..=10000,
-                );
-                changed |= row_u32(
-                    ui,
-                    param!("H", "generations", "GA generations."),
-                    &mut p.ga_generations,
-                    1..=100000,
-                );
-                changed |= row_f32(
-                    ui,
-                    param!("Rc", "crossover rate", "Probability of crossover."),
-                    &mut p.ga_crossover_rate,
-                    0.0..=1.0,
-                    0.01,
-                );
-                changed |= row_f32(
-                    ui,
-                    param!("Rm", "mutation rate", "Per-gene mutation probability."),
-                    &mut p.ga_mutation_rate,
-                    0.0..=1.0,
-                    0.01,
-                );
-            });
+fn real_widget(
+    ui: &mut egui::Ui,
+    v: &mut f32,
+    lo: f64,
+    hi: f64,
+    step: f64,
+    name: egui::Id,
+) -> bool {
+    let (lo, hi) = (lo as f32, hi as f32);
+    let r = ui.add(
+        egui::DragValue::new(v)
+            .range(lo..=hi)
+            .speed(step)
+            .max_decimals(4),
+    );
+    *v = v.clamp(lo, hi);
+    r.labelled_by(name).changed()
+}
+
+fn sampler_name(s: Sampler) -> &'static str {
+    match s {
+        Sampler::Sunflower => "sunflower",
+        Sampler::Uniform => "uniform",
     }
-    ui.add_space(6.0);
-    ui.heading("Sliding mode controller");
-    egui::Grid::new("ctrl_params")
+}
+
+/// One heading and grid of the Parameters panel: the table's rows of `section` read by `reader`.
+fn param_grid(
+    ui: &mut egui::Ui,
+    heading: &str,
+    section: Section,
+    reader: Reader,
+    params: &mut Parameters,
+) -> bool {
+    ui.heading(heading);
+    let mut changed = false;
+    egui::Grid::new(heading)
         .num_columns(3)
         .striped(false)
         .show(ui, |ui| {
-            let c = &mut w.controller;
-            changed |= row_f32(
-                ui,
-                param!(
-                    "k1",
-                    "gain k1",
-                    "Gain on the sliding surface s1 = x_e (eq. 19-21)."
-                ),
-                &mut c.k1,
-                0.001..=1.0e4,
-                0.05,
-            );
-            changed |= row_f32(
-                ui,
-                param!(
-                    "k2",
-                    "gain k2",
-                    "Gain on s2 = α_e + atan(v_r·y_e) (eq. 19-21)."
-                ),
-                &mut c.k2,
-                0.001..=1.0e4,
-                0.05,
-            );
-            changed |= row_f32(
-                ui,
-                param!(
-                    "φ",
-                    "boundary layer",
-                    "Width of the boundary layer of sat(s1/φ), in world units, against \
-                     chattering (eq. 22-23); keep k1·dt/φ below 1."
-                ),
-                &mut c.boundary_layer,
-                0.0001..=1.0e3,
-                0.005,
-            );
-            changed |= row_f32(
-                ui,
-                param!(
-                    "φ₂",
-                    "angle boundary layer",
-                    "Width of the boundary layer of sat(s2/φ₂), in radians (s2 is an angle). \
-                     Keep k2·dt/φ₂ below 1."
-                ),
-                &mut c.boundary_layer_angle,
-                0.0001..=10.0,
-                0.005,
-            );
-            changed |= row_f32(
-                ui,
-                param!(
-                    "v_r",
-                    "reference speed",
-                    "Cruise speed of the reference trajectory, units/s."
-                ),
-                &mut c.reference_speed,
-                0.001..=1.0e4,
-                0.05,
-            );
-            changed |= row_f32(
-                ui,
-                param!(
-                    "κ",
-                    "lateral scale",
-                    "s2 = α_e + atan(v_r·y_e/κ), units²/s: how hard a lateral error y_e turns the \
-                     robot. 1 is the paper's printed form; the lateral gain v_r²/κ must stay well \
-                     below 1/dt or the wheels chatter (about 400 for a world in mm)."
-                ),
-                &mut c.lateral_scale,
-                0.001..=1.0e6,
-                0.5,
-            );
-            changed |= row_f32(
-                ui,
-                param!(
-                    "dt",
-                    "control step",
-                    "Control and integration step, s (at most 1 s)."
-                ),
-                &mut c.dt,
-                0.0001..=1.0,
-                0.001,
-            );
+            for spec in params::of(section).filter(|p| p.reader == reader) {
+                changed |= param_row(ui, spec, params);
+            }
         });
-    for warning in w.controller.loop_warnings() {
+    ui.add_space(6.0);
+    changed
+}
+
+/// Right panel, Parameters tab: every planner, controller and robot value of
+/// [`params::PARAMS`], held to the ranges a world file accepts; any change replans at once.
+pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
+    let mut p = app.world.parameters();
+    let mut changed = param_grid(ui, "Planner (DPNA)", Section::Planner, Reader::All, &mut p);
+    if app.planner == PlannerKind::DpnaGa {
+        changed |= param_grid(ui, "DPNA-GA", Section::Planner, Reader::Ga, &mut p);
+    }
+    changed |= param_grid(
+        ui,
+        "Sliding mode controller",
+        Section::Controller,
+        Reader::All,
+        &mut p,
+    );
+    for warning in p.controller.loop_warnings() {
         ui.colored_label(
             egui::Color32::from_rgb(230, 160, 40),
             format!("Warning: {warning}"),
         );
     }
-    ui.add_space(6.0);
-    ui.heading("Robot (Khepera II)");
-    egui::Grid::new("robot_params")
-        .num_columns(3)
-        .striped(false)
-        .show(ui, |ui| {
-            let r = &mut w.robot;
-            changed |= row_f32(
-                ui,
-                param!("R", "radius", "Body radius of the disc robot."),
-                &mut r.radius,
-                0.001..=1.0e4,
-                0.01,
-            );
-            changed |= row_f32(
-                ui,
-                param!(
-                    "L",
-                    "wheel base",
-                    "Distance between the wheels (eq. 1, 17, 18)."
-                ),
-                &mut r.wheel_base,
-                0.001..=1.0e4,
-                0.01,
-            );
-            changed |= row_f32(
-                ui,
-                param!(
-                    "V_max",
-                    "max wheel speed",
-                    "Saturation of |V_R| and |V_L|, units/s."
-                ),
-                &mut r.max_wheel_speed,
-                0.001..=1.0e5,
-                0.1,
-            );
-        });
+    changed |= param_grid(
+        ui,
+        "Robot (Khepera II)",
+        Section::Robot,
+        Reader::All,
+        &mut p,
+    );
     if changed {
+        let mut w = app.world.clone();
+        w.set_parameters(p);
         app.apply_edit(w, Some("params"));
     }
     if !ui.input(|i| i.pointer.any_down()) && app.coalesce == Some("params") {

@@ -58,10 +58,9 @@ pub struct SafetyTable {
 pub const FREE: f32 = 1.0e30;
 
 impl SafetyTable {
-    /// Bin of world angle `phi`.
+    /// Bin of world angle `phi` ([`safety_bin`]).
     pub fn bin(&self, phi: f32) -> usize {
-        let b = (phi / std::f32::consts::TAU * self.bins as f32).round() as i64;
-        b.rem_euclid(self.bins as i64) as usize
+        safety_bin(phi, self.bins)
     }
 
     /// Whether driving `rho` along world angle `phi` is safe.
@@ -82,8 +81,8 @@ pub struct Evaluator {
     obstacle_y: Vec<f32>,
     near_earlier: Vec<Vec2>,
     theta0: f32,
-    gamma: f32,
-    dp: Vec<Vec2>,
+    /// The DP's vertices relative to u_R ([`crate::sensing::dp_offsets`]).
+    dp_offsets: Vec<Vec2>,
     safety: SafetyTable,
 }
 
@@ -115,9 +114,8 @@ impl Evaluator {
             obstacle_x: u_o.iter().map(|p| p.x).collect(),
             obstacle_y: u_o.iter().map(|p| p.y).collect(),
             near_earlier,
-            dp: scan.dp_points(),
+            dp_offsets: scan.dp_points().iter().map(|p| *p - origin).collect(),
             theta0: scan.theta0,
-            gamma: scan.gamma,
             safety: build_safety_table(scan, robot.radius, params.margin(robot.radius), r_d),
         }
     }
@@ -164,16 +162,9 @@ impl Evaluator {
     /// [`Self::evaluate`] for a point whose distance `rho` and world angle `phi` from u_R are
     /// already known (the sampler knows them; saves an atan2 per candidate).
     pub fn evaluate_polar(&self, p: Vec2, rho: f32, phi: f32) -> Terms {
-        let d = p - self.origin;
         let d_of = (p - self.goal).length();
         let d_o = self.nearest_obstacle(p);
-        let repulsion = if self.alpha > 0.0 {
-            self.alpha / d_o.max(1e-6)
-        } else {
-            0.0
-        };
-        let is_goal = p == self.goal;
-        let visits = if is_goal {
+        let visits = if p == self.goal {
             0
         } else {
             self.near_earlier
@@ -181,23 +172,15 @@ impl Evaluator {
                 .filter(|q| (p - **q).length_squared() < self.revisit_radius * self.revisit_radius)
                 .count()
         };
-        let revisited = visits > 0;
-        let c = if revisited {
-            self.revisit_penalty * visits as f32
-        } else {
-            1.0
-        };
-        let revisit = self.alpha * c;
-        let outside_dp = !crate::sensing::star_contains(
-            self.origin,
+        let sum = finite_part(d_of, d_o, self.alpha, visits, self.revisit_penalty);
+        let (outside_dp, unsafe_path) = b_tests(
+            &self.dp_offsets,
             self.theta0,
-            self.gamma,
-            self.dp.len(),
-            d,
+            &self.safety.free_len,
+            p - self.origin,
+            rho,
             phi,
-            |k| self.dp[k],
         );
-        let unsafe_path = rho > 0.0 && !self.safety.is_safe(phi, rho);
         let b = if outside_dp || unsafe_path {
             f32::INFINITY
         } else {
@@ -206,16 +189,85 @@ impl Evaluator {
         Terms {
             d_of,
             d_o,
-            repulsion,
-            revisit,
+            repulsion: sum.repulsion,
+            revisit: sum.revisit,
             b,
-            f: d_of + repulsion + revisit + b,
+            f: sum.value + b,
             outside_dp,
             unsafe_path,
-            revisited,
+            revisited: visits > 0,
             visits: visits as u32,
         }
     }
+}
+
+/// d^O is floored at this before alpha/d^O, so that a point on an obstacle point gives a
+/// large finite repulsion, not a division by zero. `shaders/field.wgsl` reads the same value
+/// as `D_O_FLOOR` (a test compares them).
+pub const D_O_FLOOR: f32 = 1e-4;
+
+/// The finite part of F at one point (eq. 9 without B), term by term.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FinitePart {
+    /// alpha / d^O (0 when alpha = 0).
+    pub repulsion: f32,
+    /// alpha C, with C = T visits when visits > 0, else 1 (eq. 14).
+    pub revisit: f32,
+    /// d^of + alpha/d^O + alpha C.
+    pub value: f32,
+}
+
+/// The one scalar F of the CPU (eq. 9-12, 14): from the goal distance `d_of`, the nearest
+/// obstacle-point distance `d_o` (infinite when L = 0), alpha, the number of earlier positions
+/// within the revisit radius and T. [`Evaluator`] and the field's CPU mirror
+/// (`render::field::evaluate`) both call it; `shaders/field.wgsl` writes the same sum.
+pub fn finite_part(
+    d_of: f32,
+    d_o: f32,
+    alpha: f32,
+    visits: usize,
+    revisit_penalty: f32,
+) -> FinitePart {
+    let repulsion = if alpha > 0.0 {
+        alpha / d_o.max(D_O_FLOOR)
+    } else {
+        0.0
+    };
+    let c = if visits > 0 {
+        revisit_penalty * visits as f32
+    } else {
+        1.0
+    };
+    let revisit = alpha * c;
+    FinitePart {
+        repulsion,
+        revisit,
+        value: d_of + repulsion + revisit,
+    }
+}
+
+/// Safety bin of world angle `phi` in a table of `bins` directions: `round(phi / (2 pi / A))
+/// mod A` (bin b centred on world angle `b 2 pi / A`), as `shaders/field.wgsl` computes it.
+pub fn safety_bin(phi: f32, bins: usize) -> usize {
+    let step = std::f32::consts::TAU / bins as f32;
+    ((phi / step).round() as i64).rem_euclid(bins as i64) as usize
+}
+
+/// B's two tests for the point `u_R + d` at distance `rho` and world angle `phi` from u_R
+/// (eq. 13 and the body check): `(outside the DP whose vertices relative to u_R are
+/// dp_offsets, unsafe by the table free_len)`. No rays means outside, no table unsafe, as in
+/// the shader.
+pub fn b_tests(
+    dp_offsets: &[Vec2],
+    theta0: f32,
+    free_len: &[f32],
+    d: Vec2,
+    rho: f32,
+    phi: f32,
+) -> (bool, bool) {
+    let outside_dp = !crate::sensing::dp_contains(dp_offsets, theta0, d, phi);
+    let unsafe_path = free_len.is_empty() || rho > free_len[safety_bin(phi, free_len.len())];
+    (outside_dp, unsafe_path)
 }
 
 /// Smallest squared distance from `p` to the points `(xs[i], ys[i])` (infinite when empty).

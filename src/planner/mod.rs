@@ -7,7 +7,7 @@
 //! evolves a population. Each call returns a full [`Displacement`] record.
 
 mod dpna;
-mod eval;
+pub mod eval;
 mod ga;
 
 pub use eval::{Evaluator, SafetyTable, Terms};

@@ -17,6 +17,7 @@
 //! that can be nearest to some point of the cell and the earlier positions within the revisit
 //! radius of it. Both lists are exact (no approximation of F), and short.
 
+use crate::planner::eval::{b_tests, finite_part};
 use glam::Vec2;
 
 /// Scalar parameters of the field (see the module docs).
@@ -105,66 +106,44 @@ impl FieldValue {
     }
 }
 
-/// Radius of the star-shaped DP's edge in direction `phi` (world radians), interpolating the
-/// two neighbouring rays: `s0 s1 sin(gamma) / (s0 sin(delta) + s1 sin(gamma - delta))`
-/// (the chord from ray k0 at range s0 to ray k1 at range s1; at delta = 0 it gives s0).
-pub fn dp_edge_radius(ranges: &[f32], theta0: f32, phi: f32) -> f32 {
-    let k = ranges.len();
-    if k == 0 {
-        return 0.0;
-    }
-    let tau = std::f32::consts::TAU;
-    let gamma = tau / k as f32;
-    let rel = (phi - theta0).rem_euclid(tau);
-    let k0 = ((rel / gamma).floor() as usize).min(k - 1);
-    let k1 = (k0 + 1) % k;
-    let delta = (rel - k0 as f32 * gamma).clamp(0.0, gamma);
-    let (s0, s1) = (ranges[k0], ranges[k1]);
-    let den = s0 * delta.sin() + s1 * (gamma - delta).sin();
-    if den > 0.0 {
-        s0 * s1 * gamma.sin() / den
-    } else {
-        0.0
-    }
-}
-
-/// Safety bin of world angle `phi`: `round(phi / (2 pi / A)) mod A`.
-pub fn safety_bin(phi: f32, bins: usize) -> usize {
-    let step = std::f32::consts::TAU / bins as f32;
-    ((phi / step).round() as i64).rem_euclid(bins as i64) as usize
-}
-
-/// CPU mirror of `shaders/field.wgsl`'s `evaluate` at world point `p` (eq. 9-14).
+/// CPU mirror of `shaders/field.wgsl`'s `evaluate` at world point `p` (eq. 9-14): the same
+/// scalar F as the planner ([`finite_part`]) and the same B tests ([`b_tests`]), on the layer's
+/// inputs.
 pub fn evaluate(params: &FieldParams, inputs: &FieldInputs, p: Vec2) -> FieldValue {
     let d = p - params.robot;
-    let rho = d.length();
-    let phi = d.y.atan2(d.x);
-    let d_of = (p - params.goal).length();
     let d_o = inputs
         .obstacles
         .iter()
         .map(|q| (p - *q).length())
-        .fold(1e30_f32, f32::min)
-        .max(1e-4);
-    let visits = inputs
-        .earlier
-        .iter()
-        .filter(|q| (p - **q).length() < params.revisit_radius)
-        .count();
-    let revisited = visits > 0;
-    let c = if revisited {
-        params.revisit_penalty * visits as f32
+        .fold(f32::INFINITY, f32::min);
+    let visits = if p == params.goal {
+        0
     } else {
-        1.0
+        inputs
+            .earlier
+            .iter()
+            .filter(|q| (p - **q).length() < params.revisit_radius)
+            .count()
     };
-    let inside =
-        !inputs.ranges.is_empty() && rho < dp_edge_radius(&inputs.ranges, params.theta0, phi);
-    let safe = !inputs.free_len.is_empty()
-        && rho <= inputs.free_len[safety_bin(phi, inputs.free_len.len())];
+    let sum = finite_part(
+        (p - params.goal).length(),
+        d_o,
+        params.alpha,
+        visits,
+        params.revisit_penalty,
+    );
+    let (outside, unsafe_path) = b_tests(
+        &crate::sensing::dp_offsets(&inputs.ranges, params.theta0),
+        params.theta0,
+        &inputs.free_len,
+        d,
+        d.length(),
+        d.y.atan2(d.x),
+    );
     FieldValue {
-        f_finite: d_of + params.alpha / d_o + params.alpha * c,
-        blocked: !(inside && safe),
-        revisited,
+        f_finite: sum.value,
+        blocked: outside || unsafe_path,
+        revisited: visits > 0,
     }
 }
 
@@ -376,21 +355,26 @@ impl FieldUniform {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::eval::safety_bin;
+    use crate::sensing::{dp_contains, dp_offsets};
     use std::f32::consts::TAU;
 
     #[test]
-    fn dp_edge_of_a_circle_is_close_to_its_radius() {
-        let ranges = vec![5.0; 360];
+    fn dp_contains_follows_the_chords_between_rays() {
+        let inside =
+            |ranges: &[f32], p: Vec2| dp_contains(&dp_offsets(ranges, 0.3), 0.3, p, p.y.atan2(p.x));
+        let circle = vec![5.0; 360];
         for i in 0..50 {
-            let phi = i as f32 * 0.37 - 3.0;
-            let r = dp_edge_radius(&ranges, 0.3, phi);
-            assert!(r <= 5.0 + 1e-4 && r > 5.0 * (TAU / 720.0).cos() - 1e-4);
+            let u = Vec2::from_angle(i as f32 * 0.37 - 3.0);
+            assert!(inside(&circle, u * 4.99), "{i}");
+            assert!(!inside(&circle, u * 5.01), "{i}");
         }
-        // On a ray the edge is exactly that ray's range.
+        // Ray 2 of 8 (at theta0 + 90 degrees) is short: the edges meet there at range 2.
         let mut ranges = vec![5.0; 8];
         ranges[2] = 2.0;
-        let r = dp_edge_radius(&ranges, 0.0, 2.0 * TAU / 8.0);
-        assert!((r - 2.0).abs() < 1e-4);
+        let u = Vec2::from_angle(0.3 + TAU / 4.0);
+        assert!(inside(&ranges, u * 1.99) && !inside(&ranges, u * 2.01));
+        assert!(inside(&ranges, Vec2::ZERO) && !inside(&[], Vec2::X));
     }
 
     #[test]

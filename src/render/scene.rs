@@ -9,7 +9,7 @@ use super::overlay::{Axes, LegendEntry, Swatch, add_axes, add_legend};
 use super::{Anchor, Camera2D, DrawData, LabelPos, MarkerShape, Radius, Rgba, Stroke, colormap};
 use crate::planner::Displacement;
 use crate::sim::Run;
-use crate::world::Shape;
+use crate::world::{PlannerParams, Shape};
 use glam::Vec2;
 
 /// One switchable layer of a frame.
@@ -337,7 +337,39 @@ fn frame_state(run: &Run, frame: Frame) -> (Option<&Displacement>, Vec2, f32, f6
 }
 
 /// Range of F over the displacement's fresh safe candidates (for the colour map).
-fn f_range(d: &Displacement) -> [f32; 2] {
+/// The evaluation-field layer of displacement `d` (F over its r_d disk, coloured over
+/// `f_range`), from the inputs the planner's [`crate::planner::Evaluator`] had.
+pub fn field_layer(d: &Displacement, planner: &PlannerParams, f_range: [f32; 2]) -> FieldLayer {
+    FieldLayer {
+        params: FieldParams {
+            robot: d.position,
+            goal: d.goal,
+            r_d: d.search_radius,
+            revisit_radius: planner.search_radius,
+            revisit_penalty: planner.revisit_penalty,
+            alpha: if d.obstacle_points.is_empty() {
+                0.0
+            } else {
+                1.0
+            },
+            theta0: d.scan.theta0,
+            f_range,
+            iso_spacing: nice_step(f_range[1] - f_range[0], 8.0),
+            opacity: 0.8,
+        },
+        inputs: FieldInputs {
+            obstacles: d.obstacle_points.clone(),
+            earlier: d.earlier_positions.clone(),
+            ranges: d.scan.ranges.clone(),
+            free_len: d.safety.free_len.clone(),
+        },
+        region: FieldRegion::Disk,
+    }
+}
+
+/// The F values the colour map spans for displacement `d`: its finite, not revisited
+/// candidates (or, when every safe one is a revisit, their F without the penalty).
+pub fn f_range(d: &Displacement) -> [f32; 2] {
     let mut lo = f32::INFINITY;
     let mut hi = f32::NEG_INFINITY;
     for c in &d.candidates {
@@ -490,31 +522,7 @@ pub fn build_scene(
             }
         }
         if layers.has(Layer::Field) {
-            dd.field(FieldLayer {
-                params: FieldParams {
-                    robot: d.position,
-                    goal: d.goal,
-                    r_d: d.search_radius,
-                    revisit_radius: w.planner.search_radius,
-                    revisit_penalty: w.planner.revisit_penalty,
-                    alpha: if d.obstacle_points.is_empty() {
-                        0.0
-                    } else {
-                        1.0
-                    },
-                    theta0: d.scan.theta0,
-                    f_range: range,
-                    iso_spacing: nice_step(range[1] - range[0], 8.0),
-                    opacity: 0.8,
-                },
-                inputs: FieldInputs {
-                    obstacles: d.obstacle_points.clone(),
-                    earlier: d.earlier_positions.clone(),
-                    ranges: d.scan.ranges.clone(),
-                    free_len: d.safety.free_len.clone(),
-                },
-                region: FieldRegion::Disk,
-            });
+            dd.field(field_layer(d, &w.planner, range));
         }
         if layers.has(Layer::Rays) {
             for i in 0..d.scan.len() {

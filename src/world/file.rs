@@ -1,150 +1,17 @@
 //! Reading and writing world files (TOML, DESIGN.md section 2).
 //!
-//! Parsing goes in two steps: serde into the raw file structs below (syntax, types, unknown
-//! fields; spans kept), then [`super::validate`] checks every rule and builds a [`World`].
+//! Parsing goes in two steps: serde into the raw file structs of [`super::raw`] (syntax, types,
+//! unknown fields; spans kept), then [`super::validate`] checks every rule and builds a
+//! [`World`]. The parameter tables are written from [`super::params::PARAMS`].
 
 use super::budget::MAX_FILE_BYTES;
+use super::params::{Section, section_toml, toml_number as num};
+use super::raw::{Locator, RawWorld};
 use super::validate::validate;
-use super::{ControllerParams, MotionMode, PlannerParams, RobotParams, Shape, World, WorldError};
+use super::{MotionMode, Shape, World, WorldError};
 use glam::Vec2;
-use serde::Deserialize;
 use std::fmt::Write as _;
-use std::ops::Range;
 use std::path::Path;
-use toml::Spanned;
-
-/// `[x, y]` as written in the file.
-pub(super) type RawPoint = [f64; 2];
-
-/// The top level of a world file, as serde reads it.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawWorld {
-    pub name: Spanned<String>,
-    pub description: Option<String>,
-    pub units: Option<String>,
-    pub bounds: Option<Spanned<RawBounds>>,
-    pub start: Spanned<RawStart>,
-    pub goal: Option<Spanned<RawPoint>>,
-    pub goals: Option<Spanned<Vec<Spanned<RawPoint>>>>,
-    pub robot: Option<Spanned<RobotParams>>,
-    pub planner: Option<Spanned<PlannerParams>>,
-    pub controller: Option<Spanned<ControllerParams>>,
-    #[serde(default)]
-    pub obstacles: Vec<Spanned<RawShape>>,
-    #[serde(default)]
-    pub moving_obstacles: Vec<Spanned<RawMoving>>,
-}
-
-/// `bounds = { min = [..], max = [..] }`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawBounds {
-    pub min: RawPoint,
-    pub max: RawPoint,
-}
-
-/// `start = { position = [..], heading_deg = .. }`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawStart {
-    pub position: RawPoint,
-    #[serde(default)]
-    pub heading_deg: f64,
-}
-
-/// `circle = { center = [..], radius = .. }`.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawCircle {
-    pub center: RawPoint,
-    pub radius: f64,
-}
-
-/// One obstacle table: exactly one of the shape keys.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawShape {
-    pub polygon: Option<Vec<RawPoint>>,
-    pub circle: Option<RawCircle>,
-    pub rect: Option<RawBounds>,
-}
-
-/// One moving obstacle table.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawMoving {
-    pub polygon: Option<Vec<RawPoint>>,
-    pub circle: Option<RawCircle>,
-    pub rect: Option<RawBounds>,
-    pub path: Vec<RawPoint>,
-    pub speed: f64,
-    #[serde(default)]
-    pub mode: MotionMode,
-}
-
-/// Maps byte offsets of a source text to 1-based line and column.
-pub(super) struct Locator<'a> {
-    path: &'a str,
-    text: &'a str,
-}
-
-impl<'a> Locator<'a> {
-    /// A locator for `text`, read from `path`.
-    pub fn new(path: &'a str, text: &'a str) -> Self {
-        Self { path, text }
-    }
-
-    /// The error for `message` at byte offset `offset` (None: no position).
-    pub fn error(&self, offset: Option<usize>, message: impl Into<String>) -> WorldError {
-        let (line, column) = match offset {
-            Some(o) => {
-                let o = o.min(self.text.len());
-                let before = &self.text[..o];
-                let line = before.matches('\n').count() + 1;
-                let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-                (Some(line), Some(col))
-            }
-            None => (None, None),
-        };
-        WorldError {
-            path: self.path.to_string(),
-            line,
-            column,
-            message: message.into(),
-        }
-    }
-
-    /// The error for `message` at the start of `span`.
-    pub fn at(&self, span: Range<usize>, message: impl Into<String>) -> WorldError {
-        self.error(Some(span.start), message)
-    }
-
-    /// The error for field `key` inside the table at `span`: points at `key = ...` when the key
-    /// is written there, else at the table. A `[table]`'s span may be its header alone, so the
-    /// search runs on to the next table header.
-    pub fn at_key(&self, span: Range<usize>, key: &str, message: impl Into<String>) -> WorldError {
-        let start = span.start.min(self.text.len());
-        let end = span.end.clamp(start, self.text.len());
-        // An inline table's span is the whole table; a header's runs on to the next header.
-        let header = self.text[start..].starts_with('[');
-        let mut offset = start;
-        for (i, line) in self.text[start..].split_inclusive('\n').enumerate() {
-            let trimmed = line.trim_start();
-            if offset >= end && (!header || (i > 0 && trimmed.starts_with('['))) {
-                break;
-            }
-            if let Some(rest) = trimmed.strip_prefix(key)
-                && rest.trim_start().starts_with('=')
-            {
-                let indent = line.len() - trimmed.len();
-                return self.error(Some(offset + indent), message);
-            }
-            offset += line.len();
-        }
-        self.at(span, message)
-    }
-}
 
 /// Parses and validates a world from TOML text; `path` names it in errors.
 pub fn parse_world(text: &str, path: &str) -> Result<World, WorldError> {
@@ -224,11 +91,6 @@ pub fn save_world(world: &World, path: impl AsRef<Path>) -> std::io::Result<()> 
     crate::atomic_file::write(path.as_ref(), world_to_toml(world).as_bytes())
 }
 
-/// Shortest text that reads back as the same f32 (`5.0`, `0.1`).
-fn num(x: f32) -> String {
-    format!("{x:?}")
-}
-
 fn pt(p: Vec2) -> String {
     format!("[{}, {}]", num(p.x), num(p.y))
 }
@@ -279,64 +141,11 @@ pub fn world_to_toml(world: &World) -> String {
     } else {
         let _ = writeln!(s, "goals = {}", pts(&world.goals));
     }
-    let r = &world.robot;
-    let _ = write!(
-        s,
-        "\n[robot]\nradius = {}\nwheel_base = {}\nmax_wheel_speed = {}\n",
-        num(r.radius),
-        num(r.wheel_base),
-        num(r.max_wheel_speed)
-    );
-    let p = &world.planner;
-    let _ = write!(
-        s,
-        "\n[planner]\nsensors = {}\nrotations = {}\nmax_range = {}\nepsilon = {}\n\
-         search_radius = {}\ncandidates = {}\nrevisit_penalty = {}\ntolerance = {}\n\
-         max_displacements = {}\nseed = {}\n",
-        p.sensors,
-        p.rotations,
-        num(p.max_range),
-        num(p.epsilon),
-        num(p.search_radius),
-        p.candidates,
-        num(p.revisit_penalty),
-        num(p.tolerance),
-        p.max_displacements,
-        p.seed
-    );
-    if let Some(m) = p.safety_margin {
-        let _ = writeln!(s, "safety_margin = {}", num(m));
+    let params = world.parameters();
+    for section in [Section::Robot, Section::Planner, Section::Controller] {
+        s.push('\n');
+        s.push_str(&section_toml(&params, section));
     }
-    if let Some(m) = p.moving_safety {
-        let _ = writeln!(s, "moving_safety = {}", num(m));
-    }
-    let sampler = match p.sampler {
-        super::Sampler::Sunflower => "sunflower",
-        super::Sampler::Uniform => "uniform",
-    };
-    let _ = write!(
-        s,
-        "sampler = \"{sampler}\"\nescape_growth = {}\nga_population = {}\nga_generations = {}\n\
-         ga_crossover_rate = {}\nga_mutation_rate = {}\n",
-        p.escape_growth,
-        p.ga_population,
-        p.ga_generations,
-        num(p.ga_crossover_rate),
-        num(p.ga_mutation_rate)
-    );
-    let c = &world.controller;
-    let _ = write!(
-        s,
-        "\n[controller]\nk1 = {}\nk2 = {}\nboundary_layer = {}\nboundary_layer_angle = {}\n\
-         reference_speed = {}\nlateral_scale = {}\ndt = {}\n",
-        num(c.k1),
-        num(c.k2),
-        num(c.boundary_layer),
-        num(c.boundary_layer_angle),
-        num(c.reference_speed),
-        num(c.lateral_scale),
-        num(c.dt)
-    );
     for o in &world.obstacles {
         let _ = write!(s, "\n[[obstacles]]\n{}\n", shape_line(o));
     }

@@ -6,9 +6,12 @@
 
 pub mod budget;
 mod file;
+pub mod params;
+mod raw;
 mod validate;
 
 pub use file::{load_world, parse_world, save_world, world_to_toml};
+pub use params::Parameters;
 
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
@@ -413,6 +416,22 @@ pub struct World {
 }
 
 impl World {
+    /// The robot, planner and controller values, together ([`params::PARAMS`] reads them).
+    pub fn parameters(&self) -> Parameters {
+        Parameters {
+            robot: self.robot,
+            planner: self.planner,
+            controller: self.controller,
+        }
+    }
+
+    /// Replaces the robot, planner and controller values.
+    pub fn set_parameters(&mut self, p: Parameters) {
+        self.robot = p.robot;
+        self.planner = p.planner;
+        self.controller = p.controller;
+    }
+
     /// The final goal.
     pub fn final_goal(&self) -> Vec2 {
         *self.goals.last().expect("validated worlds have a goal")

@@ -1,10 +1,12 @@
 //! Every rule a world file must keep, checked once, with the position of the broken value.
+//! The parameters' ranges are [`super::params::PARAMS`]'s; the worst case's limits are
+//! [`super::budget`]'s.
 
 use super::budget::{
-    self, MAX_CANDIDATES, MAX_COORD, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_MOVING_OBSTACLES,
-    MAX_OBSTACLES, MAX_POLYGON_VERTICES, MAX_RAYS, MAX_TOTAL_VERTICES,
+    self, MAX_COORD, MAX_MOVING_OBSTACLES, MAX_OBSTACLES, MAX_POLYGON_VERTICES, MAX_TOTAL_VERTICES,
 };
-use super::file::{Locator, RawPoint, RawShape, RawWorld};
+use super::params::{self, Parameters, Section};
+use super::raw::{Locator, RawBounds, RawCircle, RawPoint, RawShape, RawWorld};
 use super::{Bounds, MovingObstacle, Shape, Start, World, WorldError};
 use crate::geom::{polygon_self_intersects, polygon_signed_area};
 use glam::Vec2;
@@ -43,8 +45,8 @@ fn positive(v: f64, what: &str, loc: &Locator, span: &Range<usize>) -> Result<f3
 
 fn shape_of(
     polygon: &Option<Vec<RawPoint>>,
-    circle: &Option<super::file::RawCircle>,
-    rect: &Option<super::file::RawBounds>,
+    circle: &Option<RawCircle>,
+    rect: &Option<RawBounds>,
     what: &str,
     loc: &Locator,
     span: &Range<usize>,
@@ -135,179 +137,39 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
         None => None,
     };
 
-    let robot = raw.robot.as_ref().map(|r| *r.get_ref()).unwrap_or_default();
-    if let Some(r) = &raw.robot {
-        let span = r.span();
-        for (key, v) in [
-            ("radius", robot.radius),
-            ("wheel_base", robot.wheel_base),
-            ("max_wheel_speed", robot.max_wheel_speed),
-        ] {
-            if !v.is_finite() || v <= 0.0 {
-                return Err(loc.at_key(
-                    span.clone(),
-                    key,
-                    format!("robot {key} must be a finite number > 0, got {v}"),
-                ));
-            }
-        }
-    }
-
-    let planner = raw
-        .planner
-        .as_ref()
-        .map(|p| *p.get_ref())
-        .unwrap_or_default();
-    if let Some(p) = &raw.planner {
-        let span = p.span();
-        let err = |key: &str, msg: String| Err(loc.at_key(span.clone(), key, msg));
-        for (key, v) in [
-            ("max_range", planner.max_range),
-            ("search_radius", planner.search_radius),
-            ("revisit_penalty", planner.revisit_penalty),
-            ("tolerance", planner.tolerance),
-        ] {
-            if !v.is_finite() || v <= 0.0 {
-                return err(
-                    key,
-                    format!("planner {key} (must be a finite number > 0), got {v}"),
-                );
-            }
-        }
-        if !(planner.epsilon > 0.0 && planner.epsilon <= 0.1) {
-            return err(
-                "epsilon",
-                format!(
-                    "planner epsilon must lie in (0, 0.1] (paper, section III.B), got {}",
-                    planner.epsilon
-                ),
-            );
-        }
-        for (key, v, max) in [
-            ("sensors", planner.sensors as u64, 3600u64),
-            ("rotations", planner.rotations as u64, 3600),
-            (
-                "candidates",
-                planner.candidates as u64,
-                MAX_CANDIDATES as u64,
-            ),
-            (
-                "max_displacements",
-                planner.max_displacements as u64,
-                MAX_DISPLACEMENTS as u64,
-            ),
-        ] {
-            if v == 0 || v > max {
-                return err(
-                    key,
-                    format!("planner {key} must be between 1 and {max}, got {v}"),
-                );
-            }
-        }
-        if planner.rays() > MAX_RAYS || planner.rays() < 3 {
-            return err(
-                "rotations",
-                format!(
-                    "planner sensors*rotations = K must be between 3 and {MAX_RAYS}, got {}",
-                    planner.rays()
-                ),
-            );
-        }
-        if planner.search_radius > planner.virtual_radius() {
-            return err(
-                "search_radius",
-                format!(
-                    "planner search_radius r_d = {} must not exceed r_pv = max_range*(1-epsilon) = {}",
-                    planner.search_radius,
-                    planner.virtual_radius()
-                ),
-            );
-        }
-        if let Some(m) = planner.safety_margin
-            && (!m.is_finite() || m < 0.0)
+    let params = Parameters {
+        robot: raw.robot.as_ref().map(|t| *t.get_ref()).unwrap_or_default(),
+        planner: raw
+            .planner
+            .as_ref()
+            .map(|t| *t.get_ref())
+            .unwrap_or_default(),
+        controller: raw
+            .controller
+            .as_ref()
+            .map(|t| *t.get_ref())
+            .unwrap_or_default(),
+    };
+    // Only a table the file writes can hold a bad value; the defaults are accepted.
+    for (section, span) in [
+        (Section::Robot, raw.robot.as_ref().map(|t| t.span())),
+        (Section::Planner, raw.planner.as_ref().map(|t| t.span())),
+        (
+            Section::Controller,
+            raw.controller.as_ref().map(|t| t.span()),
+        ),
+    ] {
+        if let Some(span) = span
+            && let Some((key, message)) = params::check_section(&params, section)
         {
-            return err(
-                "safety_margin",
-                format!("planner safety_margin must be a finite number >= 0, got {m}"),
-            );
-        }
-        if let Some(m) = planner.moving_safety
-            && (!m.is_finite() || m < 0.0)
-        {
-            return err(
-                "moving_safety",
-                format!("planner moving_safety must be a finite number >= 0, got {m}"),
-            );
-        }
-        if planner.escape_growth > MAX_ESCAPE_GROWTH {
-            return err(
-                "escape_growth",
-                format!(
-                    "planner escape_growth must be between 0 and {MAX_ESCAPE_GROWTH}, got {}",
-                    planner.escape_growth
-                ),
-            );
-        }
-        if planner.ga_population < 2 || planner.ga_population > 10_000 {
-            return err(
-                "ga_population",
-                format!(
-                    "planner ga_population J must be between 2 and 10000, got {}",
-                    planner.ga_population
-                ),
-            );
-        }
-        if planner.ga_generations == 0 || planner.ga_generations > 100_000 {
-            return err(
-                "ga_generations",
-                format!(
-                    "planner ga_generations H must be between 1 and 100000, got {}",
-                    planner.ga_generations
-                ),
-            );
-        }
-        for (key, v) in [
-            ("ga_crossover_rate", planner.ga_crossover_rate),
-            ("ga_mutation_rate", planner.ga_mutation_rate),
-        ] {
-            if !(0.0..=1.0).contains(&v) {
-                return err(key, format!("planner {key} must lie in [0, 1], got {v}"));
-            }
+            return Err(loc.at_key(span, key, message));
         }
     }
-
-    let controller = raw
-        .controller
-        .as_ref()
-        .map(|c| *c.get_ref())
-        .unwrap_or_default();
-    if let Some(c) = &raw.controller {
-        let span = c.span();
-        for (key, v) in [
-            ("k1", controller.k1),
-            ("k2", controller.k2),
-            ("boundary_layer", controller.boundary_layer),
-            ("reference_speed", controller.reference_speed),
-            ("dt", controller.dt),
-            ("lateral_scale", controller.lateral_scale),
-            ("boundary_layer_angle", controller.boundary_layer_angle),
-        ] {
-            if !v.is_finite() || v <= 0.0 {
-                return Err(loc.at_key(
-                    span.clone(),
-                    key,
-                    format!("controller {key} must be a finite number > 0, got {v}"),
-                ));
-            }
-        }
-        if controller.dt > 1.0 {
-            return Err(loc.at_key(
-                span,
-                "dt",
-                format!("controller dt must be at most 1 s, got {}", controller.dt),
-            ));
-        }
-    }
+    let Parameters {
+        robot,
+        planner,
+        controller,
+    } = params;
 
     let total = raw.obstacles.len() + raw.moving_obstacles.len();
     if total > MAX_OBSTACLES {

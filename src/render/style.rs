@@ -1,0 +1,276 @@
+//! How each thing in a frame looks: one table ([`Styles`]) that the scene's layers draw with
+//! and the legend shows, so a colour or a dash is changed here and nowhere else.
+//!
+//! Sizes are in px at scale `k` (1 at the reference frame size; [`Styles::at`] scales them).
+
+use super::overlay::{LegendEntry, Swatch};
+use super::scene::{Layer, Layers};
+use super::{MarkerShape, Rgba, Stroke, colormap};
+
+const OBSTACLE: Rgba = [0.27, 0.27, 0.29, 1.0];
+const MOVING: Rgba = [0.80, 0.35, 0.10, 0.9];
+const DP_BLUE: Rgba = [0.12, 0.47, 0.71, 1.0];
+const VP_PURPLE: Rgba = [0.58, 0.40, 0.74, 1.0];
+const RD_ORANGE: Rgba = [1.0, 0.50, 0.05, 1.0];
+const RED: Rgba = [0.84, 0.15, 0.16, 1.0];
+const MAGENTA: Rgba = [0.93, 0.0, 0.93, 1.0];
+const ROBOT_GREEN: Rgba = [0.17, 0.63, 0.17, 1.0];
+/// Text and dark lines.
+pub const INK: Rgba = [0.1, 0.1, 0.1, 1.0];
+const GREY: Rgba = [0.45, 0.45, 0.45, 0.9];
+const PALE: Rgba = [0.72, 0.72, 0.72, 1.0];
+const REFERENCE: Rgba = [0.0, 0.55, 0.85, 0.9];
+
+/// A point marker: its shape, its size in the scene and in the legend, colour and outline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MarkerStyle {
+    /// Shape.
+    pub shape: MarkerShape,
+    /// Size in the scene, px.
+    pub size: f32,
+    /// Size of its legend swatch, px (the legend's rows are smaller than some markers).
+    pub legend_size: f32,
+    /// Colour.
+    pub color: Rgba,
+    /// Outline: width (px) and colour.
+    pub outline: Option<(f32, Rgba)>,
+}
+
+/// A filled shape: fill colour and optional outline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FillStyle {
+    /// Fill colour.
+    pub fill: Rgba,
+    /// Outline.
+    pub outline: Option<Stroke>,
+}
+
+/// Every style of a frame at one scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Styles {
+    /// Static obstacles.
+    pub obstacle: FillStyle,
+    /// The world's bounds (walls).
+    pub bounds: Stroke,
+    /// A moving obstacle at the frame's time.
+    pub moving: FillStyle,
+    /// A moving obstacle's path.
+    pub moving_path: Stroke,
+    /// One scan ray.
+    pub ray: Stroke,
+    /// The delimiting polygon DP.
+    pub dp: Stroke,
+    /// The virtual polygon (circle of radius r_pv).
+    pub virtual_polygon: Stroke,
+    /// An obstacle point u^O.
+    pub obstacle_point: MarkerStyle,
+    /// The r_d circle.
+    pub search_disk: Stroke,
+    /// A candidate with finite F (its colour comes from the colour map; `color` is the
+    /// legend's sample). Its size shrinks with the candidates' spacing, up to `size`.
+    pub candidate: MarkerStyle,
+    /// A candidate with B = inf; drawn at `size / candidate.size` of a candidate's size.
+    pub blocked: MarkerStyle,
+    /// A revisited candidate, C = T; sized as `blocked`.
+    pub revisit: MarkerStyle,
+    /// The legend's key for the evaluation field.
+    pub field_key: FillStyle,
+    /// The local objective u_lo(m).
+    pub objective: MarkerStyle,
+    /// The line from u_R to u_lo.
+    pub objective_line: Stroke,
+    /// The r_d circle around an earlier position.
+    pub history: Stroke,
+    /// A waypoint u_R(m) (ring of radius `waypoint_radius`).
+    pub waypoint: Stroke,
+    /// Radius of a waypoint's ring, px.
+    pub waypoint_radius: f32,
+    /// The tracked trajectory.
+    pub trajectory: Stroke,
+    /// The SMC reference.
+    pub reference: Stroke,
+    /// The robot's body.
+    pub robot: FillStyle,
+    /// Its wheels.
+    pub wheel: Rgba,
+    /// Its heading line.
+    pub heading: Stroke,
+    /// The start.
+    pub start: MarkerStyle,
+    /// A goal (its label in the same colour).
+    pub goal: MarkerStyle,
+}
+
+impl Styles {
+    /// The styles at scale `k`.
+    pub fn at(k: f32) -> Self {
+        Self {
+            obstacle: FillStyle {
+                fill: OBSTACLE,
+                outline: None,
+            },
+            bounds: Stroke::solid(3.0 * k, OBSTACLE),
+            moving: FillStyle {
+                fill: [0.80, 0.35, 0.10, 0.75],
+                outline: Some(Stroke::solid(1.5 * k, MOVING)),
+            },
+            moving_path: Stroke::dashed(1.2 * k, MOVING, 4.0 * k, 4.0 * k),
+            ray: Stroke::solid(0.6 * k, [0.12, 0.47, 0.71, 0.25]),
+            dp: Stroke::dashed(1.4 * k, DP_BLUE, 6.0 * k, 4.0 * k),
+            virtual_polygon: Stroke::dashed(1.6 * k, VP_PURPLE, 0.1, 3.5 * k),
+            obstacle_point: MarkerStyle {
+                shape: MarkerShape::Asterisk,
+                size: 7.0 * k,
+                legend_size: 8.0 * k,
+                color: RED,
+                outline: None,
+            },
+            search_disk: Stroke::solid(2.0 * k, RD_ORANGE),
+            candidate: MarkerStyle {
+                shape: MarkerShape::Circle,
+                size: 6.5 * k,
+                legend_size: 6.5 * k,
+                color: colormap(0.4),
+                outline: Some((0.8 * k, [1.0, 1.0, 1.0, 0.9])),
+            },
+            blocked: MarkerStyle {
+                shape: MarkerShape::Cross,
+                size: 0.8 * 6.5 * k,
+                legend_size: 6.0 * k,
+                color: GREY,
+                outline: None,
+            },
+            revisit: MarkerStyle {
+                shape: MarkerShape::Circle,
+                size: 0.8 * 6.5 * k,
+                legend_size: 5.0 * k,
+                color: PALE,
+                outline: None,
+            },
+            field_key: FillStyle {
+                fill: [0.8, 0.8, 0.8, 1.0],
+                outline: None,
+            },
+            objective: MarkerStyle {
+                shape: MarkerShape::Star,
+                size: 20.0 * k,
+                legend_size: 16.0 * k,
+                color: MAGENTA,
+                outline: Some((1.2 * k, INK)),
+            },
+            objective_line: Stroke::dashed(1.2 * k, MAGENTA, 3.0 * k, 3.0 * k),
+            history: Stroke::dashed(1.0 * k, [0.45, 0.45, 0.45, 0.8], 5.0 * k, 4.0 * k),
+            waypoint: Stroke::solid(1.5 * k, INK),
+            waypoint_radius: 4.5 * k,
+            trajectory: Stroke::solid(1.8 * k, INK),
+            reference: Stroke::dashed(1.4 * k, REFERENCE, 5.0 * k, 3.0 * k),
+            robot: FillStyle {
+                fill: [0.17, 0.63, 0.17, 0.55],
+                outline: Some(Stroke::solid(1.5 * k, ROBOT_GREEN)),
+            },
+            wheel: [0.1, 0.25, 0.1, 1.0],
+            heading: Stroke::solid(2.2 * k, [0.05, 0.3, 0.05, 1.0]),
+            start: MarkerStyle {
+                shape: MarkerShape::Square,
+                size: 10.0 * k,
+                legend_size: 9.0 * k,
+                color: ROBOT_GREEN,
+                outline: Some((1.0 * k, INK)),
+            },
+            goal: MarkerStyle {
+                shape: MarkerShape::Plus,
+                size: 16.0 * k,
+                legend_size: 13.0 * k,
+                color: RED,
+                outline: None,
+            },
+        }
+    }
+
+    /// The legend's rows, in order: (the layer that draws it, its swatch, its text).
+    pub fn legend_rows(&self) -> Vec<(Layer, Swatch, &'static str)> {
+        let marker = |m: MarkerStyle| Swatch::Marker(m.shape, m.legend_size, m.color, m.outline);
+        let fill = |f: FillStyle| Swatch::Fill(f.fill, f.outline);
+        vec![
+            (Layer::Obstacles, fill(self.obstacle), "obstacle"),
+            (Layer::Moving, fill(self.moving), "moving obstacle, its path"),
+            (
+                Layer::Dp,
+                Swatch::Line(self.dp),
+                "delimiting polygon DP (K rays)",
+            ),
+            (
+                Layer::VirtualPolygon,
+                Swatch::Line(self.virtual_polygon),
+                "virtual polygon r_pv",
+            ),
+            (
+                Layer::ObstaclePoints,
+                marker(self.obstacle_point),
+                "obstacle points u^O (L)",
+            ),
+            (
+                Layer::SearchDisk,
+                Swatch::Ring(self.search_disk),
+                "search disk r_d",
+            ),
+            (
+                Layer::Candidates,
+                marker(self.candidate),
+                "candidate u_j, coloured by F",
+            ),
+            (
+                Layer::Candidates,
+                marker(self.blocked),
+                "B = inf (outside DP / unsafe)",
+            ),
+            (Layer::Candidates, marker(self.revisit), "revisit: C = T"),
+            (
+                Layer::Field,
+                fill(self.field_key),
+                "field F(x, y); grey: C = T",
+            ),
+            (
+                Layer::Objective,
+                marker(self.objective),
+                "local objective u_lo(m)",
+            ),
+            (
+                Layer::History,
+                Swatch::Ring(self.history),
+                "r_d around earlier u_R(l)",
+            ),
+            (
+                Layer::Waypoints,
+                Swatch::Ring(self.waypoint),
+                "waypoints u_R(0..m)",
+            ),
+            (
+                Layer::Trajectory,
+                Swatch::Line(self.trajectory),
+                "tracked trajectory (SMC)",
+            ),
+            (
+                Layer::Reference,
+                Swatch::Line(self.reference),
+                "SMC reference",
+            ),
+            (Layer::Robot, fill(self.robot), "robot (radius R), heading"),
+            (Layer::Endpoints, marker(self.start), "start"),
+            (Layer::Endpoints, marker(self.goal), "goal u_of"),
+        ]
+    }
+
+    /// The legend of a frame that shows `layers` (the moving-obstacle row only when the world
+    /// has moving obstacles).
+    pub fn legend(&self, layers: Layers, has_moving: bool) -> Vec<LegendEntry> {
+        self.legend_rows()
+            .into_iter()
+            .filter(|(layer, ..)| layers.has(*layer) && (*layer != Layer::Moving || has_moving))
+            .map(|(_, swatch, label)| LegendEntry {
+                swatch,
+                label: label.to_owned(),
+            })
+            .collect()
+    }
+}
