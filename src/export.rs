@@ -2,20 +2,11 @@
 //! optionally, an animated GIF). Encoding runs on a second thread while the next frame renders.
 
 use crate::headless::{GifWriter, HeadlessError, HeadlessRenderer, encode_png};
-use crate::render::scene::{Frame, Layers, build_scene, fit_camera, time_frames};
+use crate::render::scene::{Frame, FrameMode, Layers, build_scene, fit_camera, time_frames};
 use crate::sim::Run;
 use glam::Vec2;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
-
-/// Which frames to write.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FrameMode {
-    /// One frame per displacement, showing its internals.
-    Displacements,
-    /// The SMC-tracked motion at a fixed frame rate.
-    Time,
-}
 
 /// What to export.
 #[derive(Debug, Clone)]
@@ -266,7 +257,7 @@ pub fn export(
             &[],
             opts.width,
             opts.height,
-            &mut |p| scene.paint_overlay(p),
+            &mut |p| scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY),
         );
         render_s += t.elapsed().as_secs_f64();
         let previous = pending.take();

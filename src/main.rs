@@ -4,6 +4,7 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use dpna::planner::PlannerKind;
+use dpna::render::scene::FrameMode;
 use dpna::world::{WorldError, load_world};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -62,8 +63,8 @@ enum Command {
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
         /// One frame per displacement, or the motion over time.
-        #[arg(long, default_value = "displacements", value_parser = ["displacements", "time"])]
-        frames: String,
+        #[arg(long, value_enum, default_value_t = FrameMode::Displacements)]
+        frames: FrameMode,
         /// Frames per second for --frames time and for the GIF.
         #[arg(long, default_value_t = 10.0, value_parser = parse_fps)]
         fps: f64,
@@ -292,11 +293,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let opts = dpna::export::ExportOptions {
                 width: size.0,
                 height: size.1,
-                mode: if frames == "time" {
-                    dpna::export::FrameMode::Time
-                } else {
-                    dpna::export::FrameMode::Displacements
-                },
+                mode: frames,
                 fps,
                 layers,
                 out_dir: Some(out.clone()),

@@ -106,7 +106,7 @@ pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
                 crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
             let img = renderer
                 .render_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
-                    scene.paint_overlay(p)
+                    scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY)
                 })
                 .map_err(|e| e.to_string())?;
             let bytes = crate::headless::encode_png(&img).map_err(|e| e.to_string())?;
@@ -124,7 +124,8 @@ pub const GIF_SIZE: (u32, u32) = (960, 540);
 /// Exports the run's SMC motion as an animated GIF (10 frames/s, `dpna render --frames time
 /// --gif`'s layers), on a background thread through the headless renderer.
 pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
-    use crate::export::{ExportOptions, FrameMode, export};
+    use crate::export::{ExportOptions, export};
+    use crate::render::scene::FrameMode;
     if let Err(e) = crate::export::check_file_output(&path) {
         app.error = Some(format!("cannot export: {e}"));
         return;

@@ -24,7 +24,7 @@ use glam::Vec2;
 
 use crate::planner::PlannerKind;
 use crate::render::Camera2D;
-use crate::render::scene::{Frame, Layer, Layers};
+use crate::render::scene::{Frame, FrameMode, Layer, Layers};
 use crate::sim::{Run, replan_from, simulate};
 use crate::world::{World, WorldError, parse_world, world_to_toml};
 
@@ -103,15 +103,6 @@ pub enum SideTab {
     Parameters,
     /// Plain-language explanation with the paper's equations.
     Teach,
-}
-
-/// What the view shows: one displacement's planning, or the tracked motion at a time.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ViewFrame {
-    /// Displacement m at its scan.
-    Displacement,
-    /// The motion at the timeline's time.
-    Time,
 }
 
 /// An action that would lose unsaved changes and waits for the user's answer.
@@ -223,7 +214,7 @@ pub struct DpnaApp {
     /// Time on the timeline, s.
     pub time: f64,
     /// Displacement or motion frame.
-    pub frame: ViewFrame,
+    pub frame: FrameMode,
     /// Playing the motion.
     pub playing: bool,
     /// Playback speed.
@@ -302,7 +293,7 @@ impl DpnaApp {
             show_timings: true,
             displacement: 0,
             time: 0.0,
-            frame: ViewFrame::Displacement,
+            frame: FrameMode::Displacements,
             playing: false,
             speed: 1.0,
             tool: Tool::Select,
@@ -480,8 +471,8 @@ impl DpnaApp {
     /// The frame the view draws.
     pub fn scene_frame(&self) -> Frame {
         match self.frame {
-            ViewFrame::Displacement => Frame::Displacement(self.displacement),
-            ViewFrame::Time => Frame::Time(self.time),
+            FrameMode::Displacements => Frame::Displacement(self.displacement),
+            FrameMode::Time => Frame::Time(self.time),
         }
     }
 
@@ -555,7 +546,7 @@ impl DpnaApp {
         if let Some(g) = w.goals.last_mut() {
             *g = p;
         }
-        if self.playing && self.frame == ViewFrame::Time && self.time > 0.0 {
+        if self.playing && self.frame == FrameMode::Time && self.time > 0.0 {
             match Self::validate(&w) {
                 Ok(w) => {
                     if self.coalesce != Some("goal") {
@@ -586,7 +577,7 @@ impl DpnaApp {
     pub fn go_to_displacement(&mut self, m: usize) {
         let n = self.run.displacements.len();
         self.displacement = m.min(n.saturating_sub(1));
-        self.frame = ViewFrame::Displacement;
+        self.frame = FrameMode::Displacements;
         self.playing = false;
         self.selected_candidate = None;
         if let Some(d) = self.run.displacements.get(self.displacement) {
@@ -598,7 +589,7 @@ impl DpnaApp {
     pub fn toggle_play(&mut self) {
         self.playing = !self.playing;
         if self.playing {
-            if self.frame == ViewFrame::Displacement
+            if self.frame == FrameMode::Displacements
                 && let Some(d) = self.run.displacements.get(self.displacement)
             {
                 self.time = d.time;
@@ -606,7 +597,7 @@ impl DpnaApp {
             if self.time >= self.run.duration() {
                 self.time = 0.0;
             }
-            self.frame = ViewFrame::Time;
+            self.frame = FrameMode::Time;
         }
     }
 
@@ -862,7 +853,7 @@ impl DpnaApp {
         self.playing = false;
         self.displacement = 0;
         self.time = 0.0;
-        self.frame = ViewFrame::Displacement;
+        self.frame = FrameMode::Displacements;
         self.error = None;
         self.fit_request = true;
         self.replan();
@@ -1116,7 +1107,7 @@ impl DpnaApp {
                     );
                     if r.changed() {
                         self.time = t;
-                        self.frame = ViewFrame::Time;
+                        self.frame = FrameMode::Time;
                         self.sync_displacement_to_time();
                     }
                     ui.separator();
@@ -1129,8 +1120,8 @@ impl DpnaApp {
                     );
                     ui.separator();
                     ui.label(match self.frame {
-                        ViewFrame::Displacement => "showing: planning of m",
-                        ViewFrame::Time => "showing: motion at t",
+                        FrameMode::Displacements => "showing: planning of m",
+                        FrameMode::Time => "showing: motion at t",
                     });
                 });
                 ui.add_space(2.0);

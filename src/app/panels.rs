@@ -3,7 +3,7 @@
 use egui::{Color32, RichText};
 
 use super::view::fmt_f;
-use super::{DpnaApp, Tool, ViewFrame};
+use super::{DpnaApp, FrameMode, Tool};
 use crate::planner::PlannerKind;
 use crate::render::scene::{Layer, Layers};
 
@@ -210,7 +210,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
     }
     ui.add_space(6.0);
     ui.label(RichText::new("Best 10 candidates by F").strong());
-    if app.frame == ViewFrame::Time {
+    if app.frame == FrameMode::Time {
         ui.small("(pause and step to a displacement to pick candidates in the view)");
     }
     let mut best: Vec<usize> = (0..d.candidates.len()).collect();

@@ -111,7 +111,7 @@ impl FrameStats {
     pub fn begin_frame(&mut self, app: &mut DpnaApp) -> (Instant, bool) {
         let now = self.next_frame();
         app.layers = Layers::all();
-        app.frame = super::ViewFrame::Displacement;
+        app.frame = super::FrameMode::Displacements;
         let n = app.run.displacements.len().max(1);
         app.go_to_displacement((app.displacement + 1) % n);
         let edit = self.frame.is_multiple_of(EDIT_EVERY) && !app.world.obstacles.is_empty();

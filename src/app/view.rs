@@ -9,11 +9,11 @@ use std::sync::Arc;
 use egui::{Color32, PointerButton, Pos2, Sense, Stroke};
 use glam::Vec2;
 
-use super::{DpnaApp, Gesture, Tool, ViewFrame};
+use super::{DpnaApp, FrameMode, Gesture, Tool};
+use crate::render::Camera2D;
 use crate::render::callback::SceneCallback;
-use crate::render::draw::to_color32;
+use crate::render::overlay::{self, PxToPoints};
 use crate::render::scene::{Layer, build_scene, fit_camera};
-use crate::render::{Camera2D, LabelPos, overlay};
 use crate::world::Shape;
 
 /// Pick radius for candidates and handles, in points.
@@ -71,7 +71,7 @@ pub(super) fn close_polygon(app: &mut DpnaApp) {
 
 /// Index of the candidate nearest to `pos` within the pick radius.
 fn pick_candidate(app: &DpnaApp, map: ViewMap, pos: Pos2) -> Option<usize> {
-    if app.frame != ViewFrame::Displacement || !app.layers.has(Layer::Candidates) {
+    if app.frame != FrameMode::Displacements || !app.layers.has(Layer::Candidates) {
         return None;
     }
     let d = app.run.displacements.get(app.displacement)?;
@@ -185,35 +185,15 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let labels = std::mem::take(&mut scene.data.labels);
     painter.add(SceneCallback::paint_callback(
         rect,
-        Arc::new(scene.data),
+        Arc::new(std::mem::take(&mut scene.data)),
         cam,
     ));
-    for l in &labels {
-        let s = match l.pos {
-            LabelPos::World(w) => cam.world_to_screen(w),
-            LabelPos::Screen(s) => s,
-        };
-        if !s.is_finite() {
-            continue;
-        }
-        painter.text(
-            map.px_to_pt(s),
-            l.anchor.to_egui(),
-            &l.text,
-            egui::FontId::proportional(l.size_px / ppp),
-            to_color32(l.color),
-        );
-    }
-    if let Some(bar) = &scene.colorbar {
-        overlay::paint_colorbar(
-            &painter,
-            egui::Rect::from_min_max(map.px_to_pt(bar.rect[0]), map.px_to_pt(bar.rect[1])),
-            bar.range,
-            6,
-            &bar.title,
-            scene.font_px * 0.92 / ppp,
-        );
-    }
+    let to_points = PxToPoints {
+        origin: rect.min,
+        points_per_px: 1.0 / ppp,
+    };
+    overlay::paint_labels(&painter, &labels, &cam, to_points);
+    scene.paint_overlay(&painter, to_points);
     paint_overlays(app, &painter, map, pointer);
 
     if let Some(i) = app.hovered_candidate
@@ -370,7 +350,7 @@ fn paint_overlays(app: &DpnaApp, painter: &egui::Painter, map: ViewMap, pointer:
             painter.circle_filled(*p, 3.5, PREVIEW);
         }
     }
-    if app.frame == ViewFrame::Displacement
+    if app.frame == FrameMode::Displacements
         && let Some(d) = app.run.displacements.get(app.displacement)
     {
         for (i, color) in [

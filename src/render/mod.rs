@@ -20,6 +20,7 @@ pub mod field;
 pub mod overlay;
 pub mod renderer;
 pub mod scene;
+pub mod style;
 pub mod tess;
 
 pub use camera::Camera2D;

@@ -18,8 +18,38 @@ use super::draw::{
 };
 use super::egui_paint::EguiPainter;
 
-/// Paints `labels` with `painter`, placing world-anchored labels through `camera`.
-pub fn paint_labels(painter: &egui::Painter, labels: &[TextLabel], camera: &Camera2D) {
+/// Where a scene's screen pixels land on an egui painter: point = `origin + px *
+/// points_per_px`. Headless frames paint 1:1 ([`PxToPoints::IDENTITY`]); the window paints
+/// into the view's rectangle at its pixels-per-point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PxToPoints {
+    /// Where pixel (0, 0) lands, points.
+    pub origin: egui::Pos2,
+    /// Points per pixel (1 / pixels_per_point).
+    pub points_per_px: f32,
+}
+
+impl PxToPoints {
+    /// One point per pixel from the painter's origin (headless).
+    pub const IDENTITY: PxToPoints = PxToPoints {
+        origin: egui::Pos2::ZERO,
+        points_per_px: 1.0,
+    };
+
+    /// The point of screen pixel `px`.
+    pub fn pos(&self, px: Vec2) -> egui::Pos2 {
+        self.origin + egui::vec2(px.x, px.y) * self.points_per_px
+    }
+}
+
+/// Paints `labels` with `painter`, placing world-anchored labels through `camera`, pixels
+/// mapped by `to`: the one label painter of the window and of headless frames.
+pub fn paint_labels(
+    painter: &egui::Painter,
+    labels: &[TextLabel],
+    camera: &Camera2D,
+    to: PxToPoints,
+) {
     for l in labels {
         let p = match l.pos {
             LabelPos::World(w) => camera.world_to_screen(w),
@@ -29,10 +59,10 @@ pub fn paint_labels(painter: &egui::Painter, labels: &[TextLabel], camera: &Came
             continue;
         }
         painter.text(
-            egui::pos2(p.x, p.y),
+            to.pos(p),
             l.anchor.to_egui(),
             &l.text,
-            egui::FontId::proportional(l.size_px),
+            egui::FontId::proportional(l.size_px * to.points_per_px),
             to_color32(l.color),
         );
     }
@@ -340,7 +370,7 @@ impl EguiOverlay {
         }
         let mut output = self.ctx.run_pass(input, |ctx| {
             let painter = ctx.layer_painter(egui::LayerId::background());
-            paint_labels(&painter, labels, camera);
+            paint_labels(&painter, labels, camera, PxToPoints::IDENTITY);
             painter.extend(shapes.iter().cloned());
             paint(&painter);
         });

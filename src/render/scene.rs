@@ -5,8 +5,9 @@
 //! Frames: the world is y up in world units; the [`Camera2D`] maps it to screen pixels (y down).
 
 use super::field::{FieldInputs, FieldLayer, FieldParams, FieldRegion};
-use super::overlay::{Axes, LegendEntry, Swatch, add_axes, add_legend};
-use super::{Anchor, Camera2D, DrawData, LabelPos, MarkerShape, Radius, Rgba, Stroke, colormap};
+use super::overlay::{Axes, PxToPoints, add_axes, add_legend};
+use super::style::{FillStyle, INK, MarkerStyle, Styles};
+use super::{Anchor, Camera2D, DrawData, LabelPos, Radius, colormap};
 use crate::planner::Displacement;
 use crate::sim::Run;
 use crate::world::{PlannerParams, Shape};
@@ -182,6 +183,17 @@ impl Layers {
     }
 }
 
+/// How a run is shown: the planning of each displacement, or the tracked motion over time.
+/// The app's view, `dpna render --frames` and the export all take this one type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum FrameMode {
+    /// One frame per displacement, showing what the planner saw and chose.
+    Displacements,
+    /// The SMC-tracked motion at a fixed frame rate (in the app: at the timeline's time).
+    Time,
+}
+
 /// Which moment of a run a frame shows.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Frame {
@@ -216,36 +228,22 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// Paints the parts egui draws directly (the colour bar).
-    pub fn paint_overlay(&self, painter: &egui::Painter) {
+    /// Paints the parts egui draws directly (the colour bar), pixels mapped by `to`; the
+    /// labels are [`super::overlay::paint_labels`]'. The window and headless frames both call
+    /// it.
+    pub fn paint_overlay(&self, painter: &egui::Painter, to: PxToPoints) {
         if let Some(bar) = &self.colorbar {
             super::overlay::paint_colorbar(
                 painter,
-                egui::Rect::from_min_max(
-                    egui::pos2(bar.rect[0].x, bar.rect[0].y),
-                    egui::pos2(bar.rect[1].x, bar.rect[1].y),
-                ),
+                egui::Rect::from_min_max(to.pos(bar.rect[0]), to.pos(bar.rect[1])),
                 bar.range,
                 6,
                 &bar.title,
-                self.font_px * 0.92,
+                self.font_px * 0.92 * to.points_per_px,
             );
         }
     }
 }
-
-const OBSTACLE: Rgba = [0.27, 0.27, 0.29, 1.0];
-const MOVING: Rgba = [0.80, 0.35, 0.10, 0.9];
-const DP_BLUE: Rgba = [0.12, 0.47, 0.71, 1.0];
-const VP_PURPLE: Rgba = [0.58, 0.40, 0.74, 1.0];
-const RD_ORANGE: Rgba = [1.0, 0.50, 0.05, 1.0];
-const RED: Rgba = [0.84, 0.15, 0.16, 1.0];
-const MAGENTA: Rgba = [0.93, 0.0, 0.93, 1.0];
-const ROBOT_GREEN: Rgba = [0.17, 0.63, 0.17, 1.0];
-const INK: Rgba = [0.1, 0.1, 0.1, 1.0];
-const GREY: Rgba = [0.45, 0.45, 0.45, 0.9];
-const PALE: Rgba = [0.72, 0.72, 0.72, 1.0];
-const REFERENCE: Rgba = [0.0, 0.55, 0.85, 0.9];
 
 /// A grid step of 1, 2 or 5 times a power of ten giving about `target` lines over `span`.
 pub fn nice_step(span: f32, target: f32) -> f32 {
@@ -397,28 +395,362 @@ pub fn f_range(d: &Displacement) -> [f32; 2] {
     [lo, hi]
 }
 
-fn shape(dd: &mut DrawData, s: &Shape, fill: Rgba, outline: Option<Stroke>) {
+/// What every layer of one frame reads: the run, the frame's displacement and pose, the
+/// layout, the camera and the styles.
+struct FrameCtx<'a> {
+    run: &'a Run,
+    frame: Frame,
+    layers: Layers,
+    layout: Layout,
+    camera: Camera2D,
+    styles: Styles,
+    /// The displacement whose record the frame shows.
+    d: Option<&'a Displacement>,
+    /// The robot's position and heading, and the time, at the frame.
+    robot: Vec2,
+    heading: f32,
+    time: f64,
+}
+
+impl FrameCtx<'_> {
+    fn on(&self, layer: Layer) -> bool {
+        self.layers.has(layer)
+    }
+}
+
+/// A layer drawn from the frame alone.
+type DrawLayer = fn(&FrameCtx, &mut DrawData);
+/// A layer drawn from the frame's displacement record.
+type DrawDisplacementLayer = fn(&FrameCtx, &Displacement, &mut DrawData);
+
+fn shape(dd: &mut DrawData, s: &Shape, style: FillStyle) {
     match s {
         Shape::Circle { center, radius } => {
-            dd.disc(*center, Radius::World(*radius), fill, outline);
+            dd.disc(*center, Radius::World(*radius), style.fill, style.outline);
         }
         Shape::Rect { min, max } => {
-            dd.rect(*min, *max, fill, outline);
+            dd.rect(*min, *max, style.fill, style.outline);
         }
         Shape::Polygon(v) => {
-            dd.polygon(v, fill, outline);
+            dd.polygon(v, style.fill, style.outline);
         }
     }
 }
 
-fn robot_body(dd: &mut DrawData, p: Vec2, heading: f32, radius: f32, k: f32) {
-    dd.disc(
-        p,
-        Radius::World(radius),
-        [0.17, 0.63, 0.17, 0.55],
-        Some(Stroke::solid(1.5 * k, ROBOT_GREEN)),
+fn marker(dd: &mut DrawData, p: Vec2, m: MarkerStyle) {
+    dd.marker(p, m.shape, m.size, m.color, m.outline);
+}
+
+/// Builds frame `frame` of `run` with `layers`, for a target of `size` px seen through
+/// `camera` (None: fit the world into the plot area). Each layer is one function below, called
+/// in drawing order; their looks are [`Styles`]'.
+pub fn build_scene(
+    run: &Run,
+    frame: Frame,
+    layers: Layers,
+    size: Vec2,
+    camera: Option<Camera2D>,
+) -> Scene {
+    let layout = layout(size, layers.has(Layer::Legend));
+    let (d, robot, heading, time) = frame_state(run, frame);
+    let ctx = FrameCtx {
+        run,
+        frame,
+        layers,
+        styles: Styles::at(layout.k),
+        camera: camera.unwrap_or_else(|| fit_camera(run, layers, size)),
+        layout,
+        d,
+        robot,
+        heading,
+        time,
+    };
+    let mut dd = DrawData::new();
+    if ctx.on(Layer::Grid) {
+        grid(&ctx, &mut dd);
+    }
+    dd.clip(ctx.layout.plot_min, ctx.layout.plot_max);
+    bounds(&ctx, &mut dd);
+    let world_layers: [(Layer, DrawLayer); 2] =
+        [(Layer::Obstacles, obstacles), (Layer::Moving, moving)];
+    let displacement_layers: [(Layer, DrawDisplacementLayer); 8] = [
+        (Layer::History, history),
+        (Layer::Field, field),
+        (Layer::Rays, rays),
+        (Layer::Dp, dp),
+        (Layer::VirtualPolygon, virtual_polygon),
+        (Layer::SearchDisk, search_disk),
+        (Layer::Candidates, candidates),
+        (Layer::ObstaclePoints, obstacle_points),
+    ];
+    let path_layers: [(Layer, DrawLayer); 6] = [
+        (Layer::Reference, reference),
+        (Layer::Trajectory, trajectory),
+        (Layer::Waypoints, waypoints),
+        (Layer::Endpoints, endpoints),
+        (Layer::Robot, robot_body),
+        (Layer::Objective, objective),
+    ];
+    for (layer, draw) in world_layers {
+        if ctx.on(layer) {
+            draw(&ctx, &mut dd);
+        }
+    }
+    let colorbar = d.and_then(|d| {
+        for (layer, draw) in displacement_layers {
+            if ctx.on(layer) {
+                draw(&ctx, d, &mut dd);
+            }
+        }
+        colorbar(&ctx, d)
+    });
+    for (layer, draw) in path_layers {
+        if ctx.on(layer) {
+            draw(&ctx, &mut dd);
+        }
+    }
+    dd.no_clip();
+    if ctx.on(Layer::Grid) {
+        title(&ctx, &mut dd);
+    }
+    if ctx.on(Layer::Legend) {
+        legend(&ctx, colorbar.is_some(), size, &mut dd);
+    }
+    Scene {
+        data: dd,
+        camera: ctx.camera,
+        colorbar,
+        font_px: ctx.layout.font,
+    }
+}
+
+/// Grid, ticks and axis titles (with the world's unit).
+fn grid(ctx: &FrameCtx, dd: &mut DrawData) {
+    let l = &ctx.layout;
+    let units = ctx.run.world.units.as_deref().unwrap_or("");
+    let suffix = if units.is_empty() {
+        String::new()
+    } else {
+        format!(" [{units}]")
+    };
+    let view_lo = ctx
+        .camera
+        .screen_to_world(Vec2::new(l.plot_min.x, l.plot_max.y));
+    let view_hi = ctx
+        .camera
+        .screen_to_world(Vec2::new(l.plot_max.x, l.plot_min.y));
+    add_axes(
+        dd,
+        &ctx.camera,
+        &Axes {
+            min: view_lo,
+            max: view_hi,
+            step: nice_step((view_hi - view_lo).max_element(), 8.0),
+            x_title: &format!("x{suffix}"),
+            y_title: &format!("y{suffix}"),
+            font_px: l.font,
+        },
     );
-    let fwd = Vec2::from_angle(heading);
+}
+
+/// The world's bounds, drawn whatever the layers (they are walls the sensors see).
+fn bounds(ctx: &FrameCtx, dd: &mut DrawData) {
+    if let Some(b) = ctx.run.world.bounds {
+        let corners = [
+            b.min,
+            Vec2::new(b.max.x, b.min.y),
+            b.max,
+            Vec2::new(b.min.x, b.max.y),
+        ];
+        dd.closed_polyline(&corners, ctx.styles.bounds);
+    }
+}
+
+fn obstacles(ctx: &FrameCtx, dd: &mut DrawData) {
+    for s in &ctx.run.world.obstacles {
+        shape(dd, s, ctx.styles.obstacle);
+    }
+}
+
+/// Moving obstacles where they are at the frame's time, with their paths.
+fn moving(ctx: &FrameCtx, dd: &mut DrawData) {
+    for m in &ctx.run.world.moving_obstacles {
+        dd.polyline(&m.path, ctx.styles.moving_path);
+        shape(dd, &m.shape_at(ctx.time), ctx.styles.moving);
+    }
+}
+
+/// The r_d circle around every earlier position (the C penalty).
+fn history(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    let r = ctx.run.world.planner.search_radius;
+    for q in &d.earlier_positions {
+        dd.ring(*q, Radius::World(r), ctx.styles.history);
+    }
+}
+
+fn field(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    dd.field(field_layer(d, &ctx.run.world.planner, f_range(d)));
+}
+
+fn rays(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    for i in 0..d.scan.len() {
+        dd.line(d.position, d.scan.dp_point(i), ctx.styles.ray);
+    }
+}
+
+fn dp(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    dd.closed_polyline(&d.scan.dp_points(), ctx.styles.dp);
+}
+
+fn virtual_polygon(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    let r = Radius::World(d.virtual_radius);
+    dd.ring(d.position, r, ctx.styles.virtual_polygon);
+}
+
+fn search_disk(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    let r = Radius::World(d.search_radius);
+    dd.ring(d.position, r, ctx.styles.search_disk);
+}
+
+/// Candidates: B = inf crossed, revisits pale, the rest coloured by F.
+fn candidates(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    let st = &ctx.styles;
+    let range = f_range(d);
+    let t_of = |f: f32| (f - range[0]) / (range[1] - range[0]);
+    // Markers shrink with the candidates' spacing so the field stays visible between.
+    let spacing = ctx.camera.world_len_to_px(
+        d.search_radius * (std::f32::consts::PI / d.candidates.len().max(1) as f32).sqrt(),
+    );
+    let k = ctx.layout.k;
+    let size = (spacing * 0.75).clamp(2.5 * k, st.candidate.size);
+    let muted = size * st.blocked.size / st.candidate.size;
+    // B = inf first, in one batch: one draw call per marker shape, not per candidate.
+    for c in d.candidates.iter().filter(|c| !c.terms.f.is_finite()) {
+        let b = st.blocked;
+        dd.marker(c.point, b.shape, muted, b.color, b.outline);
+    }
+    for c in d.candidates.iter().filter(|c| c.terms.f.is_finite()) {
+        let (m, size, color) = if c.terms.revisited {
+            (st.revisit, muted, st.revisit.color)
+        } else {
+            (st.candidate, size, colormap(t_of(c.terms.f)))
+        };
+        dd.marker(c.point, m.shape, size, color, m.outline);
+    }
+}
+
+fn obstacle_points(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    for q in &d.obstacle_points {
+        marker(dd, *q, ctx.styles.obstacle_point);
+    }
+}
+
+/// The colour bar beside the plot, when candidates or the field are drawn.
+fn colorbar(ctx: &FrameCtx, d: &Displacement) -> Option<ColorBar> {
+    if !(ctx.on(Layer::Candidates) || ctx.on(Layer::Field)) {
+        return None;
+    }
+    let (l, k) = (&ctx.layout, ctx.layout.k);
+    Some(ColorBar {
+        rect: [
+            Vec2::new(l.column_x, l.plot_min.y),
+            Vec2::new(l.column_x + 14.0 * k, l.plot_min.y + 230.0 * k),
+        ],
+        range: f_range(d),
+        title: "F = d_of + a/d_O + a*C + B".into(),
+    })
+}
+
+/// The index of the last trajectory sample at the frame's time, and a stride that keeps a
+/// path under about 4000 points.
+fn path_samples(ctx: &FrameCtx) -> (usize, usize) {
+    let last = ctx.run.sample_index_at(ctx.time);
+    (last, (last / 4000).max(1))
+}
+
+/// The SMC reference up to the frame's time.
+fn reference(ctx: &FrameCtx, dd: &mut DrawData) {
+    let (last, stride) = path_samples(ctx);
+    if last == 0 {
+        return;
+    }
+    let pts: Vec<Vec2> = ctx.run.trajectory[..=last]
+        .iter()
+        .step_by(stride)
+        .map(|s| Vec2::new(s.reference.x as f32, s.reference.y as f32))
+        .collect();
+    dd.polyline(&pts, ctx.styles.reference);
+}
+
+/// The tracked trajectory up to the frame's time, ending at the robot.
+fn trajectory(ctx: &FrameCtx, dd: &mut DrawData) {
+    let (last, stride) = path_samples(ctx);
+    if last == 0 {
+        return;
+    }
+    let mut pts: Vec<Vec2> = ctx.run.trajectory[..=last]
+        .iter()
+        .step_by(stride)
+        .map(|s| Vec2::new(s.pose.x as f32, s.pose.y as f32))
+        .collect();
+    pts.push(ctx.robot);
+    dd.polyline(&pts, ctx.styles.trajectory);
+}
+
+/// The waypoints reached by the frame: u_R(0..=m) at displacement m; at time t, those whose
+/// displacement had ended (waypoint i + 1 is where displacement i ended).
+fn waypoints(ctx: &FrameCtx, dd: &mut DrawData) {
+    let run = ctx.run;
+    let shown = match ctx.frame {
+        Frame::Displacement(_) => ctx.d.map_or(1, |d| d.index + 1),
+        Frame::Time(_) => {
+            let driven = run.displacements.iter().filter(|x| x.arrival.is_some());
+            1 + driven
+                .filter(|x| {
+                    let done = run
+                        .displacements
+                        .get(x.index + 1)
+                        .map_or(run.duration(), |n| n.time);
+                    done <= ctx.time
+                })
+                .count()
+        }
+    };
+    let r = Radius::Px(ctx.styles.waypoint_radius);
+    for q in run.waypoints.iter().take(shown) {
+        dd.ring(*q, r, ctx.styles.waypoint);
+    }
+}
+
+/// The start and the goal(s), numbered when there are several.
+fn endpoints(ctx: &FrameCtx, dd: &mut DrawData) {
+    let w = &ctx.run.world;
+    let st = &ctx.styles;
+    marker(dd, w.start.position, st.start);
+    let many = w.goals.len() > 1;
+    for (i, g) in w.goals.iter().enumerate() {
+        marker(dd, *g, st.goal);
+        let text = if many {
+            format!("goal {}", i + 1)
+        } else {
+            "goal".into()
+        };
+        let at = ctx.camera.world_to_screen(*g) + Vec2::new(0.0, 10.0 * ctx.layout.k);
+        dd.label(
+            LabelPos::Screen(at),
+            &text,
+            ctx.layout.font,
+            st.goal.color,
+            Anchor::CenterTop,
+        );
+    }
+}
+
+/// The robot at the frame: body of its real radius, wheels, heading, centre.
+fn robot_body(ctx: &FrameCtx, dd: &mut DrawData) {
+    let (p, radius, st) = (ctx.robot, ctx.run.world.robot.radius, &ctx.styles);
+    dd.disc(p, Radius::World(radius), st.robot.fill, st.robot.outline);
+    let fwd = Vec2::from_angle(ctx.heading);
     let side = fwd.perp();
     for s in [-1.0f32, 1.0] {
         let c = p + side * s * radius * 0.82;
@@ -429,456 +761,85 @@ fn robot_body(dd: &mut DrawData, p: Vec2, heading: f32, radius: f32, k: f32) {
             c + fwd * hl + side * hw,
             c - fwd * hl + side * hw,
         ];
-        dd.polygon(&pts, [0.1, 0.25, 0.1, 1.0], None);
+        dd.polygon(&pts, st.wheel, None);
     }
-    dd.line(
-        p,
-        p + fwd * radius * 1.35,
-        Stroke::solid(2.2 * k, [0.05, 0.3, 0.05, 1.0]),
-    );
-    dd.disc(p, Radius::Px(2.5 * k), INK, None);
+    dd.line(p, p + fwd * radius * 1.35, st.heading);
+    dd.disc(p, Radius::Px(2.5 * ctx.layout.k), INK, None);
 }
 
-/// Builds frame `frame` of `run` with `layers`, for a target of `size` px seen through
-/// `camera` (None: fit the world into the plot area).
-pub fn build_scene(
-    run: &Run,
-    frame: Frame,
-    layers: Layers,
-    size: Vec2,
-    camera: Option<Camera2D>,
-) -> Scene {
-    let w = &run.world;
-    let l = layout(size, layers.has(Layer::Legend));
-    let k = l.k;
-    let camera = camera.unwrap_or_else(|| fit_camera(run, layers, size));
-    let (d, robot, heading, time) = frame_state(run, frame);
-    let mut dd = DrawData::new();
-    let units = w.units.as_deref().unwrap_or("");
-    let unit_suffix = if units.is_empty() {
-        String::new()
+/// The chosen local objective u_lo(m), with the line to it from u_R(m).
+fn objective(ctx: &FrameCtx, dd: &mut DrawData) {
+    let Some(d) = ctx.d else { return };
+    let Some(target) = d.local_objective() else {
+        return;
+    };
+    dd.line(d.position, target, ctx.styles.objective_line);
+    marker(dd, target, ctx.styles.objective);
+}
+
+/// The title line: the displacement's figures, or the time.
+fn title(ctx: &FrameCtx, dd: &mut DrawData) {
+    let (run, w, l) = (ctx.run, &ctx.run.world, &ctx.layout);
+    let text = match (ctx.frame, ctx.d) {
+        (Frame::Displacement(_), Some(d)) => format!(
+            "{}: displacement m = {} (M = {})   K = {}, L = {}, N = {}, r_d = {}{}",
+            w.name,
+            d.index,
+            run.displacement_count(),
+            d.scan.len(),
+            d.obstacle_count(),
+            d.candidates.len(),
+            trim(d.search_radius),
+            match d.chosen_candidate() {
+                Some(c) => format!(", F(u_lo) = {:.2}", c.terms.f),
+                None => ", no safe candidate".into(),
+            }
+        ),
+        _ => format!(
+            "{}: t = {:.2} s, displacement {} of {} ({} planner)",
+            w.name,
+            ctx.time,
+            ctx.d.map_or(0, |d| d.index),
+            run.displacement_count(),
+            run.planner.name()
+        ),
+    };
+    dd.label(
+        LabelPos::Screen(Vec2::new((l.plot_min.x + l.plot_max.x) * 0.5, 12.0 * l.k)),
+        &text,
+        l.font * 1.2,
+        INK,
+        Anchor::CenterTop,
+    );
+}
+
+/// The legend of the layers on, below the colour bar when there is one.
+fn legend(ctx: &FrameCtx, below_colorbar: bool, size: Vec2, dd: &mut DrawData) {
+    let (l, k) = (&ctx.layout, ctx.layout.k);
+    let has_moving = !ctx.run.world.moving_obstacles.is_empty();
+    let entries = ctx.styles.legend(ctx.layers, has_moving);
+    let top = if below_colorbar {
+        l.plot_min.y + 254.0 * k
     } else {
-        format!(" [{units}]")
+        l.plot_min.y
     };
-
-    if layers.has(Layer::Grid) {
-        let view_lo = camera.screen_to_world(Vec2::new(l.plot_min.x, l.plot_max.y));
-        let view_hi = camera.screen_to_world(Vec2::new(l.plot_max.x, l.plot_min.y));
-        let step = nice_step((view_hi - view_lo).max_element(), 8.0);
-        let x_title = format!("x{unit_suffix}");
-        let y_title = format!("y{unit_suffix}");
-        add_axes(
-            &mut dd,
-            &camera,
-            &Axes {
-                min: view_lo,
-                max: view_hi,
-                step,
-                x_title: &x_title,
-                y_title: &y_title,
-                font_px: l.font,
-            },
-        );
-    }
-    dd.clip(l.plot_min, l.plot_max);
-    if let Some(b) = w.bounds {
-        dd.closed_polyline(
-            &[
-                b.min,
-                Vec2::new(b.max.x, b.min.y),
-                b.max,
-                Vec2::new(b.min.x, b.max.y),
-            ],
-            Stroke::solid(3.0 * k, OBSTACLE),
-        );
-    }
-    if layers.has(Layer::Obstacles) {
-        for s in &w.obstacles {
-            shape(&mut dd, s, OBSTACLE, None);
-        }
-    }
-    if layers.has(Layer::Moving) {
-        for m in &w.moving_obstacles {
-            dd.polyline(&m.path, Stroke::dashed(1.2 * k, MOVING, 4.0 * k, 4.0 * k));
-            shape(
-                &mut dd,
-                &m.shape_at(time),
-                [0.80, 0.35, 0.10, 0.75],
-                Some(Stroke::solid(1.5 * k, MOVING)),
-            );
-        }
-    }
-
-    let mut colorbar = None;
-    if let Some(d) = d {
-        let range = f_range(d);
-        if layers.has(Layer::History) {
-            for q in &d.earlier_positions {
-                dd.ring(
-                    *q,
-                    Radius::World(w.planner.search_radius),
-                    Stroke::dashed(1.0 * k, [0.45, 0.45, 0.45, 0.8], 5.0 * k, 4.0 * k),
-                );
-            }
-        }
-        if layers.has(Layer::Field) {
-            dd.field(field_layer(d, &w.planner, range));
-        }
-        if layers.has(Layer::Rays) {
-            for i in 0..d.scan.len() {
-                dd.line(
-                    d.position,
-                    d.scan.dp_point(i),
-                    Stroke::solid(0.6 * k, [0.12, 0.47, 0.71, 0.25]),
-                );
-            }
-        }
-        if layers.has(Layer::Dp) {
-            dd.closed_polyline(
-                &d.scan.dp_points(),
-                Stroke::dashed(1.4 * k, DP_BLUE, 6.0 * k, 4.0 * k),
-            );
-        }
-        if layers.has(Layer::VirtualPolygon) {
-            dd.ring(
-                d.position,
-                Radius::World(d.virtual_radius),
-                Stroke::dashed(1.6 * k, VP_PURPLE, 0.1, 3.5 * k),
-            );
-        }
-        if layers.has(Layer::SearchDisk) {
-            dd.ring(
-                d.position,
-                Radius::World(d.search_radius),
-                Stroke::solid(2.0 * k, RD_ORANGE),
-            );
-        }
-        if layers.has(Layer::Candidates) {
-            let t_of = |f: f32| (f - range[0]) / (range[1] - range[0]);
-            // Markers shrink with the candidates' spacing so the field stays visible between.
-            let spacing = camera.world_len_to_px(
-                d.search_radius * (std::f32::consts::PI / d.candidates.len().max(1) as f32).sqrt(),
-            );
-            let size = (spacing * 0.75).clamp(2.5 * k, 6.5 * k);
-            // B = inf first, in one batch: one draw call per marker shape, not per candidate.
-            for c in d.candidates.iter().filter(|c| !c.terms.f.is_finite()) {
-                dd.marker(c.point, MarkerShape::Cross, size * 0.8, GREY, None);
-            }
-            for c in d.candidates.iter().filter(|c| c.terms.f.is_finite()) {
-                let t = &c.terms;
-                if t.revisited {
-                    dd.marker(c.point, MarkerShape::Circle, size * 0.8, PALE, None);
-                } else {
-                    dd.marker(
-                        c.point,
-                        MarkerShape::Circle,
-                        size,
-                        colormap(t_of(t.f)),
-                        Some((0.8 * k, [1.0, 1.0, 1.0, 0.9])),
-                    );
-                }
-            }
-        }
-        if layers.has(Layer::Candidates) || layers.has(Layer::Field) {
-            colorbar = Some(ColorBar {
-                rect: [
-                    Vec2::new(l.column_x, l.plot_min.y),
-                    Vec2::new(l.column_x + 14.0 * k, l.plot_min.y + 230.0 * k),
-                ],
-                range,
-                title: "F = d_of + a/d_O + a*C + B".into(),
-            });
-        }
-        if layers.has(Layer::ObstaclePoints) {
-            for q in &d.obstacle_points {
-                dd.marker(*q, MarkerShape::Asterisk, 7.0 * k, RED, None);
-            }
-        }
-    }
-
-    // Paths: the tracked trajectory and the reference up to the frame's time.
-    let last = run.sample_index_at(time);
-    let stride = (last / 4000).max(1);
-    if layers.has(Layer::Reference) && last > 0 {
-        let pts: Vec<Vec2> = run.trajectory[..=last]
-            .iter()
-            .step_by(stride)
-            .map(|s| Vec2::new(s.reference.x as f32, s.reference.y as f32))
-            .collect();
-        dd.polyline(&pts, Stroke::dashed(1.4 * k, REFERENCE, 5.0 * k, 3.0 * k));
-    }
-    if layers.has(Layer::Trajectory) && last > 0 {
-        let mut pts: Vec<Vec2> = run.trajectory[..=last]
-            .iter()
-            .step_by(stride)
-            .map(|s| Vec2::new(s.pose.x as f32, s.pose.y as f32))
-            .collect();
-        pts.push(robot);
-        dd.polyline(&pts, Stroke::solid(1.8 * k, INK));
-    }
-    let shown_waypoints = match frame {
-        Frame::Displacement(_) => d.map_or(1, |d| d.index + 1),
-        Frame::Time(_) => {
-            // Waypoint i + 1 is where displacement i ended: when the next one was planned.
-            let driven = run.displacements.iter().filter(|x| x.arrival.is_some());
-            1 + driven
-                .filter(|x| {
-                    let done = run
-                        .displacements
-                        .get(x.index + 1)
-                        .map_or(run.duration(), |n| n.time);
-                    done <= time
-                })
-                .count()
-        }
-    };
-    if layers.has(Layer::Waypoints) {
-        for q in run.waypoints.iter().take(shown_waypoints) {
-            dd.ring(*q, Radius::Px(4.5 * k), Stroke::solid(1.5 * k, INK));
-        }
-    }
-    if layers.has(Layer::Endpoints) {
-        dd.marker(
-            w.start.position,
-            MarkerShape::Square,
-            10.0 * k,
-            ROBOT_GREEN,
-            Some((1.0 * k, INK)),
-        );
-        let many = w.goals.len() > 1;
-        for (i, g) in w.goals.iter().enumerate() {
-            dd.marker(*g, MarkerShape::Plus, 16.0 * k, RED, None);
-            let text = if many {
-                format!("goal {}", i + 1)
-            } else {
-                "goal".into()
-            };
-            dd.label(
-                LabelPos::Screen(camera.world_to_screen(*g) + Vec2::new(0.0, 10.0 * k)),
-                &text,
-                l.font,
-                RED,
-                Anchor::CenterTop,
-            );
-        }
-    }
-    if layers.has(Layer::Robot) {
-        robot_body(&mut dd, robot, heading, w.robot.radius, k);
-    }
-    if let Some(target) = d.and_then(|d| d.local_objective())
-        && layers.has(Layer::Objective)
-    {
-        let from = d.map_or(robot, |d| d.position);
-        dd.line(
-            from,
-            target,
-            Stroke::dashed(1.2 * k, MAGENTA, 3.0 * k, 3.0 * k),
-        );
-        dd.marker(
-            target,
-            MarkerShape::Star,
-            20.0 * k,
-            MAGENTA,
-            Some((1.2 * k, INK)),
-        );
-    }
-    dd.no_clip();
-
-    if layers.has(Layer::Grid) {
-        let title = match (frame, d) {
-            (Frame::Displacement(_), Some(d)) => format!(
-                "{}: displacement m = {} (M = {})   K = {}, L = {}, N = {}, r_d = {}{}",
-                w.name,
-                d.index,
-                run.displacement_count(),
-                d.scan.len(),
-                d.obstacle_count(),
-                d.candidates.len(),
-                trim(d.search_radius),
-                match d.chosen_candidate() {
-                    Some(c) => format!(", F(u_lo) = {:.2}", c.terms.f),
-                    None => ", no safe candidate".into(),
-                }
-            ),
-            _ => format!(
-                "{}: t = {:.2} s, displacement {} of {} ({} planner)",
-                w.name,
-                time,
-                d.map_or(0, |d| d.index),
-                run.displacement_count(),
-                run.planner.name()
-            ),
-        };
-        dd.label(
-            LabelPos::Screen(Vec2::new((l.plot_min.x + l.plot_max.x) * 0.5, 12.0 * k)),
-            &title,
-            l.font * 1.2,
-            INK,
-            Anchor::CenterTop,
-        );
-    }
-    if layers.has(Layer::Legend) {
-        let entries = legend_entries(layers, k, w.moving_obstacles.is_empty());
-        let top = if colorbar.is_some() {
-            l.plot_min.y + 254.0 * k
-        } else {
-            l.plot_min.y
-        };
-        // Shrink the legend's font when its rows would run off the bottom of small frames.
-        let available = size.y - top - 8.0 * k - 12.0;
-        let font = (l.font * 0.92).min(available / (1.5 * entries.len().max(1) as f32));
-        add_legend(
-            &mut dd,
-            &camera,
-            Vec2::new(l.column_x - 4.0 * k, top),
-            &entries,
-            1,
-            font.max(5.0),
-            l.column_w,
-        );
-    }
-    Scene {
-        data: dd,
-        camera,
-        colorbar,
-        font_px: l.font,
-    }
+    // Shrink the legend's font when its rows would run off the bottom of small frames.
+    let available = size.y - top - 8.0 * k - 12.0;
+    let font = (l.font * 0.92).min(available / (1.5 * entries.len().max(1) as f32));
+    add_legend(
+        dd,
+        &ctx.camera,
+        Vec2::new(l.column_x - 4.0 * k, top),
+        &entries,
+        1,
+        font.max(5.0),
+        l.column_w,
+    );
 }
 
 fn trim(x: f32) -> String {
     let s = format!("{x:.3}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
-fn legend_entries(layers: Layers, k: f32, no_moving: bool) -> Vec<LegendEntry> {
-    let mut v: Vec<(Swatch, &str)> = Vec::new();
-    let on = |l: Layer| layers.has(l);
-    if on(Layer::Obstacles) {
-        v.push((Swatch::Fill(OBSTACLE, None), "obstacle"));
-    }
-    if on(Layer::Moving) && !no_moving {
-        v.push((
-            Swatch::Fill(
-                [0.80, 0.35, 0.10, 0.75],
-                Some(Stroke::solid(1.5 * k, MOVING)),
-            ),
-            "moving obstacle, its path",
-        ));
-    }
-    if on(Layer::Dp) {
-        v.push((
-            Swatch::Line(Stroke::dashed(1.4 * k, DP_BLUE, 6.0 * k, 4.0 * k)),
-            "delimiting polygon DP (K rays)",
-        ));
-    }
-    if on(Layer::VirtualPolygon) {
-        v.push((
-            Swatch::Line(Stroke::dashed(1.6 * k, VP_PURPLE, 0.1, 3.5 * k)),
-            "virtual polygon r_pv",
-        ));
-    }
-    if on(Layer::ObstaclePoints) {
-        v.push((
-            Swatch::Marker(MarkerShape::Asterisk, 8.0 * k, RED, None),
-            "obstacle points u^O (L)",
-        ));
-    }
-    if on(Layer::SearchDisk) {
-        v.push((
-            Swatch::Ring(Stroke::solid(2.0 * k, RD_ORANGE)),
-            "search disk r_d",
-        ));
-    }
-    if on(Layer::Candidates) {
-        v.push((
-            Swatch::Marker(
-                MarkerShape::Circle,
-                6.5 * k,
-                colormap(0.4),
-                Some((0.8 * k, [1.0; 4])),
-            ),
-            "candidate u_j, coloured by F",
-        ));
-        v.push((
-            Swatch::Marker(MarkerShape::Cross, 6.0 * k, GREY, None),
-            "B = inf (outside DP / unsafe)",
-        ));
-        v.push((
-            Swatch::Marker(MarkerShape::Circle, 5.0 * k, PALE, None),
-            "revisit: C = T",
-        ));
-    }
-    if on(Layer::Field) {
-        v.push((
-            Swatch::Fill([0.8, 0.8, 0.8, 1.0], None),
-            "field F(x, y); grey: C = T",
-        ));
-    }
-    if on(Layer::Objective) {
-        v.push((
-            Swatch::Marker(MarkerShape::Star, 16.0 * k, MAGENTA, Some((1.0 * k, INK))),
-            "local objective u_lo(m)",
-        ));
-    }
-    if on(Layer::History) {
-        v.push((
-            Swatch::Ring(Stroke::dashed(
-                1.0 * k,
-                [0.45, 0.45, 0.45, 0.8],
-                3.0 * k,
-                2.0 * k,
-            )),
-            "r_d around earlier u_R(l)",
-        ));
-    }
-    if on(Layer::Waypoints) {
-        v.push((
-            Swatch::Ring(Stroke::solid(1.5 * k, INK)),
-            "waypoints u_R(0..m)",
-        ));
-    }
-    if on(Layer::Trajectory) {
-        v.push((
-            Swatch::Line(Stroke::solid(1.8 * k, INK)),
-            "tracked trajectory (SMC)",
-        ));
-    }
-    if on(Layer::Reference) {
-        v.push((
-            Swatch::Line(Stroke::dashed(1.4 * k, REFERENCE, 5.0 * k, 3.0 * k)),
-            "SMC reference",
-        ));
-    }
-    if on(Layer::Robot) {
-        v.push((
-            Swatch::Fill(
-                [0.17, 0.63, 0.17, 0.55],
-                Some(Stroke::solid(1.5 * k, ROBOT_GREEN)),
-            ),
-            "robot (radius R), heading",
-        ));
-    }
-    if on(Layer::Endpoints) {
-        v.push((
-            Swatch::Marker(
-                MarkerShape::Square,
-                9.0 * k,
-                ROBOT_GREEN,
-                Some((1.0 * k, INK)),
-            ),
-            "start",
-        ));
-        v.push((
-            Swatch::Marker(MarkerShape::Plus, 13.0 * k, RED, None),
-            "goal u_of",
-        ));
-    }
-    v.into_iter()
-        .map(|(swatch, label)| LegendEntry {
-            swatch,
-            label: label.to_owned(),
-        })
-        .collect()
 }
 
 /// The instants of a `time` export at `fps` frames per second, from 0 to the run's end.
@@ -890,6 +851,8 @@ pub fn time_frames(run: &Run, fps: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::overlay::Swatch;
+    use crate::render::{MarkerShape, Primitive};
 
     #[test]
     fn layer_lists_parse() {
@@ -918,5 +881,89 @@ mod tests {
         assert_eq!(nice_step(40.0, 8.0), 5.0);
         assert_eq!(nice_step(2000.0, 8.0), 500.0);
         assert_eq!(nice_step(10.0, 8.0), 2.0);
+    }
+
+    /// Whether `dd` holds a primitive drawn the way `swatch` shows it.
+    fn draws(dd: &DrawData, swatch: &Swatch) -> bool {
+        dd.items.iter().any(|p| match (swatch, p) {
+            // A circle (r_pv) is shown as a line sample.
+            (Swatch::Line(s), Primitive::Polyline { stroke, .. })
+            | (Swatch::Line(s), Primitive::Ring { stroke, .. })
+            | (Swatch::Ring(s), Primitive::Ring { stroke, .. }) => stroke == s,
+            (Swatch::Fill(f, o), Primitive::Disc { fill, outline, .. })
+            | (Swatch::Fill(f, o), Primitive::Polygon { fill, outline, .. }) => {
+                fill == f && outline == o
+            }
+            (Swatch::Fill(..), Primitive::Field(_)) => true,
+            (
+                Swatch::Marker(shape, _, color, outline),
+                Primitive::Marker {
+                    shape: s,
+                    color: c,
+                    outline: o,
+                    ..
+                },
+            ) => {
+                // Fresh candidates take their colour from the map; the rest are exact.
+                s == shape
+                    && o == outline
+                    && (c == color || *shape == MarkerShape::Circle && outline.is_some())
+            }
+            _ => false,
+        })
+    }
+
+    #[test]
+    fn every_legend_row_is_drawn_by_its_layer_with_the_same_style() {
+        // u_trap has revisits and blocked candidates; a moving obstacle is added.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/u_trap.toml");
+        let mut world = crate::world::load_world(path).unwrap();
+        let (lo, hi) = world.extent();
+        world.moving_obstacles.push(crate::world::MovingObstacle {
+            shape: Shape::Circle {
+                center: lo + (hi - lo) * 0.1,
+                radius: 0.5,
+            },
+            path: vec![lo + (hi - lo) * 0.1, lo + (hi - lo) * 0.2],
+            speed: 0.1,
+            mode: crate::world::MotionMode::PingPong,
+        });
+        let run = crate::sim::simulate(&world, crate::planner::PlannerKind::Dpna);
+        let m = run
+            .displacements
+            .iter()
+            .position(|d| {
+                d.candidates
+                    .iter()
+                    .any(|c| c.terms.revisited && c.terms.f.is_finite())
+                    && d.candidates.iter().any(|c| !c.terms.f.is_finite())
+                    && !d.earlier_positions.is_empty()
+            })
+            .expect("a displacement with revisits and blocked candidates");
+        let size = Vec2::new(640.0, 360.0);
+        let rows = Styles::at(layout(size, true).k).legend_rows();
+        assert_eq!(
+            Styles::at(1.0).legend(Layers::all(), true).len(),
+            rows.len(),
+            "every row is listed when every layer is on"
+        );
+        for (layer, swatch, label) in rows {
+            let layers = Layers::NONE.with(layer).with(Layer::Legend);
+            let scene = build_scene(&run, Frame::Displacement(m), layers, size, None);
+            let legend = Styles::at(layout(size, true).k).legend(layers, true);
+            assert!(legend.iter().any(|e| e.label == label), "{label} listed");
+            // The legend's own swatches are primitives too: look only before them.
+            let mut drawn = scene.data.clone();
+            let legend_start = drawn
+                .items
+                .iter()
+                .rposition(|p| matches!(p, Primitive::Clip(None)))
+                .unwrap();
+            drawn.items.truncate(legend_start);
+            assert!(
+                draws(&drawn, &swatch),
+                "{label}: {swatch:?} is not what {layer:?} draws"
+            );
+        }
     }
 }

@@ -193,7 +193,11 @@ impl Styles {
         let fill = |f: FillStyle| Swatch::Fill(f.fill, f.outline);
         vec![
             (Layer::Obstacles, fill(self.obstacle), "obstacle"),
-            (Layer::Moving, fill(self.moving), "moving obstacle, its path"),
+            (
+                Layer::Moving,
+                fill(self.moving),
+                "moving obstacle, its path",
+            ),
             (
                 Layer::Dp,
                 Swatch::Line(self.dp),
