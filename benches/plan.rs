@@ -1,5 +1,7 @@
 //! Criterion benchmarks: a whole plan per world (DPNA and DPNA-GA), one displacement at
 //! K = 360, N = 1000, and one displacement against N and K (`scaling`).
+// criterion_group! defines an undocumented `pub fn benches`.
+#![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use dpna::planner::{PlanInput, PlannerKind, plan};

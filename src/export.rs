@@ -61,6 +61,9 @@ pub enum ExportError {
     /// [`ExportOptions::cancel`] was set.
     #[error("export cancelled")]
     Cancelled,
+    /// The encoder thread could not be started.
+    #[error("cannot start the encoder thread: {0}")]
+    Thread(#[source] std::io::Error),
     /// Writing a file failed.
     #[error("cannot write {path}: {cause}")]
     Io {
@@ -182,37 +185,40 @@ pub fn export(
     let out_dir = opts.out_dir.clone();
     let gif_path = opts.gif.clone();
     let fps = opts.fps;
-    let encoder = std::thread::spawn(move || -> Result<(f64, Option<Vec<u8>>), ExportError> {
-        let mut busy = 0.0;
-        // The GIF is assembled in memory and written at the end with its errors checked (the
-        // encoder writes its trailer when dropped, where errors would be lost).
-        let gif_bytes = SharedBytes::default();
-        let mut gif = match &gif_path {
-            Some(_) => Some(GifWriter::new(gif_bytes.clone(), fps)?),
-            None => None,
-        };
-        for (i, img) in rx {
-            let t = web_time::Instant::now();
-            if let Some(dir) = &out_dir {
-                // Atomic: a failed write (a full disk) leaves no truncated frame.
-                let path = frame_path(dir, i);
-                crate::atomic_file::write(&path, &encode_png(&img)?).map_err(io_err(&path))?;
-            }
-            match gif.as_mut() {
-                Some(g) => g.push(img)?,
-                None => {
-                    let _ = recycle_tx.send(img.into_raw());
+    let encoder = std::thread::Builder::new()
+        .name("dpna encoder".into())
+        .spawn(move || -> Result<(f64, Option<Vec<u8>>), ExportError> {
+            let mut busy = 0.0;
+            // The GIF is assembled in memory and written at the end with its errors checked (the
+            // encoder writes its trailer when dropped, where errors would be lost).
+            let gif_bytes = SharedBytes::default();
+            let mut gif = match &gif_path {
+                Some(_) => Some(GifWriter::new(gif_bytes.clone(), fps)?),
+                None => None,
+            };
+            for (i, img) in rx {
+                let t = web_time::Instant::now();
+                if let Some(dir) = &out_dir {
+                    // Atomic: a failed write (a full disk) leaves no truncated frame.
+                    let path = frame_path(dir, i);
+                    crate::atomic_file::write(&path, &encode_png(&img)?).map_err(io_err(&path))?;
                 }
+                match gif.as_mut() {
+                    Some(g) => g.push(img)?,
+                    None => {
+                        let _ = recycle_tx.send(img.into_raw());
+                    }
+                }
+                busy += t.elapsed().as_secs_f64();
             }
-            busy += t.elapsed().as_secs_f64();
-        }
-        // Finishing the GIF writes its trailer into the buffer.
-        let gif = gif.take().map(|g| {
-            drop(g);
-            gif_bytes.take()
+            // Finishing the GIF writes its trailer into the buffer.
+            let gif = gif.take().map(|g| {
+                drop(g);
+                gif_bytes.take()
+            });
+            Ok((busy, gif))
         });
-        Ok((busy, gif))
-    });
+    let encoder = encoder.map_err(ExportError::Thread)?;
     let mut render_s = 0.0;
     let total = frames.len();
     let mut failure = None;
@@ -372,8 +378,8 @@ pub fn bench_render(
         )
     };
     Ok(RenderBench {
-        world: world.to_string(),
-        layers: layers_name.to_string(),
+        world: world.to_owned(),
+        layers: layers_name.to_owned(),
         size: [width, height],
         frames: stats[0].frames,
         repeats: stats.len(),

@@ -163,14 +163,14 @@ fn bench_json_has_a_row_per_world_and_planner_and_a_summary() {
         .iter()
         .map(|r| {
             (
-                r["world"].as_str().unwrap().to_string(),
-                r["planner"].as_str().unwrap().to_string(),
+                r["world"].as_str().unwrap().to_owned(),
+                r["planner"].as_str().unwrap().to_owned(),
             )
         })
         .collect();
     let expected: Vec<(String, String)> = ["S1", "U trap"]
         .iter()
-        .flat_map(|w| ["dpna", "dpna-ga"].map(|p| (w.to_string(), p.to_string())))
+        .flat_map(|w| ["dpna", "dpna-ga"].map(|p| (w.to_string(), p.to_owned())))
         .collect();
     assert_eq!(keys, expected);
     for r in rows {

@@ -41,17 +41,17 @@ fn harness(app: DpnaApp, wgpu: bool) -> Harness<'static, DpnaApp> {
 fn arrow_keys_step_the_displacement() {
     let mut h = harness(app(), false);
     h.run();
-    assert_eq!(h.state().displacement, 0);
+    assert_eq!(h.state().timeline.displacement, 0);
     h.key_press(Key::ArrowRight);
     h.run();
-    assert_eq!(h.state().displacement, 1);
+    assert_eq!(h.state().timeline.displacement, 1);
     h.key_press(Key::ArrowRight);
     h.key_press(Key::ArrowRight);
     h.run();
-    assert_eq!(h.state().displacement, 3);
+    assert_eq!(h.state().timeline.displacement, 3);
     h.key_press(Key::ArrowLeft);
     h.run();
-    assert_eq!(h.state().displacement, 2);
+    assert_eq!(h.state().timeline.displacement, 2);
     // The window title follows (DESIGN.md section 7).
     assert_eq!(h.state().window_title(), "dpna: S1, m = 2 / 10");
 }
@@ -173,7 +173,7 @@ fn snapshot_plots_panel_s1() {
     let mut a = app();
     let mid = a.run.displacements.len() / 2;
     a.go_to_displacement(mid);
-    a.time = a.run.displacements[mid].time;
+    a.timeline.time = a.run.displacements[mid].time;
     let mut h = Harness::builder().with_size([1200.0, 240.0]);
     let rs = create_render_state(
         default_wgpu_setup(),

@@ -146,7 +146,7 @@ fn valid_world(
     rebuild: impl Fn(&[Obstacle]) -> String,
 ) -> Option<dpna::world::World> {
     let mut kept = obstacles.to_vec();
-    let mut text = text.to_string();
+    let mut text = text.to_owned();
     loop {
         match dpna::world::parse_world(&text, "random") {
             Ok(w) => return Some(w),

@@ -9,18 +9,25 @@
 //! Stepping through a run is indexing into the [`Run`]: any edit replans at once with
 //! [`simulate`] (milliseconds for the paper's worlds).
 
+pub mod actions;
 mod files;
+pub mod history;
 mod panels;
 mod plots;
 mod stats;
 pub use stats::FrameStatsOptions;
 mod teach;
+pub mod timeline;
 mod view;
 mod worker;
 
 use std::path::PathBuf;
 
 use glam::Vec2;
+
+use actions::Menu;
+use history::EditHistory;
+use timeline::Timeline;
 
 use crate::planner::PlannerKind;
 use crate::render::Camera2D;
@@ -209,16 +216,8 @@ pub struct DpnaApp {
     /// Show measured wall-clock times (planning ms). Snapshot tests turn it off: timings
     /// differ from run to run.
     pub show_timings: bool,
-    /// Displacement index on screen.
-    pub displacement: usize,
-    /// Time on the timeline, s.
-    pub time: f64,
-    /// Displacement or motion frame.
-    pub frame: FrameMode,
-    /// Playing the motion.
-    pub playing: bool,
-    /// Playback speed.
-    pub speed: f32,
+    /// Where the view is in the run (displacement, time, playback).
+    pub timeline: Timeline,
     /// Active tool.
     pub tool: Tool,
     /// Selected static obstacle.
@@ -227,10 +226,8 @@ pub struct DpnaApp {
     pub selected_candidate: Option<usize>,
     /// Candidate under the cursor.
     pub hovered_candidate: Option<usize>,
-    /// World snapshots before each edit.
-    pub undo: Vec<World>,
-    /// World snapshots undone.
-    pub redo: Vec<World>,
+    /// Undo and redo of the edited world.
+    pub history: EditHistory,
     /// Last rejected edit or failed file operation, shown in red.
     pub error: Option<String>,
     /// Last informational message.
@@ -261,7 +258,6 @@ pub struct DpnaApp {
     pub(crate) fit_request: bool,
     pub(crate) gesture: Option<Gesture>,
     pub(crate) polygon: Vec<Vec2>,
-    pub(crate) coalesce: Option<&'static str>,
     pub(crate) last_autosave: f64,
     pub(crate) allow_close: bool,
     pub(crate) cursor_world: Option<Vec2>,
@@ -291,17 +287,12 @@ impl DpnaApp {
             run,
             layers: Layers::displacement_default(),
             show_timings: true,
-            displacement: 0,
-            time: 0.0,
-            frame: FrameMode::Displacements,
-            playing: false,
-            speed: 1.0,
+            timeline: Timeline::default(),
             tool: Tool::Select,
             selected_obstacle: None,
             selected_candidate: None,
             hovered_candidate: None,
-            undo: Vec::new(),
-            redo: Vec::new(),
+            history: EditHistory::default(),
             error: None,
             info: None,
             tab: SideTab::Inspector,
@@ -317,7 +308,6 @@ impl DpnaApp {
             fit_request: true,
             gesture: None,
             polygon: Vec::new(),
-            coalesce: None,
             last_autosave: 0.0,
             allow_close: false,
             cursor_world: None,
@@ -362,7 +352,7 @@ impl DpnaApp {
             self.planner = k;
             self.replan();
         }
-        self.speed = p.speed.clamp(0.1, 20.0);
+        self.timeline.speed = p.speed.clamp(0.1, 20.0);
         self.tab = p.tab;
         self.show_plots = p.show_plots;
         self.tool = p.tool;
@@ -374,7 +364,7 @@ impl DpnaApp {
             layers: layer_names(self.layers),
             last_path: self.path.clone(),
             planner: self.planner.name().to_owned(),
-            speed: self.speed,
+            speed: self.timeline.speed,
             tab: self.tab,
             show_plots: self.show_plots,
             tool: self.tool,
@@ -448,14 +438,12 @@ impl DpnaApp {
     }
 
     fn clamp_timeline(&mut self) {
-        let n = self.run.displacements.len();
-        self.displacement = self.displacement.min(n.saturating_sub(1));
-        self.time = self.time.clamp(0.0, self.run.duration());
+        self.timeline.clamp(&self.run);
         if let Some(c) = self.selected_candidate
             && self
                 .run
                 .displacements
-                .get(self.displacement)
+                .get(self.timeline.displacement)
                 .is_none_or(|d| c >= d.candidates.len())
         {
             self.selected_candidate = None;
@@ -470,10 +458,7 @@ impl DpnaApp {
 
     /// The frame the view draws.
     pub fn scene_frame(&self) -> Frame {
-        match self.frame {
-            FrameMode::Displacements => Frame::Displacement(self.displacement),
-            FrameMode::Time => Frame::Time(self.time),
-        }
+        self.timeline.frame()
     }
 
     /// Checks `world` by writing it as TOML and parsing it back (the rules of a world file).
@@ -490,14 +475,7 @@ impl DpnaApp {
                 if w == self.world {
                     return true;
                 }
-                if coalesce.is_none() || coalesce != self.coalesce {
-                    self.undo.push(self.world.clone());
-                    if self.undo.len() > 200 {
-                        self.undo.remove(0);
-                    }
-                }
-                self.coalesce = coalesce;
-                self.redo.clear();
+                self.history.push(&self.world, coalesce);
                 self.world = w;
                 self.dirty = true;
                 self.error = None;
@@ -513,27 +491,24 @@ impl DpnaApp {
 
     /// Ends the current coalesced edit (e.g. the mouse was released).
     pub fn end_edit(&mut self) {
-        self.coalesce = None;
+        self.history.end_edit();
     }
 
     /// Undoes the last edit.
     pub fn undo(&mut self) {
-        if let Some(w) = self.undo.pop() {
-            self.redo.push(std::mem::replace(&mut self.world, w));
+        if self.history.undo(&mut self.world) {
             self.after_history();
         }
     }
 
     /// Redoes the last undone edit.
     pub fn redo(&mut self) {
-        if let Some(w) = self.redo.pop() {
-            self.undo.push(std::mem::replace(&mut self.world, w));
+        if self.history.redo(&mut self.world) {
             self.after_history();
         }
     }
 
     fn after_history(&mut self) {
-        self.coalesce = None;
         self.dirty = true;
         self.error = None;
         self.replan();
@@ -546,21 +521,17 @@ impl DpnaApp {
         if let Some(g) = w.goals.last_mut() {
             *g = p;
         }
-        if self.playing && self.frame == FrameMode::Time && self.time > 0.0 {
+        if self.timeline.playing_motion() {
             match Self::validate(&w) {
                 Ok(w) => {
-                    if self.coalesce != Some("goal") {
-                        self.undo.push(self.world.clone());
-                    }
-                    self.coalesce = Some("goal");
-                    self.redo.clear();
+                    self.history.push(&self.world, Some("goal"));
                     let goals = w.goals.clone();
                     self.world = w;
                     self.dirty = true;
                     self.error = None;
                     // The run on screen may predate an edit whose replan is still running:
                     // continue from its state, but in the world as it is now.
-                    let (mut run, time) = (self.run.clone(), self.time);
+                    let (mut run, time) = (self.run.clone(), self.timeline.time);
                     run.world = self.world.clone();
                     self.replanner
                         .request(Box::new(move || replan_from(&run, time, goals).run()));
@@ -575,52 +546,18 @@ impl DpnaApp {
 
     /// Shows displacement `m` (clamped).
     pub fn go_to_displacement(&mut self, m: usize) {
-        let n = self.run.displacements.len();
-        self.displacement = m.min(n.saturating_sub(1));
-        self.frame = FrameMode::Displacements;
-        self.playing = false;
+        self.timeline.go_to(&self.run, m);
         self.selected_candidate = None;
-        if let Some(d) = self.run.displacements.get(self.displacement) {
-            self.time = d.time;
-        }
     }
 
     /// Starts or pauses the motion.
     pub fn toggle_play(&mut self) {
-        self.playing = !self.playing;
-        if self.playing {
-            if self.frame == FrameMode::Displacements
-                && let Some(d) = self.run.displacements.get(self.displacement)
-            {
-                self.time = d.time;
-            }
-            if self.time >= self.run.duration() {
-                self.time = 0.0;
-            }
-            self.frame = FrameMode::Time;
-        }
+        self.timeline.toggle_play(&self.run);
     }
 
     /// Advances the playback clock by `dt` seconds of wall time.
     pub fn advance(&mut self, dt: f64) {
-        if !self.playing {
-            return;
-        }
-        self.time += dt * self.speed as f64;
-        if self.time >= self.run.duration() {
-            self.time = self.run.duration();
-            self.playing = false;
-        }
-        self.sync_displacement_to_time();
-    }
-
-    /// Makes the displacement index follow the timeline's time.
-    pub fn sync_displacement_to_time(&mut self) {
-        let i = self.run.sample_index_at(self.time);
-        if let Some(s) = self.run.trajectory.get(i) {
-            let n = self.run.displacements.len();
-            self.displacement = (s.displacement as usize).min(n.saturating_sub(1));
-        }
+        self.timeline.advance(&self.run, dt);
     }
 
     /// Selects a planner and replans.
@@ -653,7 +590,7 @@ impl DpnaApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
         self.handle_keys(&ctx);
-        if self.playing {
+        if self.timeline.playing {
             let dt = ctx.input(|i| i.stable_dt).min(0.1) as f64;
             self.advance(dt);
             ctx.request_repaint();
@@ -664,7 +601,7 @@ impl DpnaApp {
 
         self.menu_bar(ui);
         self.status_bar(ui);
-        self.timeline(ui);
+        timeline::timeline_panel(self, ui);
         if self.show_plots {
             egui::Panel::bottom("plots")
                 .frame(panel_frame(ui))
@@ -718,86 +655,18 @@ impl DpnaApp {
         format!(
             "dpna: {}, m = {} / {}",
             self.world.name,
-            self.displacement,
+            self.timeline.displacement,
             self.run.displacement_count()
         )
     }
 
+    /// Does the actions whose shortcuts were pressed ([`actions::ACTIONS`]).
     fn handle_keys(&mut self, ctx: &egui::Context) {
-        use egui::{Key, Modifiers};
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let cmd = Modifiers::COMMAND;
-        let cmd_shift = Modifiers::COMMAND | Modifiers::SHIFT;
-        let mut actions = Vec::new();
-        ctx.input_mut(|i| {
-            for (m, k, a) in [
-                (cmd_shift, Key::Z, "redo"),
-                (cmd, Key::Z, "undo"),
-                (cmd, Key::Y, "redo"),
-                (cmd_shift, Key::S, "save-as"),
-                (cmd, Key::S, "save"),
-                (cmd, Key::O, "open"),
-                (cmd, Key::N, "new"),
-                (Modifiers::NONE, Key::ArrowLeft, "prev"),
-                (Modifiers::NONE, Key::ArrowRight, "next"),
-                (Modifiers::NONE, Key::Home, "first"),
-                (Modifiers::NONE, Key::End, "last"),
-                (Modifiers::NONE, Key::Space, "play"),
-                (Modifiers::NONE, Key::F, "fit"),
-                (Modifiers::NONE, Key::Delete, "delete"),
-                (Modifiers::NONE, Key::Backspace, "delete"),
-                (Modifiers::NONE, Key::Enter, "close-polygon"),
-                (Modifiers::NONE, Key::Escape, "escape"),
-                (Modifiers::NONE, Key::F1, "help"),
-                (Modifiers::SHIFT, Key::Questionmark, "help"),
-                (Modifiers::NONE, Key::Questionmark, "help"),
-                (Modifiers::NONE, Key::L, "plots"),
-                (Modifiers::NONE, Key::D, "planner"),
-            ] {
-                if i.consume_key(m, k) {
-                    actions.push(a);
-                }
-            }
-            for t in Tool::ALL {
-                if i.consume_key(Modifiers::NONE, t.key()) {
-                    self.tool = t;
-                    self.polygon.clear();
-                }
-            }
-        });
-        for a in actions {
-            match a {
-                "undo" => self.undo(),
-                "redo" => self.redo(),
-                "save" => files::save(self),
-                "save-as" => self.path_dialog = Some((self.default_path_text(), PathPurpose::Save)),
-                "open" => self.request(Pending::OpenDialog),
-                "new" => self.request(Pending::New),
-                "prev" => self.go_to_displacement(self.displacement.saturating_sub(1)),
-                "next" => self.go_to_displacement(self.displacement + 1),
-                "first" => self.go_to_displacement(0),
-                "last" => self.go_to_displacement(usize::MAX),
-                "play" => self.toggle_play(),
-                "fit" => self.fit_request = true,
-                "delete" => self.delete_selected(),
-                "close-polygon" => view::close_polygon(self),
-                "escape" => {
-                    self.polygon.clear();
-                    self.gesture = None;
-                    self.show_help = false;
-                    self.selected_obstacle = None;
-                    self.selected_candidate = None;
-                }
-                "help" => self.show_help = !self.show_help,
-                "plots" => self.show_plots = !self.show_plots,
-                "planner" => self.set_planner(match self.planner {
-                    PlannerKind::Dpna => PlannerKind::DpnaGa,
-                    PlannerKind::DpnaGa => PlannerKind::Dpna,
-                }),
-                _ => {}
-            }
+        for action in ctx.input_mut(actions::dispatch) {
+            actions::perform(self, ctx, action);
         }
     }
 
@@ -845,15 +714,14 @@ impl DpnaApp {
         self.world = world;
         self.path = path;
         self.dirty = false;
-        self.undo.clear();
-        self.redo.clear();
+        self.history.clear();
         self.polygon.clear();
         self.selected_obstacle = None;
         self.selected_candidate = None;
-        self.playing = false;
-        self.displacement = 0;
-        self.time = 0.0;
-        self.frame = FrameMode::Displacements;
+        self.timeline = Timeline {
+            speed: self.timeline.speed,
+            ..Timeline::default()
+        };
         self.error = None;
         self.fit_request = true;
         self.replan();
@@ -901,74 +769,14 @@ impl DpnaApp {
             .frame(panel_frame(ui))
             .show(ui, |ui| {
                 egui::MenuBar::new().ui(ui, |ui| {
-                    ui.menu_button("File", |ui| {
-                        if ui.button("New        Ctrl+N").clicked() {
-                            self.request(Pending::New);
-                        }
-                        if ui.button("Open…      Ctrl+O").clicked() {
-                            self.request(Pending::OpenDialog);
-                        }
-                        if ui.button("Save        Ctrl+S").clicked() {
-                            files::save(self);
-                        }
-                        if ui.button("Save As…  Ctrl+Shift+S").clicked() {
-                            self.path_dialog = Some((self.default_path_text(), PathPurpose::Save));
-                        }
-                        ui.separator();
-                        let idle = !self.exporting();
-                        if ui
-                            .add_enabled(idle, egui::Button::new("Export view as PNG…"))
-                            .clicked()
-                        {
-                            self.path_dialog =
-                                Some((files::export_default(self, "png"), PathPurpose::ExportPng));
-                        }
-                        if ui
-                            .add_enabled(idle, egui::Button::new("Export run as GIF…"))
-                            .clicked()
-                        {
-                            self.path_dialog =
-                                Some((files::export_default(self, "gif"), PathPurpose::ExportGif));
-                        }
-                        ui.separator();
-                        if ui.button("Quit").clicked() {
-                            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
-                        }
-                    });
-                    ui.menu_button("Edit", |ui| {
-                        if ui
-                            .add_enabled(!self.undo.is_empty(), egui::Button::new("Undo  Ctrl+Z"))
-                            .clicked()
-                        {
-                            self.undo();
-                        }
-                        if ui
-                            .add_enabled(!self.redo.is_empty(), egui::Button::new("Redo  Ctrl+Y"))
-                            .clicked()
-                        {
-                            self.redo();
-                        }
-                        if ui
-                            .add_enabled(
-                                self.selected_obstacle.is_some(),
-                                egui::Button::new("Delete obstacle  Del"),
-                            )
-                            .clicked()
-                        {
-                            self.delete_selected();
-                        }
-                    });
-                    ui.menu_button("View", |ui| {
-                        if ui.button("Fit view  F").clicked() {
-                            self.fit_request = true;
-                        }
-                        ui.checkbox(&mut self.show_plots, "Plots  L");
-                    });
-                    ui.menu_button("Help", |ui| {
-                        if ui.button("Shortcuts  F1").clicked() {
-                            self.show_help = true;
-                        }
-                    });
+                    for (title, menu) in [
+                        ("File", Menu::File),
+                        ("Edit", Menu::Edit),
+                        ("View", Menu::View),
+                        ("Help", Menu::Help),
+                    ] {
+                        ui.menu_button(title, |ui| actions::menu(self, ui, menu));
+                    }
                     ui.separator();
                     let name = self
                         .path
@@ -1041,91 +849,6 @@ impl DpnaApp {
         if cancel {
             self.cancel_export();
         }
-    }
-
-    fn timeline(&mut self, ui: &mut egui::Ui) {
-        egui::Panel::bottom("timeline")
-            .frame(panel_frame(ui))
-            .show(ui, |ui| {
-                ui.add_space(2.0);
-                ui.horizontal(|ui| {
-                    let n = self.run.displacements.len();
-                    if ui.button("|<").on_hover_text("First (Home)").clicked() {
-                        self.go_to_displacement(0);
-                    }
-                    if ui
-                        .button("< Prev")
-                        .on_hover_text("Previous displacement (←)")
-                        .clicked()
-                    {
-                        self.go_to_displacement(self.displacement.saturating_sub(1));
-                    }
-                    let play = if self.playing { "Pause" } else { "Play" };
-                    if ui
-                        .button(play)
-                        .on_hover_text("Play the tracked motion (Space)")
-                        .clicked()
-                    {
-                        self.toggle_play();
-                    }
-                    if ui
-                        .button("Next >")
-                        .on_hover_text("Next displacement (→)")
-                        .clicked()
-                    {
-                        self.go_to_displacement(self.displacement + 1);
-                    }
-                    if ui.button(">|").on_hover_text("Last (End)").clicked() {
-                        self.go_to_displacement(usize::MAX);
-                    }
-                    ui.separator();
-                    ui.label(
-                        egui::RichText::new(format!(
-                            "m = {} / {}",
-                            self.displacement,
-                            n.saturating_sub(1)
-                        ))
-                        .monospace()
-                        .strong(),
-                    );
-                    let mut m = self.displacement;
-                    let r = ui.add(
-                        egui::Slider::new(&mut m, 0..=n.saturating_sub(1))
-                            .show_value(false)
-                            .text("displacement"),
-                    );
-                    if r.changed() {
-                        self.go_to_displacement(m);
-                    }
-                    ui.separator();
-                    let mut t = self.time;
-                    let dur = self.run.duration().max(1e-6);
-                    let r = ui.add(
-                        egui::Slider::new(&mut t, 0.0..=dur)
-                            .show_value(false)
-                            .text(format!("t = {:6.2} s", self.time)),
-                    );
-                    if r.changed() {
-                        self.time = t;
-                        self.frame = FrameMode::Time;
-                        self.sync_displacement_to_time();
-                    }
-                    ui.separator();
-                    ui.label("speed");
-                    ui.add(
-                        egui::DragValue::new(&mut self.speed)
-                            .range(0.1..=20.0)
-                            .speed(0.05)
-                            .suffix("×"),
-                    );
-                    ui.separator();
-                    ui.label(match self.frame {
-                        FrameMode::Displacements => "showing: planning of m",
-                        FrameMode::Time => "showing: motion at t",
-                    });
-                });
-                ui.add_space(2.0);
-            });
     }
 }
 

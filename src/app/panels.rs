@@ -3,37 +3,12 @@
 use egui::{Color32, RichText};
 
 use super::view::fmt_f;
-use super::{DpnaApp, FrameMode, Tool};
+use super::{DpnaApp, FrameMode, Tool, actions};
 use crate::planner::PlannerKind;
 use crate::render::scene::{Layer, Layers};
 
 use crate::world::Sampler;
 use crate::world::params::{self, Field, Param, Parameters, Reader, Section};
-
-/// Every keyboard shortcut, as (keys, what it does).
-pub const SHORTCUTS: &[(&str, &str)] = &[
-    ("← / →", "previous / next displacement"),
-    ("Home / End", "first / last displacement"),
-    ("Space", "play / pause the tracked motion"),
-    ("F", "fit the world into the view"),
-    ("Wheel", "zoom about the cursor"),
-    ("Middle / right drag", "pan"),
-    (
-        "S H R C P B G",
-        "tools: select, pan, rect, circle, polygon, start, goal",
-    ),
-    ("Enter / double-click", "close the polygon being drawn"),
-    ("Esc", "cancel drawing, clear selection, close this"),
-    ("Delete / Backspace", "remove the selected obstacle"),
-    ("Ctrl+Z", "undo"),
-    ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
-    ("Ctrl+N", "new world"),
-    ("Ctrl+O", "open a world file"),
-    ("Ctrl+S / Ctrl+Shift+S", "save / save as"),
-    ("D", "switch planner DPNA / DPNA-GA"),
-    ("L", "show / hide the plots"),
-    ("F1 or ?", "this list"),
-];
 
 fn layer_label(l: Layer) -> &'static str {
     match l {
@@ -78,7 +53,7 @@ pub(super) fn tools_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
             for (i, t) in Tool::ALL.iter().enumerate() {
                 let r = ui
                     .selectable_label(app.tool == *t, t.label())
-                    .on_hover_text(format!("{:?} tool ({})", t, t.key().name()));
+                    .on_hover_text(format!("{:?} tool ({})", t, actions::tool_key(*t)));
                 if r.clicked() {
                     app.tool = *t;
                     app.polygon.clear();
@@ -93,13 +68,13 @@ pub(super) fn tools_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
     }
     ui.horizontal(|ui| {
         if ui
-            .add_enabled(!app.undo.is_empty(), egui::Button::new("Undo"))
+            .add_enabled(app.history.can_undo(), egui::Button::new("Undo"))
             .clicked()
         {
             app.undo();
         }
         if ui
-            .add_enabled(!app.redo.is_empty(), egui::Button::new("Redo"))
+            .add_enabled(app.history.can_redo(), egui::Button::new("Redo"))
             .clicked()
         {
             app.redo();
@@ -139,7 +114,7 @@ pub(super) fn tools_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
 
 /// Right panel, Inspector tab: the displacement's figures and the best candidates.
 pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
-    let Some(d) = app.run.displacements.get(app.displacement) else {
+    let Some(d) = app.run.displacements.get(app.timeline.displacement) else {
         ui.label("No displacement.");
         return;
     };
@@ -210,7 +185,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
     }
     ui.add_space(6.0);
     ui.label(RichText::new("Best 10 candidates by F").strong());
-    if app.frame == FrameMode::Time {
+    if app.timeline.mode == FrameMode::Time {
         ui.small("(pause and step to a displacement to pick candidates in the view)");
     }
     let mut best: Vec<usize> = (0..d.candidates.len()).collect();
@@ -455,7 +430,7 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
         w.set_parameters(p);
         app.apply_edit(w, Some("params"));
     }
-    if !ui.input(|i| i.pointer.any_down()) && app.coalesce == Some("params") {
+    if !ui.input(|i| i.pointer.any_down()) && app.history.coalescing() == Some("params") {
         app.end_edit();
     }
 }
@@ -473,13 +448,18 @@ pub(super) fn help_overlay(app: &mut DpnaApp, ctx: &egui::Context) {
                 .num_columns(2)
                 .striped(false)
                 .show(ui, |ui| {
-                    for (k, what) in SHORTCUTS {
+                    let keyed = actions::ACTIONS
+                        .iter()
+                        .filter(|a| !a.keys.is_empty())
+                        .map(|a| (actions::shortcuts_text(a), a.label));
+                    let gestures = actions::GESTURES.iter().map(|(k, w)| (k.to_string(), *w));
+                    for (keys, what) in keyed.chain(gestures) {
                         ui.label(
-                            RichText::new(*k)
+                            RichText::new(keys)
                                 .monospace()
                                 .color(Color32::from_rgb(30, 90, 180)),
                         );
-                        ui.label(*what);
+                        ui.label(what);
                         ui.end_row();
                     }
                 });

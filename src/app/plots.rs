@@ -37,9 +37,9 @@ fn series(samples: &[TrackSample], f: impl Fn(&TrackSample) -> f64) -> PlotPoint
 }
 
 /// The plots panel: tracking errors, velocities, coordinates.
-pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
+pub(super) fn plots(app: &DpnaApp, ui: &mut egui::Ui) {
     let tr = &app.run.trajectory;
-    let t = app.time;
+    let t = app.timeline.time;
     let link = egui::Id::unique("plots_x");
     let w = (ui.available_width() - 16.0) / 3.0;
     let h = (ui.available_height() - 20.0).max(60.0);

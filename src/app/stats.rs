@@ -111,9 +111,9 @@ impl FrameStats {
     pub fn begin_frame(&mut self, app: &mut DpnaApp) -> (Instant, bool) {
         let now = self.next_frame();
         app.layers = Layers::all();
-        app.frame = super::FrameMode::Displacements;
+        app.timeline.mode = super::FrameMode::Displacements;
         let n = app.run.displacements.len().max(1);
-        app.go_to_displacement((app.displacement + 1) % n);
+        app.go_to_displacement((app.timeline.displacement + 1) % n);
         let edit = self.frame.is_multiple_of(EDIT_EVERY) && !app.world.obstacles.is_empty();
         if edit {
             let mut w = app.world.clone();

@@ -130,8 +130,8 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
 }
 
 /// Right panel, Teach tab.
-pub(super) fn teach(app: &mut DpnaApp, ui: &mut egui::Ui) {
-    let Some(d) = app.run.displacements.get(app.displacement) else {
+pub(super) fn teach(app: &DpnaApp, ui: &mut egui::Ui) {
+    let Some(d) = app.run.displacements.get(app.timeline.displacement) else {
         ui.label("No displacement.");
         return;
     };

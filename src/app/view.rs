@@ -71,10 +71,10 @@ pub(super) fn close_polygon(app: &mut DpnaApp) {
 
 /// Index of the candidate nearest to `pos` within the pick radius.
 fn pick_candidate(app: &DpnaApp, map: ViewMap, pos: Pos2) -> Option<usize> {
-    if app.frame != FrameMode::Displacements || !app.layers.has(Layer::Candidates) {
+    if app.timeline.mode != FrameMode::Displacements || !app.layers.has(Layer::Candidates) {
         return None;
     }
-    let d = app.run.displacements.get(app.displacement)?;
+    let d = app.run.displacements.get(app.timeline.displacement)?;
     d.candidates
         .iter()
         .enumerate()
@@ -200,7 +200,7 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
         && let Some(c) = app
             .run
             .displacements
-            .get(app.displacement)
+            .get(app.timeline.displacement)
             .and_then(|d| d.candidates.get(i))
     {
         let t = c.terms;
@@ -350,8 +350,8 @@ fn paint_overlays(app: &DpnaApp, painter: &egui::Painter, map: ViewMap, pointer:
             painter.circle_filled(*p, 3.5, PREVIEW);
         }
     }
-    if app.frame == FrameMode::Displacements
-        && let Some(d) = app.run.displacements.get(app.displacement)
+    if app.timeline.mode == FrameMode::Displacements
+        && let Some(d) = app.run.displacements.get(app.timeline.displacement)
     {
         for (i, color) in [
             (app.hovered_candidate, Color32::from_rgb(0, 0, 0)),

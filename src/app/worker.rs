@@ -5,12 +5,32 @@
 //! (about 1 ms of planning on S1) still shows in the same frame; a longer one shows a spinner
 //! and lands in a later frame, while the view keeps the previous run.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use crate::sim::Run;
+
+/// Runs `work` on a thread named `name`; where no thread can be started (the system is out of
+/// them), runs it here instead, so the work is never lost.
+fn spawn_or_run(name: &str, work: impl FnOnce() + Send + 'static) {
+    let slot = Arc::new(Mutex::new(Some(work)));
+    let theirs = Arc::clone(&slot);
+    let take = |s: &Mutex<Option<_>>| s.lock().ok().and_then(|mut w| w.take());
+    let started = std::thread::Builder::new()
+        .name(name.to_owned())
+        .spawn(move || {
+            if let Some(w) = take(&theirs) {
+                w();
+            }
+        });
+    if started.is_err()
+        && let Some(w) = take(&slot)
+    {
+        w();
+    }
+}
 
 /// A job producing a new [`Run`].
 pub(crate) type ReplanJob = Box<dyn FnOnce() -> Run + Send + 'static>;
@@ -34,7 +54,7 @@ impl Replanner {
 
     fn start(&mut self, job: ReplanJob) {
         let (tx, rx) = channel();
-        std::thread::spawn(move || {
+        spawn_or_run("dpna replan", move || {
             let _ = tx.send(job());
         });
         self.running = Some(rx);
@@ -117,7 +137,7 @@ impl ExportJob {
         let progress = Arc::new(Progress::default());
         let (tx, result) = channel();
         let shared = Arc::clone(&progress);
-        std::thread::spawn(move || {
+        spawn_or_run("dpna export", move || {
             let _ = tx.send(work(&shared));
         });
         Self {

@@ -14,7 +14,7 @@ pub const SHAPES_WGSL: &str = include_str!("../../shaders/shapes.wgsl");
 /// Source of `shaders/field.wgsl`.
 pub const FIELD_WGSL: &str = include_str!("../../shaders/field.wgsl");
 
-/// Size of [`Globals`], the uniform block `Globals` of `shapes.wgsl` and `field.wgsl` (a test
+/// Size of the Rust `Globals`, the uniform block `Globals` of `shapes.wgsl` and `field.wgsl` (a test
 /// compares it with the shaders' layout).
 pub const GLOBALS_SIZE: usize = std::mem::size_of::<Globals>();
 

@@ -839,7 +839,7 @@ fn legend(ctx: &FrameCtx, below_colorbar: bool, size: Vec2, dd: &mut DrawData) {
 
 fn trim(x: f32) -> String {
     let s = format!("{x:.3}");
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
+    s.trim_end_matches('0').trim_end_matches('.').to_owned()
 }
 
 /// The instants of a `time` export at `fps` frames per second, from 0 to the run's end.

@@ -1,7 +1,7 @@
 //! What one run may cost, known before it starts: every limit that keeps an accepted world
 //! within bounded time and memory, and the worst case each world's parameters imply.
 //!
-//! Validation ([`super::validate`]) refuses a world whose worst case exceeds a limit, naming
+//! Validation (`world/validate.rs`) refuses a world whose worst case exceeds a limit, naming
 //! the limit and the value; the simulation ([`crate::sim`]) caps each displacement's control
 //! steps with the same [`RunBudget::steps_per_displacement`], so the bound holds even where the
 //! estimate is loose. README's "Limits" section lists these figures.
@@ -150,7 +150,7 @@ pub fn check(world: &World) -> Result<RunBudget, BudgetError> {
     let b = RunBudget::of(world);
     if b.steps_per_displacement > MAX_STEPS_PER_DISPLACEMENT {
         let steps = if b.steps_per_displacement == u64::MAX {
-            "infinitely many".to_string()
+            "infinitely many".to_owned()
         } else {
             b.steps_per_displacement.to_string()
         };

@@ -38,7 +38,7 @@ pub fn parse_world(text: &str, path: &str) -> Result<World, WorldError> {
         ));
     }
     let raw: RawWorld = toml::from_str(text).map_err(|e| {
-        let msg = e.message().trim().to_string();
+        let msg = e.message().trim().to_owned();
         loc.error(
             e.span().map(|s| s.start),
             format!("invalid world file: {msg}"),
@@ -101,7 +101,7 @@ fn pts(v: &[Vec2]) -> String {
 }
 
 fn quoted(s: &str) -> String {
-    toml::Value::String(s.to_string()).to_string()
+    toml::Value::String(s.to_owned()).to_string()
 }
 
 fn shape_line(shape: &Shape) -> String {

@@ -1,7 +1,7 @@
 //! The one table of every robot, planner and controller parameter: key, the paper's symbol,
 //! unit, help text, accepted range, the Parameters panel's drag step, and where the value lives.
 //!
-//! Validation ([`super::validate`]), the app's Parameters panel, the TOML writer
+//! Validation (`world/validate.rs`), the app's Parameters panel, the TOML writer
 //! ([`super::world_to_toml`]) and README's key list (checked by a test) all read [`PARAMS`], so
 //! a range or a help text is changed here and nowhere else.
 
@@ -133,8 +133,8 @@ impl Range {
     /// `(0, 0.1]`, `[2, 10000]`, `(0, 1e6]`.
     pub fn interval(&self) -> String {
         let bound = |x: f64| {
-            if x == MAX_SEED {
-                "2^64-1".to_string()
+            if x >= MAX_SEED {
+                "2^64-1".to_owned()
             } else if x >= 1e6 {
                 format!("{x:e}")
             } else {
@@ -430,16 +430,16 @@ pub fn markdown_table() -> String {
             Some(_) if p.key == "rotations" => {
                 format!("{}, K = n·q ≤ {MAX_RAYS}", p.range.interval())
             }
-            Some(_) => "(0, r_pv]".to_string(),
-            None if p.key == "sampler" => "sunflower, uniform".to_string(),
+            Some(_) => "(0, r_pv]".to_owned(),
+            None if p.key == "sampler" => "sunflower, uniform".to_owned(),
             None => p.range.interval(),
         };
         let default = match (p.key, p.value(&defaults)) {
-            ("sampler", _) => "sunflower".to_string(),
-            ("safety_margin", None) => "0.05 R".to_string(),
-            ("moving_safety", None) => "R".to_string(),
+            ("sampler", _) => "sunflower".to_owned(),
+            ("safety_margin", None) => "0.05 R".to_owned(),
+            ("moving_safety", None) => "R".to_owned(),
             (_, Some(v)) => format_value(v),
-            (_, None) => "-".to_string(),
+            (_, None) => "-".to_owned(),
         };
         let unit = if p.unit.is_empty() { "-" } else { p.unit };
         let _ = writeln!(
@@ -480,7 +480,7 @@ mod tests {
                 keys(toml::Value::try_from(ControllerParams::default()).unwrap()),
             ),
         ] {
-            let mut table: Vec<String> = of(section).map(|p| p.key.to_string()).collect();
+            let mut table: Vec<String> = of(section).map(|p| p.key.to_owned()).collect();
             table.sort();
             serde_keys.sort();
             assert_eq!(table, serde_keys, "{section:?}");

@@ -102,7 +102,7 @@ impl<'a> Locator<'a> {
             None => (None, None),
         };
         WorldError {
-            path: self.path.to_string(),
+            path: self.path.to_owned(),
             line,
             column,
             message: message.into(),

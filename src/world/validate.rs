@@ -116,7 +116,7 @@ fn shape_of(
 
 /// Checks every rule of DESIGN.md section 2 and builds the [`World`].
 pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError> {
-    let name = raw.name.get_ref().trim().to_string();
+    let name = raw.name.get_ref().trim().to_owned();
     if name.is_empty() {
         return Err(loc.at(raw.name.span(), "`name` must not be empty"));
     }
