@@ -15,7 +15,7 @@
 pub mod plot;
 
 use crate::planner::{self, Evaluator, PlanInput, PlannerKind};
-use crate::report::{self, BenchReport, BenchRow, FailureCounts, PlannerSummary};
+use crate::report::{self, BenchReport, BenchRow, FailureCounts, PlannerSummary, fmt_opt};
 use crate::rng::Rng;
 use crate::sensing::SensorWorld;
 use crate::sim;
@@ -529,6 +529,116 @@ pub fn summarize(rows: &[BenchRow]) -> Vec<PlannerSummary> {
             }
         })
         .collect()
+}
+
+/// The text table `dpna bench` prints: one row per world and planner, then the summary.
+impl std::fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{:<14} {:<8} {:<18} {:>4} {:>9} {:>9} {:>12} {:>8}",
+            "world", "planner", "status", "M", "length", "clear", "plan ms", "repeats"
+        )?;
+        for row in &self.results {
+            writeln!(
+                f,
+                "{:<14} {:<8} {:<18} {:>4} {:>9.2} {:>9} {:>12.3} {:>8}",
+                row.world,
+                row.planner,
+                row.status,
+                row.displacements,
+                row.path_length,
+                fmt_opt(row.min_clearance),
+                row.planning_time_ms,
+                row.repeats
+            )?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "summary (success: final goal distance <= {SUCCESS_GOAL_DISTANCE} and min clearance >= 0)"
+        )?;
+        writeln!(
+            f,
+            "{:<8} {:>6} {:>8} {:>7} {:>6} {:>10} {:>10} {:>6} {:>8} {:>6}",
+            "planner",
+            "worlds",
+            "success",
+            "rate",
+            "coll",
+            "mean len",
+            "mean ms",
+            "stuck",
+            "max_disp",
+            "other"
+        )?;
+        for s in &self.summary {
+            writeln!(
+                f,
+                "{:<8} {:>6} {:>8} {:>6.1}% {:>6} {:>10} {:>10} {:>6} {:>8} {:>6}",
+                s.planner,
+                s.worlds,
+                s.successes,
+                100.0 * s.success_rate,
+                s.collisions,
+                fmt_opt(s.mean_path_length),
+                fmt_opt(s.mean_planning_time_ms),
+                s.failures.stuck,
+                s.failures.max_displacements,
+                s.failures.collision + s.failures.other
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The text tables `dpna bench --sweep` prints: per swept parameter, the time per
+/// displacement at each value and the log-log slopes.
+impl std::fmt::Display for SweepReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "time per displacement, us (median of {} repeats, mean over {} positions)",
+            self.config.repeats, self.config.positions
+        )?;
+        for s in &self.sweeps {
+            writeln!(f)?;
+            writeln!(
+                f,
+                "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>11} {:>10} {:>11} {:>8}",
+                s.symbol, "N", "K", "obstacles", "L", "scan", "safety", "eval", "plan", "plan GA"
+            )?;
+            for p in &s.points {
+                writeln!(
+                    f,
+                    "{:>9} {:>6} {:>6} {:>9} {:>8.1} {:>10.1} {:>11.1} {:>10.1} {:>11.1} {:>8.1}",
+                    p.value,
+                    p.candidates,
+                    p.rays,
+                    p.obstacles,
+                    p.obstacle_points,
+                    p.scan_us,
+                    p.safety_us,
+                    p.evaluation_us,
+                    p.plan_us,
+                    p.plan_ga_us
+                )?;
+            }
+            let sl = s.slopes;
+            writeln!(
+                f,
+                "log-log slope vs {}: scan {:.2}, safety {:.2}, eval {:.2}, plan {:.2}, plan GA {:.2}",
+                s.symbol, sl.scan, sl.safety, sl.evaluation, sl.plan, sl.plan_ga
+            )?;
+            let sl = s.tail_slopes;
+            writeln!(
+                f,
+                "  upper half of {}:      scan {:.2}, safety {:.2}, eval {:.2}, plan {:.2}, plan GA {:.2}",
+                s.symbol, sl.scan, sl.safety, sl.evaluation, sl.plan, sl.plan_ga
+            )?;
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

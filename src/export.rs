@@ -390,3 +390,81 @@ pub fn bench_render(
         adapter: renderer.adapter_info().name.clone(),
     })
 }
+
+/// `dpna bench --render`: the rows of [`bench_render`] for every world of `worlds` and the
+/// layer sets `all` and `all,-field`, each with a fresh renderer (so each row's cold start
+/// includes shader compilation). Frames go to a private temporary directory, removed after
+/// each row. `log` hears which row is running.
+pub fn bench_render_worlds(
+    worlds: &[crate::world::World],
+    repeats: usize,
+    size: (u32, u32),
+    log: &mut dyn FnMut(&str),
+) -> Result<RenderBenchTable, ExportError> {
+    use crate::render::scene::Layer;
+    let dir = std::env::temp_dir().join(format!("dpna-bench-render-{}", std::process::id()));
+    let sets = [
+        ("all", Layers::all()),
+        ("all,-field", Layers::all().without(Layer::Field)),
+    ];
+    let mut rows = Vec::new();
+    for world in worlds {
+        let run = crate::sim::simulate(world, crate::planner::PlannerKind::Dpna);
+        for (name, layers) in sets {
+            let mut renderer = HeadlessRenderer::new()?;
+            log(&format!("{} --layers {name}", world.name));
+            let row = bench_render(
+                &mut renderer,
+                &run,
+                &world.name,
+                name,
+                layers,
+                size,
+                repeats,
+                &dir,
+            );
+            let _ = std::fs::remove_dir_all(&dir);
+            rows.push(row?);
+        }
+    }
+    Ok(RenderBenchTable { rows })
+}
+
+/// The rows of `dpna bench --render`; its `Display` is the text table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderBenchTable {
+    /// One row per world and layer set.
+    pub rows: Vec<RenderBench>,
+}
+
+impl std::fmt::Display for RenderBenchTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{:<14} {:<11} {:>6} {:>8} {:>11} {:>10} {:>10}",
+            "world", "layers", "frames", "frames/s", "render ms", "encode ms", "cold 1st"
+        )?;
+        for r in &self.rows {
+            writeln!(
+                f,
+                "{:<14} {:<11} {:>6} {:>8.1} {:>11.1} {:>10.1} {:>8.0} ms",
+                r.world,
+                r.layers,
+                r.frames,
+                r.fps,
+                r.render_ms_per_frame,
+                r.encode_ms_per_frame,
+                r.cold_first_frame_ms
+            )?;
+        }
+        if let Some(r) = self.rows.first() {
+            writeln!(
+                f,
+                "{}x{} on {}; medians of {} exports each; render ms: scene + render + readback per \
+                 frame (render thread), encode ms: PNG per frame (encoder thread, in parallel)",
+                r.size[0], r.size[1], r.adapter, r.repeats
+            )?;
+        }
+        Ok(())
+    }
+}

@@ -275,7 +275,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             if json {
                 println!("{}", serde_json::to_string(&report)?);
             } else {
-                print_summary(&report);
+                print!("{report}");
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -376,13 +376,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 eprintln!("sweep {} = {v}", p.symbol());
             });
             if let Some(path) = plot {
-                write_plot(&report, &path)?;
+                dpna::bench::plot::write_png(&report, &path)
+                    .context("no GPU adapter for the plot (headless rendering)")?;
                 eprintln!("wrote {}", path.display());
             }
             if json {
                 println!("{}", serde_json::to_string(&report)?);
             } else {
-                print_sweeps(&report);
+                print!("{report}");
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -416,8 +417,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             if json {
                 println!("{}", serde_json::to_string(&report)?);
             } else {
-                print_bench(&report);
-                print_bench_summary(&report);
+                print!("{report}");
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -430,65 +430,22 @@ fn bench_render(
     repeats: usize,
     size: (u32, u32),
 ) -> Result<ExitCode> {
-    use dpna::render::scene::{Layer, Layers};
     let paths = if worlds.is_empty() {
         default_worlds()?
     } else {
         worlds
     };
-    let dir = std::env::temp_dir().join(format!("dpna-bench-render-{}", std::process::id()));
-    let sets = [
-        ("all", Layers::all()),
-        ("all,-field", Layers::all().without(Layer::Field)),
-    ];
-    let mut rows = Vec::new();
-    for path in &paths {
-        let world = load_world(path)?;
-        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
-        for (name, layers) in sets {
-            // A fresh renderer per row, so each row's cold start includes shader compilation.
-            let mut renderer = dpna::headless::HeadlessRenderer::new()?;
-            eprintln!("{} --layers {name}", world.name);
-            let row = dpna::export::bench_render(
-                &mut renderer,
-                &run,
-                &world.name,
-                name,
-                layers,
-                size,
-                repeats,
-                &dir,
-            );
-            let _ = std::fs::remove_dir_all(&dir);
-            rows.push(row?);
-        }
+    let mut loaded = Vec::new();
+    for p in &paths {
+        loaded.push(load_world(p)?);
     }
+    let table = dpna::export::bench_render_worlds(&loaded, repeats, size, &mut |line| {
+        eprintln!("{line}");
+    })?;
     if json {
-        println!("{}", serde_json::to_string(&rows)?);
+        println!("{}", serde_json::to_string(&table.rows)?);
     } else {
-        println!(
-            "{:<14} {:<11} {:>6} {:>8} {:>11} {:>10} {:>10}",
-            "world", "layers", "frames", "frames/s", "render ms", "encode ms", "cold 1st"
-        );
-        for r in &rows {
-            println!(
-                "{:<14} {:<11} {:>6} {:>8.1} {:>11.1} {:>10.1} {:>8.0} ms",
-                r.world,
-                r.layers,
-                r.frames,
-                r.fps,
-                r.render_ms_per_frame,
-                r.encode_ms_per_frame,
-                r.cold_first_frame_ms
-            );
-        }
-        if let Some(r) = rows.first() {
-            println!(
-                "{}x{} on {}; medians of {} exports each; render ms: scene + render + readback per \
-                 frame (render thread), encode ms: PNG per frame (encoder thread, in parallel)",
-                r.size[0], r.size[1], r.adapter, r.repeats
-            );
-        }
+        print!("{table}");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -507,130 +464,4 @@ fn default_worlds() -> Result<Vec<PathBuf>> {
         .collect();
     v.sort();
     Ok(v)
-}
-
-fn fmt_opt(x: Option<f64>) -> String {
-    x.map_or("none".into(), |v| format!("{v:.3}"))
-}
-
-fn print_summary(r: &dpna::report::PlanReport) {
-    println!("world             {}", r.world);
-    println!("planner           {}", r.planner);
-    println!("status            {}", r.status);
-    println!("displacements M   {}", r.displacements);
-    println!("path length       {:.3}", r.path_length);
-    println!("min clearance     {}", fmt_opt(r.min_clearance));
-    println!("planning time     {:.3} ms", r.planning_time_ms);
-    println!(
-        "tracking error    rms {:.4}, max {:.4}",
-        r.tracking.rms_error, r.tracking.max_error
-    );
-    println!("goal distance     {:.3}", r.final_goal_distance);
-    println!("replans           {}", r.replans);
-    println!("simulated time    {:.2} s", r.duration_s);
-}
-
-fn print_bench(r: &dpna::report::BenchReport) {
-    println!(
-        "{:<14} {:<8} {:<18} {:>4} {:>9} {:>9} {:>12} {:>8}",
-        "world", "planner", "status", "M", "length", "clear", "plan ms", "repeats"
-    );
-    for row in &r.results {
-        println!(
-            "{:<14} {:<8} {:<18} {:>4} {:>9.2} {:>9} {:>12.3} {:>8}",
-            row.world,
-            row.planner,
-            row.status,
-            row.displacements,
-            row.path_length,
-            fmt_opt(row.min_clearance),
-            row.planning_time_ms,
-            row.repeats
-        );
-    }
-}
-
-fn print_bench_summary(r: &dpna::report::BenchReport) {
-    println!();
-    println!(
-        "summary (success: final goal distance <= {} and min clearance >= 0)",
-        dpna::bench::SUCCESS_GOAL_DISTANCE
-    );
-    println!(
-        "{:<8} {:>6} {:>8} {:>7} {:>6} {:>10} {:>10} {:>6} {:>8} {:>6}",
-        "planner",
-        "worlds",
-        "success",
-        "rate",
-        "coll",
-        "mean len",
-        "mean ms",
-        "stuck",
-        "max_disp",
-        "other"
-    );
-    for s in &r.summary {
-        println!(
-            "{:<8} {:>6} {:>8} {:>6.1}% {:>6} {:>10} {:>10} {:>6} {:>8} {:>6}",
-            s.planner,
-            s.worlds,
-            s.successes,
-            100.0 * s.success_rate,
-            s.collisions,
-            fmt_opt(s.mean_path_length),
-            fmt_opt(s.mean_planning_time_ms),
-            s.failures.stuck,
-            s.failures.max_displacements,
-            s.failures.collision + s.failures.other
-        );
-    }
-}
-
-fn print_sweeps(r: &dpna::bench::SweepReport) {
-    println!(
-        "time per displacement, us (median of {} repeats, mean over {} positions)",
-        r.config.repeats, r.config.positions
-    );
-    for s in &r.sweeps {
-        println!();
-        println!(
-            "{:>9} {:>6} {:>6} {:>9} {:>8} {:>10} {:>11} {:>10} {:>11} {:>8}",
-            s.symbol, "N", "K", "obstacles", "L", "scan", "safety", "eval", "plan", "plan GA"
-        );
-        for p in &s.points {
-            println!(
-                "{:>9} {:>6} {:>6} {:>9} {:>8.1} {:>10.1} {:>11.1} {:>10.1} {:>11.1} {:>8.1}",
-                p.value,
-                p.candidates,
-                p.rays,
-                p.obstacles,
-                p.obstacle_points,
-                p.scan_us,
-                p.safety_us,
-                p.evaluation_us,
-                p.plan_us,
-                p.plan_ga_us
-            );
-        }
-        let sl = s.slopes;
-        println!(
-            "log-log slope vs {}: scan {:.2}, safety {:.2}, eval {:.2}, plan {:.2}, plan GA {:.2}",
-            s.symbol, sl.scan, sl.safety, sl.evaluation, sl.plan, sl.plan_ga
-        );
-        let sl = s.tail_slopes;
-        println!(
-            "  upper half of {}:      scan {:.2}, safety {:.2}, eval {:.2}, plan {:.2}, plan GA {:.2}",
-            s.symbol, sl.scan, sl.safety, sl.evaluation, sl.plan, sl.plan_ga
-        );
-    }
-}
-
-fn write_plot(r: &dpna::bench::SweepReport, path: &Path) -> Result<()> {
-    let (w, h) = (1600, 620);
-    let (data, camera) = dpna::bench::plot::scaling_plot(r, w, h);
-    let mut renderer = dpna::headless::HeadlessRenderer::new()
-        .context("no GPU adapter for the plot (headless rendering)")?;
-    let img = renderer.render(&data, &camera, &[], w, h)?;
-    dpna::headless::save_png(&img, path)?;
-    Ok(())
 }

@@ -190,3 +190,29 @@ pub fn bench_row(run: &Run, times_s: &mut [f64]) -> BenchRow {
         time_per_displacement_us: med * 1e6 / m as f64,
     }
 }
+
+/// `0.123`, or `none` for a figure that does not exist (no clearance in an empty world).
+pub fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("none".into(), |v| format!("{v:.3}"))
+}
+
+/// The text summary `dpna plan` prints.
+impl std::fmt::Display for PlanReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "world             {}", self.world)?;
+        writeln!(f, "planner           {}", self.planner)?;
+        writeln!(f, "status            {}", self.status)?;
+        writeln!(f, "displacements M   {}", self.displacements)?;
+        writeln!(f, "path length       {:.3}", self.path_length)?;
+        writeln!(f, "min clearance     {}", fmt_opt(self.min_clearance))?;
+        writeln!(f, "planning time     {:.3} ms", self.planning_time_ms)?;
+        writeln!(
+            f,
+            "tracking error    rms {:.4}, max {:.4}",
+            self.tracking.rms_error, self.tracking.max_error
+        )?;
+        writeln!(f, "goal distance     {:.3}", self.final_goal_distance)?;
+        writeln!(f, "replans           {}", self.replans)?;
+        writeln!(f, "simulated time    {:.2} s", self.duration_s)
+    }
+}

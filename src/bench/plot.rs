@@ -109,6 +109,19 @@ fn x_title(s: &Sweep, r: &SweepReport) -> String {
     }
 }
 
+/// Renders [`scaling_plot`] headless (1600 x 620) and writes it to `path` as a PNG (atomically).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn write_png(
+    report: &SweepReport,
+    path: &std::path::Path,
+) -> Result<(), crate::headless::HeadlessError> {
+    let (w, h) = (1600, 620);
+    let (data, camera) = scaling_plot(report, w, h);
+    let mut renderer = crate::headless::HeadlessRenderer::new()?;
+    let img = renderer.render(&data, &camera, &[], w, h)?;
+    crate::headless::save_png(&img, path)
+}
+
 /// Builds the plot of `report` for a `width` x `height` frame: the draw data and the camera
 /// that goes with it (world units = pixels).
 pub fn scaling_plot(report: &SweepReport, width: u32, height: u32) -> (DrawData, Camera2D) {
