@@ -114,14 +114,56 @@ fn shape_of(
     Ok(Shape::Polygon(v))
 }
 
-/// Checks every rule of DESIGN.md section 2 and builds the [`World`].
+/// Checks every rule of DESIGN.md section 2 and builds the [`World`], part by part: name,
+/// bounds, the parameter tables ([`super::params::PARAMS`]), the size limits, the obstacles,
+/// the moving obstacles, start and goals, where start and goals may be, and the run's budget.
 pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError> {
     let name = raw.name.get_ref().trim().to_owned();
     if name.is_empty() {
         return Err(loc.at(raw.name.span(), "`name` must not be empty"));
     }
+    let bounds = bounds_of(&raw, loc)?;
+    let Parameters {
+        robot,
+        planner,
+        controller,
+    } = parameters_of(&raw, loc)?;
+    check_counts(&raw, loc)?;
+    let obstacles = obstacles_of(&raw, loc)?;
+    let moving_obstacles = moving_obstacles_of(&raw, loc)?;
+    let (start, start_span) = start_of(&raw, loc)?;
+    let goals = goals_of(&raw, loc)?;
+    let places = Places {
+        bounds,
+        radius: robot.radius,
+        obstacles: &obstacles,
+        moving: &moving_obstacles,
+        loc,
+    };
+    places.check(start.position, "start", &start_span, true)?;
+    for (g, span) in &goals {
+        places.check(*g, "goal", span, false)?;
+    }
+    let world = World {
+        name,
+        description: raw.description.clone(),
+        units: raw.units.clone(),
+        bounds,
+        start,
+        goals: goals.into_iter().map(|(g, _)| g).collect(),
+        robot,
+        planner,
+        controller,
+        obstacles,
+        moving_obstacles,
+    };
+    check_budget(&world, &raw, loc)?;
+    Ok(world)
+}
 
-    let bounds = match &raw.bounds {
+/// `bounds = {...}`: min < max on both axes.
+fn bounds_of(raw: &RawWorld, loc: &Locator) -> Result<Option<Bounds>, WorldError> {
+    Ok(match &raw.bounds {
         Some(b) => {
             let span = b.span();
             let min = point(&b.get_ref().min, "bounds min", loc, &span)?;
@@ -135,8 +177,12 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
             Some(Bounds { min, max })
         }
         None => None,
-    };
+    })
+}
 
+/// The `[robot]`, `[planner]` and `[controller]` tables (defaults where absent), each value
+/// in its range of [`super::params::PARAMS`].
+fn parameters_of(raw: &RawWorld, loc: &Locator) -> Result<Parameters, WorldError> {
     let params = Parameters {
         robot: raw.robot.as_ref().map(|t| *t.get_ref()).unwrap_or_default(),
         planner: raw
@@ -165,12 +211,11 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
             return Err(loc.at_key(span, key, message));
         }
     }
-    let Parameters {
-        robot,
-        planner,
-        controller,
-    } = params;
+    Ok(params)
+}
 
+/// The size limits of [`super::budget`]: obstacles, moving obstacles, points in all.
+fn check_counts(raw: &RawWorld, loc: &Locator) -> Result<(), WorldError> {
     let total = raw.obstacles.len() + raw.moving_obstacles.len();
     if total > MAX_OBSTACLES {
         return Err(loc.error(
@@ -206,6 +251,11 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
             ),
         ));
     }
+    Ok(())
+}
+
+/// `[[obstacles]]`: one shape each.
+fn obstacles_of(raw: &RawWorld, loc: &Locator) -> Result<Vec<Shape>, WorldError> {
     let mut obstacles = Vec::with_capacity(raw.obstacles.len());
     for (i, o) in raw.obstacles.iter().enumerate() {
         let RawShape {
@@ -222,6 +272,11 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
             &o.span(),
         )?);
     }
+    Ok(obstacles)
+}
+
+/// `[[moving_obstacles]]`: a shape, a path of at least one point, a speed > 0.
+fn moving_obstacles_of(raw: &RawWorld, loc: &Locator) -> Result<Vec<MovingObstacle>, WorldError> {
     let mut moving_obstacles = Vec::with_capacity(raw.moving_obstacles.len());
     for (i, m) in raw.moving_obstacles.iter().enumerate() {
         let span = m.span();
@@ -255,7 +310,11 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
             mode: r.mode,
         });
     }
+    Ok(moving_obstacles)
+}
 
+/// `start = {...}`, and its span for errors.
+fn start_of(raw: &RawWorld, loc: &Locator) -> Result<(Start, Range<usize>), WorldError> {
     let start_span = raw.start.span();
     let start = Start {
         position: point(
@@ -271,7 +330,11 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
             &start_span,
         )?,
     };
+    Ok((start, start_span))
+}
 
+/// `goal = [..]` or `goals = [[..], ..]` (exactly one of them), each with its span.
+fn goals_of(raw: &RawWorld, loc: &Locator) -> Result<Vec<(Vec2, Range<usize>)>, WorldError> {
     let goals: Vec<(Vec2, Range<usize>)> = match (&raw.goal, &raw.goals) {
         (Some(_), Some(g)) => {
             return Err(loc.at(g.span(), "give either `goal` or `goals`, not both"));
@@ -293,32 +356,43 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
                 .collect::<Result<_, WorldError>>()?
         }
     };
+    Ok(goals)
+}
 
-    let radius = robot.radius;
-    let place_check = |p: Vec2,
-                       what: &str,
-                       span: &Range<usize>,
-                       t0: bool|
-     -> Result<(), WorldError> {
-        if let Some(b) = bounds
-            && b.inner_distance(p) <= radius
+/// What a start or goal must keep clear of.
+struct Places<'a> {
+    bounds: Option<Bounds>,
+    radius: f32,
+    obstacles: &'a [Shape],
+    moving: &'a [MovingObstacle],
+    loc: &'a Locator<'a>,
+}
+
+impl Places<'_> {
+    /// `p` (the start when `t0`, else a goal) must be inside the bounds and off every
+    /// obstacle by the robot's radius; the start off every moving obstacle at t = 0, a goal
+    /// off every place where a moving obstacle comes to rest.
+    fn check(&self, p: Vec2, what: &str, span: &Range<usize>, t0: bool) -> Result<(), WorldError> {
+        let radius = self.radius;
+        if let Some(b) = self.bounds
+            && b.inner_distance(p) <= self.radius
         {
-            return Err(loc.at(
+            return Err(self.loc.at(
                     span.clone(),
                     format!("{what} {p} is outside the bounds or closer than the robot radius {radius} to a wall"),
                 ));
         }
-        for (i, o) in obstacles.iter().enumerate() {
-            if o.distance_to_point(p) <= radius {
-                return Err(loc.at(
+        for (i, o) in self.obstacles.iter().enumerate() {
+            if o.distance_to_point(p) <= self.radius {
+                return Err(self.loc.at(
                     span.clone(),
                     format!("{what} {p} is inside or touching obstacle #{} (robot radius {radius} counted)", i + 1),
                 ));
             }
         }
-        for (i, m) in moving_obstacles.iter().enumerate() {
-            if t0 && m.shape.distance_to_point(p) <= radius {
-                return Err(loc.at(
+        for (i, m) in self.moving.iter().enumerate() {
+            if t0 && m.shape.distance_to_point(p) <= self.radius {
+                return Err(self.loc.at(
                     span.clone(),
                     format!("{what} {p} overlaps moving obstacle #{} at t = 0 (robot radius {radius} counted)", i + 1),
                 ));
@@ -326,35 +400,15 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
             // A goal is never free where a moving obstacle stays for ever: one whose path
             // has no length, or a `once` path's end (where it is at t = infinity).
             let rests = m.path_length() <= 0.0 || m.mode == super::MotionMode::Once;
-            if !t0 && rests && m.shape_at(f64::INFINITY).distance_to_point(p) <= radius {
-                return Err(loc.at(
+            if !t0 && rests && m.shape_at(f64::INFINITY).distance_to_point(p) <= self.radius {
+                return Err(self.loc.at(
                     span.clone(),
                     format!("{what} {p} is inside or touching moving obstacle #{}, which comes to rest there (robot radius {radius} counted)", i + 1),
                 ));
             }
         }
         Ok(())
-    };
-    place_check(start.position, "start", &start_span, true)?;
-    for (g, span) in &goals {
-        place_check(*g, "goal", span, false)?;
     }
-
-    let world = World {
-        name,
-        description: raw.description.clone(),
-        units: raw.units.clone(),
-        bounds,
-        start,
-        goals: goals.into_iter().map(|(g, _)| g).collect(),
-        robot,
-        planner,
-        controller,
-        obstacles,
-        moving_obstacles,
-    };
-    check_budget(&world, &raw, loc)?;
-    Ok(world)
 }
 
 /// Refuses a world whose worst case exceeds a limit ([`budget::check`]), at the key that sets
