@@ -29,9 +29,9 @@ case_world() { # name, planner, extra TOML
     /usr/bin/time -f "$1 ($2): %e s, peak memory %M KiB" \
         "$BIN" plan "$DIR/$1.toml" --planner "$2" --json --no-trajectory >/dev/null
 }
-case_world most_displacements dpna $'[planner]\nmax_displacements = 3392'
-case_world most_candidates dpna $'[planner]\ncandidates = 100000\nmax_displacements = 39'
-case_world most_ga_evaluations dpna-ga $'[planner]\nga_population = 1000\nga_generations = 499\nmax_displacements = 20'
+case_world most_displacements dpna $'[planner]\nmax_displacements = 3031'
+case_world most_candidates dpna $'[planner]\ncandidates = 100000\nmax_displacements = 30'
+case_world most_ga_evaluations dpna-ga $'[planner]\nga_population = 1000\nga_generations = 499\nmax_displacements = 19'
 case_world smallest_dt dpna $'[planner]\nmax_displacements = 20\n[controller]\ndt = 2.6e-5'
 # The largest polygon: validation only.
 python3 - "$DIR/gon.toml" <<'EOF'

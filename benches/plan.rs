@@ -49,14 +49,7 @@ fn one_displacement(c: &mut Criterion) {
     w.planner.candidates = 1000;
     let sensors = SensorWorld::new(&w);
     let p = w.planner;
-    let scan = sensors.scan(
-        glam::Vec2::new(10.0, 18.0),
-        0.5,
-        0.0,
-        0.0,
-        p.rays(),
-        p.max_range,
-    );
+    let scan = sensors.scan(glam::Vec2::new(10.0, 18.0), 0.5, 0.0, p.rays(), p.max_range);
     let earlier = [glam::Vec2::new(8.0, 15.0), glam::Vec2::new(6.0, 11.0)];
     c.bench_function("one_displacement_k360_n1000", |b| {
         b.iter(|| {
@@ -68,12 +61,14 @@ fn one_displacement(c: &mut Criterion) {
                 goal_index: 0,
                 earlier_positions: &earlier,
                 scan: scan.clone(),
+                movers: &[],
+                limits: dpna::sim::reference_limits(&w),
             };
             black_box(plan(PlannerKind::Dpna, input, &p, &w.robot))
         })
     });
     c.bench_function("scan_k360", |b| {
-        b.iter(|| black_box(sensors.scan(glam::Vec2::new(10.0, 18.0), 0.5, 0.0, 0.0, 360, 10.0)))
+        b.iter(|| black_box(sensors.scan(glam::Vec2::new(10.0, 18.0), 0.5, 0.0, 360, 10.0)))
     });
 }
 
@@ -86,7 +81,7 @@ fn scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("scaling");
     group.sample_size(20);
     let mut run = |label: &str, value: usize, p: dpna::world::PlannerParams| {
-        let scan = sensors.scan(here, 0.5, 0.0, 0.0, p.rays(), p.max_range);
+        let scan = sensors.scan(here, 0.5, 0.0, p.rays(), p.max_range);
         group.bench_with_input(BenchmarkId::new(label, value), &scan, |b, scan| {
             b.iter(|| {
                 let input = PlanInput {
@@ -97,6 +92,8 @@ fn scaling(c: &mut Criterion) {
                     goal_index: 0,
                     earlier_positions: &[],
                     scan: scan.clone(),
+                    movers: &[],
+                    limits: dpna::sim::reference_limits(&base),
                 };
                 black_box(plan(PlannerKind::Dpna, input, &p, &base.robot))
             })

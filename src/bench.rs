@@ -254,6 +254,7 @@ fn measure_point(
 ) -> [f64; 6] {
     let sensors = SensorWorld::new(world);
     let robot = world.robot;
+    let limits = crate::sim::reference_limits(world);
     let offsets = sunflower(params.candidates as usize, params.search_radius);
     let r_pv = params.virtual_radius();
     let per = probes.len().max(1) as f64;
@@ -264,14 +265,7 @@ fn measure_point(
         for (pi, p) in probes.iter().enumerate() {
             let mut t_piece = [0.0f64; 5];
             let t = Instant::now();
-            let scan = sensors.scan(
-                p.position,
-                p.heading,
-                0.0,
-                0.0,
-                params.rays(),
-                params.max_range,
-            );
+            let scan = sensors.scan(p.position, p.heading, 0.0, params.rays(), params.max_range);
             t_piece[0] = t.elapsed().as_secs_f64();
             let u_o = scan.obstacle_points(r_pv);
             if pass == 0 {
@@ -309,6 +303,8 @@ fn measure_point(
                     goal_index: 0,
                     earlier_positions: &[],
                     scan: scan.clone(),
+                    movers: &[],
+                    limits,
                 };
                 let t = Instant::now();
                 let d = planner::plan(kind, input, params, &robot);
@@ -481,7 +477,9 @@ pub fn compare(
 /// Whether a row meets BARN's criterion: final goal distance <= [`SUCCESS_GOAL_DISTANCE`]
 /// and no collision (min clearance >= 0, or nothing to hit).
 pub fn is_success(row: &BenchRow) -> bool {
-    row.final_goal_distance <= SUCCESS_GOAL_DISTANCE && row.min_clearance.is_none_or(|c| c >= 0.0)
+    row.status != "collided"
+        && row.final_goal_distance <= SUCCESS_GOAL_DISTANCE
+        && row.min_clearance.is_none_or(|c| c >= 0.0)
 }
 
 /// One summary per planner, in order of first appearance in `rows`.
@@ -503,9 +501,10 @@ pub fn summarize(rows: &[BenchRow]) -> Vec<PlannerSummary> {
             let mut failures = FailureCounts::default();
             for r in mine.iter().filter(|r| !is_success(r)) {
                 match r.status {
+                    "collided" => failures.collision += 1,
+                    _ if r.min_clearance.is_some_and(|c| c < 0.0) => failures.collision += 1,
                     "stuck" => failures.stuck += 1,
                     "max_displacements" => failures.max_displacements += 1,
-                    _ if r.min_clearance.is_some_and(|c| c < 0.0) => failures.collision += 1,
                     _ => failures.other += 1,
                 }
             }
@@ -520,7 +519,7 @@ pub fn summarize(rows: &[BenchRow]) -> Vec<PlannerSummary> {
                 },
                 collisions: mine
                     .iter()
-                    .filter(|r| r.min_clearance.is_some_and(|c| c < 0.0))
+                    .filter(|r| r.status == "collided" || r.min_clearance.is_some_and(|c| c < 0.0))
                     .count(),
                 mean_path_length: mean(|r| r.path_length),
                 mean_planning_time_ms: mean(|r| r.planning_time_ms),

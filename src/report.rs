@@ -21,7 +21,7 @@ pub struct PlanReport {
     pub world: String,
     /// `dpna` or `dpna-ga`.
     pub planner: &'static str,
-    /// `reached` | `stuck` | `max_displacements`.
+    /// `reached` | `stuck` | `max_displacements` | `collided`.
     pub status: &'static str,
     /// M, driven displacements.
     pub displacements: usize,
@@ -41,9 +41,27 @@ pub struct PlanReport {
     pub replans: usize,
     /// Simulated time, s.
     pub duration_s: f64,
+    /// The first contact, when the status is `collided` (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact: Option<ContactReport>,
     /// `[t, x, y, heading_rad]`, one row every 20 ms of simulated time at most.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<Vec<[f64; 4]>>,
+}
+
+/// Where the body first overlapped something (`plan --json`'s `contact`).
+#[derive(Debug, Clone, Serialize)]
+pub struct ContactReport {
+    /// Time of the first integration step with an overlap, s.
+    pub time: f64,
+    /// The robot's centre then.
+    pub position: [f32; 2],
+    /// `obstacle`, `moving_obstacle` or `bounds`.
+    pub kind: &'static str,
+    /// The obstacle's 0-based index in the world file's `obstacles` or `moving_obstacles`
+    /// (absent for the bounds).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obstacle: Option<usize>,
 }
 
 fn finite(x: f64) -> Option<f64> {
@@ -84,6 +102,12 @@ pub fn plan_report(run: &Run, with_trajectory: bool) -> PlanReport {
             .filter(|d| d.motion_end == crate::planner::MotionEnd::Replanned)
             .count(),
         duration_s: run.duration(),
+        contact: run.contact.map(|c| ContactReport {
+            time: c.time,
+            position: [c.position.x, c.position.y],
+            kind: c.with.kind(),
+            obstacle: c.with.index(),
+        }),
         trajectory,
     }
 }
@@ -213,6 +237,18 @@ impl std::fmt::Display for PlanReport {
         )?;
         writeln!(f, "goal distance     {:.3}", self.final_goal_distance)?;
         writeln!(f, "replans           {}", self.replans)?;
-        writeln!(f, "simulated time    {:.2} s", self.duration_s)
+        writeln!(f, "simulated time    {:.2} s", self.duration_s)?;
+        if let Some(c) = &self.contact {
+            let what = match c.obstacle {
+                Some(i) => format!("{} #{}", c.kind.replace('_', " "), i + 1),
+                None => "the bounds".into(),
+            };
+            writeln!(
+                f,
+                "contact           {what} at t = {:.2} s, ({:.3}, {:.3})",
+                c.time, c.position[0], c.position[1]
+            )?;
+        }
+        Ok(())
     }
 }

@@ -208,30 +208,13 @@ impl SensorWorld {
         best.max(0.0)
     }
 
-    /// The scan of eq. 3-4 from `origin`, ray 0 along `heading`, at time `t`.
-    ///
-    /// Moving obstacles are seen where they are at `t` and, when `horizon` > 0, also where they
-    /// will be over the next `horizon` seconds (five samples of their motion): the sensors are
-    /// assumed to measure an obstacle's velocity, so the planner keeps clear of the region it
-    /// is about to sweep.
-    pub fn scan(
-        &self,
-        origin: Vec2,
-        heading: f32,
-        t: f64,
-        horizon: f64,
-        rays: usize,
-        max_range: f32,
-    ) -> Scan {
-        let samples = if horizon > 0.0 { 5 } else { 1 };
+    /// The scan of eq. 3-4 from `origin`, ray 0 along `heading`, at time `t` (moving
+    /// obstacles where they are then).
+    pub fn scan(&self, origin: Vec2, heading: f32, t: f64, rays: usize, max_range: f32) -> Scan {
         let moving: Vec<Collider> = self
             .moving
             .iter()
-            .flat_map(|m| {
-                (0..samples).map(move |i| {
-                    collider(&m.shape_at(t + horizon * i as f64 / (samples - 1).max(1) as f64))
-                })
-            })
+            .map(|m| collider(&m.shape_at(t)))
             .collect();
         let gamma = std::f32::consts::TAU / rays as f32;
         let theta0 = crate::geom::wrap_2pi(heading);
@@ -246,6 +229,35 @@ impl SensorWorld {
             max_range,
             ranges,
         }
+    }
+
+    /// The moving obstacles the robot senses from `origin` at time `t`: those within
+    /// `max_range` of it, each where it is and with its velocity, measured as two readings
+    /// `dt` apart (so a mover that just turned is seen going its new way only a step later).
+    pub fn movers(
+        &self,
+        origin: Vec2,
+        t: f64,
+        dt: f64,
+        max_range: f32,
+    ) -> Vec<crate::planner::SensedMover> {
+        self.moving
+            .iter()
+            .enumerate()
+            .filter_map(|(index, m)| {
+                let shape = m.shape_at(t);
+                (shape.distance_to_point(origin) <= max_range).then(|| {
+                    let before = m.position_at((t - dt).max(0.0));
+                    let elapsed = (t - (t - dt).max(0.0)).max(1e-9);
+                    let velocity = (m.position_at(t) - before) / elapsed as f32;
+                    crate::planner::SensedMover {
+                        index,
+                        shape,
+                        velocity,
+                    }
+                })
+            })
+            .collect()
     }
 }
 
@@ -337,12 +349,12 @@ mod tests {
              [[obstacles]]\npolygon = [[-9.0, -1.0], [-7.0, 0.0], [-9.0, 1.0], [-8.0, 0.0]]\n",
         );
         let s = SensorWorld::new(&w);
-        let scan = s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 4, 30.0);
+        let scan = s.scan(Vec2::ZERO, 0.0, 0.0, 4, 30.0);
         assert!((scan.ranges[0] - 6.0).abs() < 1e-4, "{:?}", scan.ranges);
         assert!((scan.ranges[1] - 5.0).abs() < 1e-4);
         assert!((scan.ranges[2] - 7.0).abs() < 1e-4, "concave polygon tip");
         assert!((scan.ranges[3] - 20.0).abs() < 1e-4, "bounds");
-        let short = s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 4, 5.5);
+        let short = s.scan(Vec2::ZERO, 0.0, 0.0, 4, 5.5);
         assert_eq!(short.ranges[0], 5.5);
         assert!(!short.is_hit(0) && short.is_hit(1));
     }
@@ -370,36 +382,30 @@ mod tests {
              path = [[5.0, 0.0], [5.0, 10.0]]\nspeed = 1.0\n",
         );
         let s = SensorWorld::new(&w);
-        assert!((s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 4, 10.0).ranges[0] - 4.0).abs() < 1e-4);
-        assert_eq!(s.scan(Vec2::ZERO, 0.0, 5.0, 0.0, 4, 10.0).ranges[0], 10.0);
+        assert!((s.scan(Vec2::ZERO, 0.0, 0.0, 4, 10.0).ranges[0] - 4.0).abs() < 1e-4);
+        assert_eq!(s.scan(Vec2::ZERO, 0.0, 5.0, 4, 10.0).ranges[0], 10.0);
     }
 
     #[test]
-    fn moving_obstacle_is_also_sensed_where_it_will_be_within_the_horizon() {
-        // The disc moves up from (5, 0) at 1 unit/s. At t = 0 with a 4 s horizon, the scan
-        // also sees it at (5, 1) .. (5, 4), not beyond.
+    fn a_moving_obstacle_in_range_is_sensed_with_its_velocity() {
+        // Up from (5, 0) at 1 unit/s, then back (ping-pong over 10 units).
         let w = world(
             "[[moving_obstacles]]\ncircle = { center = [5.0, 0.0], radius = 1.0 }\n\
              path = [[5.0, 0.0], [5.0, 10.0]]\nspeed = 1.0\n",
         );
         let s = SensorWorld::new(&w);
-        let now = s.scan(Vec2::ZERO, 0.0, 0.0, 0.0, 360, 10.0);
-        let ahead = s.scan(Vec2::ZERO, 0.0, 0.0, 4.0, 360, 10.0);
-        // Ray 39 (39 degrees) points at (5, 4): empty now; with the horizon it meets the
-        // swept discs (first the one at (5, 3), at 5.19).
-        assert_eq!(now.ranges[39], 10.0);
-        let at_4s = 41f32.sqrt() - 1.0;
+        let m = s.movers(Vec2::ZERO, 2.0, 0.01, 10.0);
+        assert_eq!(m.len(), 1);
         assert!(
-            (4.5..=at_4s).contains(&ahead.ranges[39]),
-            "{}",
-            ahead.ranges[39]
+            (m[0].velocity - Vec2::new(0.0, 1.0)).length() < 1e-3,
+            "{:?}",
+            m[0].velocity
         );
-        // Ray 0 sees where it is now in both; ray 60 points at (5, 8.7), past the horizon.
-        assert!((ahead.ranges[0] - 4.0).abs() < 1e-4);
-        assert_eq!((now.ranges[60], ahead.ranges[60]), (10.0, 10.0));
-        // Later, the prediction moves with it: at t = 4 the disc is at (5, 4) itself.
-        let later = s.scan(Vec2::ZERO, 0.0, 4.0, 0.0, 360, 10.0);
-        assert!((later.ranges[39] - at_4s).abs() < 0.1);
-        assert_eq!(later.ranges[0], 10.0);
+        assert!((m[0].distance_at(Vec2::new(5.0, 4.0), 2.0)).abs() < 1e-3);
+        // On its way back.
+        let back = s.movers(Vec2::ZERO, 13.0, 0.01, 20.0);
+        assert!((back[0].velocity - Vec2::new(0.0, -1.0)).length() < 1e-3);
+        // Out of range: not sensed.
+        assert!(s.movers(Vec2::new(-30.0, 0.0), 2.0, 0.01, 10.0).is_empty());
     }
 }

@@ -7,11 +7,11 @@
 //! While driving, a moving obstacle closing in nearer than the safety distance stops the robot
 //! and a new displacement is planned from where it is.
 
-use crate::control::{ControlOutput, Pose, Reference, SlidingModeController, rk4_step};
-use crate::planner::{self, Displacement, MotionEnd, PlanInput, PlannerKind};
+use crate::control::{ControlOutput, Pose, ReferenceLimits, SlidingModeController, rk4_step};
+use crate::planner::{self, Displacement, Evasion, MotionEnd, PlanInput, PlannerKind, SensedMover};
 use crate::sensing::SensorWorld;
-use crate::world::World;
 use crate::world::budget::{self, RunBudget};
+use crate::world::{ContactWith, World};
 use glam::Vec2;
 use serde::Serialize;
 
@@ -25,6 +25,8 @@ pub enum RunStatus {
     Stuck,
     /// max_displacements were used up.
     MaxDisplacements,
+    /// The body overlapped an obstacle, a wall or a moving obstacle ([`Run::contact`]).
+    Collided,
 }
 
 impl RunStatus {
@@ -34,6 +36,7 @@ impl RunStatus {
             RunStatus::Reached => "reached",
             RunStatus::Stuck => "stuck",
             RunStatus::MaxDisplacements => "max_displacements",
+            RunStatus::Collided => "collided",
         }
     }
 }
@@ -53,6 +56,17 @@ pub struct TrackSample {
     pub displacement: u32,
 }
 
+/// Where and when the body first overlapped something; the run ends there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Time of the first integration step with an overlap, s.
+    pub time: f64,
+    /// Where the robot's centre was then.
+    pub position: Vec2,
+    /// What it overlapped.
+    pub with: ContactWith,
+}
+
 /// Everything one simulation produced. Stepping in a UI is indexing into it.
 #[derive(Debug, Clone)]
 pub struct Run {
@@ -69,6 +83,8 @@ pub struct Run {
     pub trajectory: Vec<TrackSample>,
     /// How it ended.
     pub status: RunStatus,
+    /// The first contact, when the status is [`RunStatus::Collided`].
+    pub contact: Option<Contact>,
 }
 
 impl Run {
@@ -117,6 +133,7 @@ pub struct Simulation {
     waypoints: Vec<Vec2>,
     trajectory: Vec<TrackSample>,
     status: Option<RunStatus>,
+    contact: Option<Contact>,
 }
 
 fn vec(p: Pose) -> Vec2 {
@@ -187,7 +204,13 @@ impl Simulation {
             waypoints,
             trajectory,
             status: None,
+            contact: None,
         }
+    }
+
+    /// The limits of every displacement's reference ([`reference_limits`]).
+    pub fn reference_limits(&self) -> ReferenceLimits {
+        reference_limits(&self.world)
     }
 
     /// Current simulated time, s.
@@ -222,79 +245,100 @@ impl Simulation {
         }
         let t = self.time();
         let heading = self.pose.alpha as f32;
-        // Look ahead over about two displacements (turn, drive r_d, settle): long enough to
-        // cross a moving obstacle's lane behind it rather than in front of it.
-        let speed =
-            (self.world.controller.reference_speed).min(0.8 * self.world.robot.max_wheel_speed);
-        let horizon = 1.5 * (p.search_radius / speed) as f64 + 1.0;
-        let plan_with = |horizon: f64| {
-            let scan = self
-                .sensors
-                .scan(here, heading, t, horizon, p.rays(), p.max_range);
-            let input = PlanInput {
-                index: self.displacements.len(),
-                time: t,
-                heading,
-                goal: self.world.goals[self.goal_index],
-                goal_index: self.goal_index,
-                earlier_positions: &self.leg_positions,
-                scan,
-            };
-            planner::plan(self.kind, input, p, &self.world.robot)
+        // What moves is sensed where it is and how fast it goes; the planner predicts it.
+        let dt = self.world.controller.dt as f64;
+        let movers = self.sensors.movers(here, t, dt, p.max_range);
+        let input = PlanInput {
+            index: self.displacements.len(),
+            time: t,
+            heading,
+            goal: self.world.goals[self.goal_index],
+            goal_index: self.goal_index,
+            earlier_positions: &self.leg_positions,
+            scan: self.sensors.scan(here, heading, t, p.rays(), p.max_range),
+            movers: &movers,
+            limits: self.reference_limits(),
         };
-        let mut d = plan_with(horizon);
-        if d.chosen.is_none() && !self.world.moving_obstacles.is_empty() {
-            // Nothing is safe from where the moving obstacles are about to be: plan against
-            // where they are now, to get out of their way.
-            d = plan_with(0.0);
-        }
+        let mut d = planner::plan(self.kind, input, p, &self.world.robot);
         let Some(target) = d.local_objective() else {
             if self.world.moving_obstacles.is_empty() {
                 self.displacements.push(d);
                 self.status = Some(RunStatus::Stuck);
                 return false;
             }
-            // Blocked by what moves: hold still for half a second, then scan again.
-            self.hold(0.5, d.index as u32);
-            d.motion_end = MotionEnd::Waited;
-            d.arrival = Some(here);
-            self.waypoints.push(here);
+            // Blocked by what moves, and not threatened where it stands: hold still for half
+            // a second, then scan again.
+            let end = self.hold(0.5, d.index as u32, &d.movers);
+            d.motion_end = end;
+            d.arrival = Some(vec(self.pose));
+            self.waypoints.push(vec(self.pose));
             self.displacements.push(d);
-            return true;
+            return self.after_motion(end);
         };
-        let (end, arrival) = self.drive(target, d.index as u32);
+        let (end, arrival) = self.drive(target, d.index as u32, &d.movers);
         d.motion_end = end;
         d.arrival = Some(arrival);
-        self.leg_positions.push(here);
+        // A place left because a moving obstacle came is no trap: it is not a revisit later.
+        if d.evasion == Evasion::None {
+            self.leg_positions.push(here);
+        }
         self.waypoints.push(arrival);
         self.displacements.push(d);
+        self.after_motion(end)
+    }
+
+    /// Ends the run after a contact; true when it goes on.
+    fn after_motion(&mut self, end: MotionEnd) -> bool {
+        if end == MotionEnd::Collided {
+            self.status = Some(RunStatus::Collided);
+            return false;
+        }
         true
     }
 
+    /// Records the sample at the current step and whether the body overlaps anything there
+    /// (the first contact ends the run).
+    fn record(&mut self, reference: Pose, control: ControlOutput, index: u32) -> bool {
+        let t = self.time();
+        self.trajectory.push(TrackSample {
+            t,
+            pose: self.pose,
+            reference,
+            control,
+            displacement: index,
+        });
+        let here = vec(self.pose);
+        match self.world.contact_at(here, self.world.robot.radius, t) {
+            Some(with) => {
+                self.contact = Some(Contact {
+                    time: t,
+                    position: here,
+                    with,
+                });
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Tracks the reference to `target`; returns how it ended and where the robot stopped.
-    fn drive(&mut self, target: Vec2, index: u32) -> (MotionEnd, Vec2) {
+    ///
+    /// It stops early (to plan again from there) when a moving obstacle comes nearer than
+    /// the safety distance and nearer than the plan expected: a quarter radius nearer than
+    /// its predicted position (`sensed`, as the planner saw it) would be, or, for one the
+    /// robot did not sense, than it was at the start. A mover that keeps to its prediction
+    /// does not stop a motion planned around it (an evasion runs to its end).
+    fn drive(&mut self, target: Vec2, index: u32, sensed: &[SensedMover]) -> (MotionEnd, Vec2) {
         let w = &self.world;
         let dt = w.controller.dt as f64;
         let xi = w.planner.tolerance as f64;
-        let v_max = budget::cruise_speed(w);
-        let w_max = budget::turn_rate(w);
-        let reference = Reference::new(
+        let reference = self.reference_limits().reference(
             (self.pose.x, self.pose.y),
             self.pose.alpha,
             (target.x as f64, target.y as f64),
-            v_max,
-            2.0 * v_max,
-            w_max,
         );
         let settle = budget::settle_time(reference.duration());
-        let radius = w.robot.radius;
-        let safety = w.planner.moving_safety.unwrap_or(radius);
-        let t0 = self.time();
-        let start_gap: Vec<f32> = w
-            .moving_obstacles
-            .iter()
-            .map(|m| m.shape_at(t0).distance_to_point(vec(self.pose)) - radius)
-            .collect();
+        let start_gap = self.mover_gaps();
         let mut local_step = 0u64;
         loop {
             let tau = local_step as f64 * dt;
@@ -310,18 +354,15 @@ impl Simulation {
             self.step += 1;
             local_step += 1;
             let t = self.time();
-            self.trajectory.push(TrackSample {
-                t,
-                pose: self.pose,
-                reference: Pose {
-                    x: r.x,
-                    y: r.y,
-                    alpha: r.alpha,
-                },
-                control: out,
-                displacement: index,
-            });
+            let reference_pose = Pose {
+                x: r.x,
+                y: r.y,
+                alpha: r.alpha,
+            };
             let here = vec(self.pose);
+            if self.record(reference_pose, out, index) {
+                return (MotionEnd::Collided, here);
+            }
             // The world's budget caps every displacement (validation keeps it small).
             if local_step >= self.steps_cap {
                 return (MotionEnd::Timeout, here);
@@ -336,34 +377,80 @@ impl Simulation {
                     return (MotionEnd::Timeout, here);
                 }
             }
-            if tau > 0.1 {
-                for (m, gap0) in self.world.moving_obstacles.iter().zip(&start_gap) {
-                    let gap = m.shape_at(t).distance_to_point(here) - radius;
-                    // Closing in: nearer than the safety distance and a quarter radius nearer
-                    // than when this displacement was planned (hysteresis against replanning
-                    // at every step).
-                    if gap < safety && gap < gap0 - 0.25 * radius {
-                        return (MotionEnd::Replanned, here);
-                    }
-                }
+            if tau > 0.1 && self.beyond_plan(here, t, tau, sensed, &start_gap) {
+                return (MotionEnd::Replanned, here);
             }
         }
     }
 
-    /// Holds the robot still for `seconds` (zero wheel speeds), recording the samples.
-    fn hold(&mut self, seconds: f64, index: u32) {
+    /// Whether a moving obstacle closes in beyond what the plan expected, at time `t`
+    /// (`tau` into the displacement) with the robot at `here`: nearer than three radii and a
+    /// quarter radius nearer than its predicted position (`sensed`, as the planner saw it)
+    /// would be; or one the robot did not sense comes into range (d_max), or nearer than the
+    /// safety distance and than it was at the start (`start_gap`). The quarter radius is hysteresis against
+    /// replanning at every step; a mover that keeps to its prediction does not stop a motion
+    /// planned around it (an evasion runs to its end), one that turns does, early.
+    fn beyond_plan(
+        &self,
+        here: Vec2,
+        t: f64,
+        tau: f64,
+        sensed: &[SensedMover],
+        start_gap: &[f32],
+    ) -> bool {
+        let radius = self.world.robot.radius;
+        let safety = self.world.planner.moving_safety.unwrap_or(radius);
+        self.world
+            .moving_obstacles
+            .iter()
+            .zip(start_gap)
+            .enumerate()
+            .any(|(i, (m, gap0))| {
+                let gap = m.shape_at(t).distance_to_point(here) - radius;
+                match sensed.iter().find(|s| s.index == i) {
+                    Some(s) => {
+                        let expected = s.distance_at(here, tau as f32) - radius;
+                        gap < 3.0 * radius && gap < expected - 0.25 * radius
+                    }
+                    // One the robot did not sense comes into its sensors' range (or, whatever
+                    // that range, closes in within the safety distance): plan again, seeing it.
+                    None => {
+                        gap + radius <= self.world.planner.max_range
+                            || (gap < safety && gap < gap0 - 0.25 * radius)
+                    }
+                }
+            })
+    }
+
+    /// Gaps from the robot's body to every moving obstacle now.
+    fn mover_gaps(&self) -> Vec<f32> {
+        let (here, t) = (vec(self.pose), self.time());
+        let radius = self.world.robot.radius;
+        self.world
+            .moving_obstacles
+            .iter()
+            .map(|m| m.shape_at(t).distance_to_point(here) - radius)
+            .collect()
+    }
+
+    /// Holds the robot still for `seconds` (zero wheel speeds), recording the samples; ends
+    /// early on a contact, or (replanned) when a mover closes in beyond the plan.
+    fn hold(&mut self, seconds: f64, index: u32, sensed: &[SensedMover]) -> MotionEnd {
         let dt = self.world.controller.dt as f64;
         let steps = ((seconds / dt).ceil() as u64).min(self.steps_cap);
-        for _ in 0..steps {
+        let start_gap = self.mover_gaps();
+        let here = vec(self.pose);
+        for i in 1..=steps {
             self.step += 1;
-            self.trajectory.push(TrackSample {
-                t: self.time(),
-                pose: self.pose,
-                reference: self.pose,
-                control: ControlOutput::default(),
-                displacement: index,
-            });
+            if self.record(self.pose, ControlOutput::default(), index) {
+                return MotionEnd::Collided;
+            }
+            let tau = i as f64 * dt;
+            if self.beyond_plan(here, self.time(), tau, sensed, &start_gap) {
+                return MotionEnd::Replanned;
+            }
         }
+        MotionEnd::Waited
     }
 
     /// Runs to the end and returns the trace.
@@ -381,7 +468,20 @@ impl Simulation {
             waypoints: self.waypoints,
             trajectory: self.trajectory,
             status: self.status.unwrap_or(RunStatus::MaxDisplacements),
+            contact: self.contact,
         }
+    }
+}
+
+/// The limits of every displacement's reference in `world`: the cruise speed, ramps of 2 v
+/// per second, the turn rate ([`budget::cruise_speed`], [`budget::turn_rate`]). The
+/// simulation drives by them and the planner predicts a candidate's motion by the same.
+pub fn reference_limits(world: &World) -> ReferenceLimits {
+    let v = budget::cruise_speed(world);
+    ReferenceLimits {
+        cruise: v,
+        accel: 2.0 * v,
+        turn_rate: budget::turn_rate(world),
     }
 }
 

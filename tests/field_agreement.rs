@@ -172,7 +172,14 @@ fn planner_cpu_mirror_and_gpu_field_agree_at_every_candidate_of_every_shipped_wo
                     let at = format!("{} {kind:?} m = {} at {}", path.display(), d.index, c.point);
                     let t = &c.terms;
                     let cpu = evaluate(&layer.params, &layer.inputs, c.point);
-                    let planner_blocked = t.b.is_infinite();
+                    // The field draws B's static part (DP, body safety); a predicted moving
+                    // obstacle's B is the planner's alone (drawn as the candidate's marker).
+                    let planner_blocked = t.outside_dp || t.unsafe_path;
+                    assert_eq!(
+                        t.b.is_infinite(),
+                        planner_blocked || t.moving_conflict,
+                        "B's reasons: {at}"
+                    );
                     let planner_finite = t.d_of + t.repulsion + t.revisit;
                     assert_eq!(cpu.blocked, planner_blocked, "B, mirror vs planner: {at}");
                     assert_eq!(cpu.revisited, t.revisited, "C, mirror vs planner: {at}");

@@ -96,9 +96,9 @@ fn the_ga_maximum_is_refused_and_its_ceiling_accepted() {
             .contains("J (H + 1) = 1000010000 points per displacement (at most 500000)"),
         "{e}"
     );
-    // At the ceiling, each record keeps 500000 evaluated points (20 MB): 20 displacements fit.
+    // At the ceiling, each record keeps 500000 evaluated points (26 MB): 19 displacements fit.
     let at_ceiling =
-        "\n[planner]\nga_population = 1000\nga_generations = 499\nmax_displacements = 20\n";
+        "\n[planner]\nga_population = 1000\nga_generations = 499\nmax_displacements = 19\n";
     assert_eq!(
         RunBudget::of(&world(at_ceiling).unwrap()).evaluations,
         500_000
@@ -405,6 +405,7 @@ fn trace_bytes(run: &Run) -> u64 {
 fn the_budget_constants_cover_the_real_types() {
     assert!(std::mem::size_of::<TrackSample>() as u64 <= budget::SAMPLE_BYTES);
     assert!(std::mem::size_of::<dpna::planner::Candidate>() as u64 <= budget::CANDIDATE_BYTES);
+    assert!(std::mem::size_of::<dpna::planner::SensedMover>() as u64 <= budget::MOVER_BYTES);
 }
 
 /// Log-uniform in [lo, hi].

@@ -4,7 +4,7 @@
 
 mod common;
 
-use dpna::planner::PlannerKind;
+use dpna::planner::{Evasion, PlannerKind};
 use dpna::sim::{RunStatus, simulate};
 use dpna::world::{World, load_world, parse_world, world_to_toml};
 
@@ -276,7 +276,10 @@ fn moving_a_goal_mid_run_keeps_the_goals_already_reached() {
 
 /// Every local objective of every shipped world, for both planners, is the goal (when it is
 /// in reach with a finite F) or else the candidate of smallest finite F (the first of equals),
-/// computed here apart from the planner's own choice.
+/// computed here apart from the planner's own choice; where a moving obstacle threatened the
+/// robot where it stood, the evasion rule's choice instead: the safe candidate of largest
+/// predicted gap, or, none being safe, the one clear of static obstacles whose predicted
+/// contact comes latest.
 #[test]
 fn every_choice_is_the_goal_in_reach_or_the_argmin_of_f() {
     for (path, w) in worlds() {
@@ -294,9 +297,35 @@ fn every_choice_is_the_goal_in_reach_or_the_argmin_of_f() {
                         argmin = Some(i);
                     }
                 }
+                let by =
+                    |ok: &dyn Fn(&dpna::planner::Terms) -> bool,
+                     key: &dyn Fn(&dpna::planner::Terms) -> (f32, f32)| {
+                        let mut best: Option<usize> = None;
+                        for (i, c) in d
+                            .candidates
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, c)| ok(&c.terms))
+                        {
+                            let better = best.is_none_or(|b| {
+                                let (k, kb) = (key(&c.terms), key(&d.candidates[b].terms));
+                                k > kb || (k == kb && c.terms.f < d.candidates[b].terms.f)
+                            });
+                            if better {
+                                best = Some(i);
+                            }
+                        }
+                        best
+                    };
+                let expected = match d.evasion {
+                    Evasion::None => goal.or(argmin),
+                    Evasion::Evaded => by(&|t| t.f.is_finite(), &|t| (t.mover_clearance, 0.0)),
+                    Evasion::NothingSafe => by(&|t| !t.outside_dp && !t.unsafe_path, &|t| {
+                        (t.time_to_contact, t.mover_clearance)
+                    }),
+                };
                 assert_eq!(
-                    d.chosen,
-                    goal.or(argmin),
+                    d.chosen, expected,
                     "{path} {kind:?} displacement {}",
                     d.index
                 );

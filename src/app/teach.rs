@@ -56,13 +56,40 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
         .filter(|c| !c.terms.b.is_finite())
         .count();
     let revisits = d.candidates.iter().filter(|c| c.terms.revisited).count();
+    let by_movers = d
+        .candidates
+        .iter()
+        .filter(|c| c.terms.moving_conflict)
+        .count();
+    let movers = if d.movers.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " {} moving obstacle(s) are sensed (where they are, how fast they go) and predicted \
+             straight on for {:.1} s: B = ∞ also where the motion to a candidate would meet one \
+             ({by_movers} candidates, drawn in orange).{}",
+            d.movers.len(),
+            d.prediction_horizon,
+            match d.evasion {
+                crate::planner::Evasion::None => "",
+                crate::planner::Evasion::Evaded => {
+                    " One would reach the robot where it stands, so the candidate that keeps \
+                     clearest of it is chosen, wherever the goal is."
+                }
+                crate::planner::Evasion::NothingSafe => {
+                    " One would reach the robot where it stands and no candidate is safe: the \
+                     robot flees to the one whose predicted contact comes latest."
+                }
+            }
+        )
+    };
     out.push((
         "4. Evaluation (eq. 9-14)".to_owned(),
         format!(
             "Each candidate gets F = d^of + α/d^O + α·C + B: the distance to the goal ({:.2}, {:.2}), \
              a repulsion from the nearest obstacle point, C = T = {} near an earlier position \
              (else 1), and B = ∞ outside the DP or on an unsafe path. Here {} candidates have \
-             B = ∞ and {} are revisits.",
+             B = ∞ and {} are revisits.{movers}",
             d.goal.x, d.goal.y, p.revisit_penalty, infinite, revisits
         ),
     ));

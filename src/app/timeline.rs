@@ -190,6 +190,17 @@ pub(super) fn timeline_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
                         .suffix("×"),
                 );
                 ui.separator();
+                if let Some(c) = app.run.contact {
+                    ui.colored_label(
+                        egui::Color32::from_rgb(200, 30, 30),
+                        format!(
+                            "collision at t = {:.2} s with {}",
+                            c.time,
+                            c.with.describe()
+                        ),
+                    );
+                    ui.separator();
+                }
                 ui.label(match app.timeline.mode {
                     FrameMode::Displacements => "showing: planning of m",
                     FrameMode::Time => "showing: motion at t",

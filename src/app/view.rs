@@ -218,6 +218,12 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
             if t.unsafe_path {
                 ui.label("unsafe path for the body (B = ∞)");
             }
+            if t.moving_conflict {
+                ui.label(format!(
+                    "meets a moving obstacle where it is predicted then (B = ∞; gap {:.2})",
+                    t.mover_clearance
+                ));
+            }
         });
     } else if app.tool != Tool::Select && app.tool != Tool::Pan {
         ui.ctx().set_cursor_icon(egui::CursorIcon::Crosshair);

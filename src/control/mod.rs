@@ -4,7 +4,7 @@
 mod reference;
 mod smc;
 
-pub use reference::{Reference, ReferenceState};
+pub use reference::{Reference, ReferenceLimits, ReferenceState};
 pub use smc::{ControlOutput, SlidingModeController, TrackingError, saturate_wheels};
 
 /// Robot pose p = (x, y, alpha): world frame, alpha in radians from +x.

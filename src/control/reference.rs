@@ -26,6 +26,25 @@ pub struct ReferenceState {
     pub w: f64,
 }
 
+/// The limits every displacement's reference is built with: what the simulation drives and
+/// what the planner predicts a candidate's motion by (one source for both).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ReferenceLimits {
+    /// Cruise speed along the segment, units/s.
+    pub cruise: f64,
+    /// Acceleration of the speed ramps, units/s^2.
+    pub accel: f64,
+    /// Peak turn rate on the spot, rad/s.
+    pub turn_rate: f64,
+}
+
+impl ReferenceLimits {
+    /// The reference from `from` (heading `alpha0`) to `to` under these limits.
+    pub fn reference(&self, from: (f64, f64), alpha0: f64, to: (f64, f64)) -> Reference {
+        Reference::new(from, alpha0, to, self.cruise, self.accel, self.turn_rate)
+    }
+}
+
 /// Turn-then-drive reference between two points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reference {

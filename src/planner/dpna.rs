@@ -136,6 +136,9 @@ mod choice_tests {
                     unsafe_path: false,
                     revisited: false,
                     visits: 0,
+                    moving_conflict: false,
+                    mover_clearance: f32::INFINITY,
+                    time_to_contact: f32::INFINITY,
                 },
             })
             .collect()

@@ -14,6 +14,7 @@
 //! u_R, the length one may drive keeping the robot disc clear of every sensed surface. The
 //! evaluation-field shader reads the same table, so the field and the candidates agree.
 
+use super::moving::MoverCheck;
 use crate::sensing::Scan;
 use crate::world::{PlannerParams, RobotParams};
 use glam::Vec2;
@@ -42,6 +43,14 @@ pub struct Terms {
     pub revisited: bool,
     /// How many earlier positions lie within r_d (C = T * visits when > 0).
     pub visits: u32,
+    /// B = inf because the motion to this point would meet a moving obstacle where it is
+    /// predicted to be then ([`super::moving`]).
+    pub moving_conflict: bool,
+    /// The smallest predicted gap between the body and a moving obstacle over that motion
+    /// (infinite when no mover is near), world units.
+    pub mover_clearance: f32,
+    /// How long that motion keeps clear of every mover, s (infinite: always).
+    pub time_to_contact: f32,
 }
 
 /// For `bins` directions around u_R (bin b centred on world angle b*2pi/bins), the length one
@@ -53,6 +62,9 @@ pub struct SafetyTable {
     /// Free length per bin (1e30 when nothing constrains it within r_d).
     pub free_len: Vec<f32>,
 }
+
+/// The gap a candidate's predicted motion keeps to every moving obstacle, in robot radii.
+pub const MOVER_MARGIN: f32 = 0.5;
 
 /// Value stored for "unconstrained" in the safety table (finite so GPUs read it cleanly).
 pub const FREE: f32 = 1.0e30;
@@ -84,6 +96,10 @@ pub struct Evaluator {
     /// The DP's vertices relative to u_R ([`crate::sensing::dp_offsets`]).
     dp_offsets: Vec<Vec2>,
     safety: SafetyTable,
+    movers: Option<MoverCheck>,
+    /// The gap a candidate's motion must keep to every predicted mover: half the robot's
+    /// radius (a mover is predicted, not seen, over the displacement).
+    mover_margin: f32,
 }
 
 impl Evaluator {
@@ -117,7 +133,20 @@ impl Evaluator {
             dp_offsets: scan.dp_points().iter().map(|p| *p - origin).collect(),
             theta0: scan.theta0,
             safety: build_safety_table(scan, robot.radius, params.margin(robot.radius), r_d),
+            movers: None,
+            mover_margin: MOVER_MARGIN * robot.radius,
         }
+    }
+
+    /// The same F, with the space-time check of moving obstacles ([`MoverCheck`]) in B.
+    pub fn with_movers(mut self, check: MoverCheck) -> Self {
+        self.movers = (!check.is_empty()).then_some(check);
+        self
+    }
+
+    /// The mover check in force, if any mover is near.
+    pub fn movers(&self) -> Option<&MoverCheck> {
+        self.movers.as_ref()
     }
 
     /// u_R(m).
@@ -181,7 +210,15 @@ impl Evaluator {
             rho,
             phi,
         );
-        let b = if outside_dp || unsafe_path {
+        // The space-time check only where nothing static rules the point out already.
+        let (mover_clearance, time_to_contact) = match &self.movers {
+            Some(check) if !outside_dp && !unsafe_path => {
+                (check.clearance(p), check.time_to_contact(p))
+            }
+            _ => (f32::INFINITY, f32::INFINITY),
+        };
+        let moving_conflict = mover_clearance < self.mover_margin;
+        let b = if outside_dp || unsafe_path || moving_conflict {
             f32::INFINITY
         } else {
             0.0
@@ -197,6 +234,9 @@ impl Evaluator {
             unsafe_path,
             revisited: visits > 0,
             visits: visits as u32,
+            moving_conflict,
+            mover_clearance,
+            time_to_contact,
         }
     }
 }

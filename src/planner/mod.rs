@@ -9,9 +9,12 @@
 mod dpna;
 pub mod eval;
 mod ga;
+pub mod moving;
 
 pub use eval::{Evaluator, SafetyTable, Terms};
+pub use moving::{Evasion, MoverCheck, SensedMover};
 
+use crate::control::ReferenceLimits;
 use crate::sensing::Scan;
 use crate::world::{PlannerParams, RobotParams};
 use glam::Vec2;
@@ -83,6 +86,8 @@ pub enum MotionEnd {
     /// No candidate was safe, but a moving obstacle may clear the way: the robot held its
     /// position for a moment and scanned again.
     Waited,
+    /// The body touched an obstacle: the run ended there ([`crate::sim::Contact`]).
+    Collided,
 }
 
 /// The full record of displacement m: everything the planner saw and decided.
@@ -123,6 +128,12 @@ pub struct Displacement {
     pub ga: Option<GaTrace>,
     /// Planner wall-clock time for this displacement, s.
     pub planning_time_s: f64,
+    /// The moving obstacles sensed at the scan (where they were, how fast they went).
+    pub movers: Vec<SensedMover>,
+    /// How far ahead the movers were predicted, s (0: none was near).
+    pub prediction_horizon: f32,
+    /// What the planner did about a mover threatening the robot where it stood.
+    pub evasion: Evasion,
     /// How the motion towards u_lo(m) ended.
     pub motion_end: MotionEnd,
     /// Where the robot stopped: u_R(m+1).
@@ -163,12 +174,18 @@ pub struct PlanInput<'a> {
     pub earlier_positions: &'a [Vec2],
     /// The scan taken at u_R(m).
     pub scan: Scan,
+    /// The moving obstacles sensed at the scan.
+    pub movers: &'a [SensedMover],
+    /// How the robot will move to the chosen point (the same reference the simulation
+    /// drives): what a candidate's motion is checked against the movers by.
+    pub limits: ReferenceLimits,
 }
 
 /// Plans one displacement with `kind`: evaluates candidates and picks u_lo(m).
 ///
 /// Escape rule (beyond the paper, DESIGN.md section 4): when every safe candidate is a revisit
-/// (C = T), r_d and N grow by 1.5x (r_d at most r_pv) up to `escape_growth` times.
+/// (C = T), or a moving obstacle corners the robot ([`Evasion::NothingSafe`]), r_d and N grow
+/// by 1.5x (r_d at most r_pv) up to `escape_growth` times.
 /// Goal in reach: when the goal lies within r_d and its F is finite (inside the DP, safe
 /// segment), it is chosen: the run ends there.
 pub fn plan(
@@ -183,7 +200,7 @@ pub fn plan(
     let mut r_d = params.search_radius;
     let mut n = params.candidates as usize;
     let mut steps = 0;
-    let (evaluator, candidates, chosen, ga) = loop {
+    let (evaluator, candidates, chosen, ga, evasion) = loop {
         let evaluator = Evaluator::new(
             &input.scan,
             &obstacle_points,
@@ -192,7 +209,15 @@ pub fn plan(
             params,
             robot,
             r_d,
-        );
+        )
+        .with_movers(MoverCheck::new(
+            input.movers,
+            input.scan.origin,
+            input.heading,
+            input.limits,
+            robot.radius,
+            r_d,
+        ));
         let (candidates, chosen, ga) = match kind {
             PlannerKind::Dpna => {
                 let (c, i) = dpna::choose(&evaluator, n, params, input.index);
@@ -208,15 +233,19 @@ pub fn plan(
             .iter()
             .position(|c| c.point == input.goal && c.terms.f.is_finite());
         let chosen = goal_pick.or(chosen);
+        let (chosen, evasion) = evade(&evaluator, &candidates, chosen, input.goal, robot);
         let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
-        if all_revisits && steps < params.escape_growth && r_d < r_pv {
+        // Nothing safe within r_d from a mover coming: look farther too.
+        let cornered = evasion == Evasion::NothingSafe;
+        if (all_revisits || cornered) && steps < params.escape_growth && r_d < r_pv {
             steps += 1;
             r_d = (r_d * 1.5).min(r_pv);
             n = n * 3 / 2;
             continue;
         }
-        break (evaluator, candidates, chosen, ga);
+        break (evaluator, candidates, chosen, ga, evasion);
     };
+    let prediction_horizon = evaluator.movers().map_or(0.0, MoverCheck::horizon);
     Displacement {
         index: input.index,
         time: input.time,
@@ -234,10 +263,64 @@ pub fn plan(
         safety: evaluator.into_safety(),
         ga,
         planning_time_s: started.elapsed().as_secs_f64(),
+        movers: input.movers.to_vec(),
+        prediction_horizon,
+        evasion,
         motion_end: MotionEnd::NotDriven,
         arrival: None,
         scan: input.scan,
     }
+}
+
+/// Evasion (beyond the paper): when a moving obstacle is predicted to reach the robot where
+/// it stands, standing still is not safe. Unless the goal itself is a safe choice, the
+/// candidate whose motion keeps the largest predicted gap to every mover wins, wherever the
+/// goal is; when no candidate is safe at all, among those clear of static obstacles the one
+/// whose predicted contact comes latest is driven to (the record says so). Otherwise `chosen`
+/// stands.
+fn evade(
+    evaluator: &Evaluator,
+    candidates: &[Candidate],
+    chosen: Option<usize>,
+    goal: Vec2,
+    robot: &RobotParams,
+) -> (Option<usize>, Evasion) {
+    let Some(check) = evaluator.movers() else {
+        return (chosen, Evasion::None);
+    };
+    if check.standing_clearance() >= eval::MOVER_MARGIN * robot.radius {
+        return (chosen, Evasion::None);
+    }
+    if let Some(i) = chosen
+        && candidates[i].point == goal
+        && candidates[i].terms.f.is_finite()
+    {
+        return (chosen, Evasion::None);
+    }
+    // The largest key, then the smallest F; the first of equals (the GA evaluates a point
+    // more than once).
+    let best = |ok: &dyn Fn(&Terms) -> bool, key: &dyn Fn(&Terms) -> (f32, f32)| {
+        let mut best: Option<usize> = None;
+        for (i, c) in candidates.iter().enumerate().filter(|(_, c)| ok(&c.terms)) {
+            let better = best.is_none_or(|b| {
+                let (k, kb) = (key(&c.terms), key(&candidates[b].terms));
+                k > kb || (k == kb && c.terms.f < candidates[b].terms.f)
+            });
+            if better {
+                best = Some(i);
+            }
+        }
+        best
+    };
+    // Safe ones: the largest predicted gap. None safe: the longest time before a predicted
+    // contact (time to act again), then the largest gap.
+    if let Some(i) = best(&|t| t.f.is_finite(), &|t| (t.mover_clearance, 0.0)) {
+        return (Some(i), Evasion::Evaded);
+    }
+    let fleeing = best(&|t| !t.outside_dp && !t.unsafe_path, &|t| {
+        (t.time_to_contact, t.mover_clearance)
+    });
+    (fleeing.or(chosen), Evasion::NothingSafe)
 }
 
 #[cfg(test)]
@@ -268,6 +351,23 @@ mod tests {
         params: &PlannerParams,
         kind: PlannerKind,
     ) -> Displacement {
+        plan_among(scan, goal, earlier, params, kind, &[])
+    }
+
+    const LIMITS: ReferenceLimits = ReferenceLimits {
+        cruise: 5.0,
+        accel: 10.0,
+        turn_rate: 6.0,
+    };
+
+    fn plan_among(
+        scan: Scan,
+        goal: Vec2,
+        earlier: &[Vec2],
+        params: &PlannerParams,
+        kind: PlannerKind,
+        movers: &[SensedMover],
+    ) -> Displacement {
         let robot = RobotParams {
             radius: 0.5,
             ..Default::default()
@@ -280,8 +380,85 @@ mod tests {
             goal_index: 0,
             earlier_positions: earlier,
             scan,
+            movers,
+            limits: LIMITS,
         };
         plan(kind, input, params, &robot)
+    }
+
+    /// A disc of radius 1 at `at` moving at `velocity`.
+    fn mover(at: Vec2, velocity: Vec2) -> SensedMover {
+        SensedMover {
+            index: 0,
+            shape: crate::world::Shape::Circle {
+                center: at,
+                radius: 1.0,
+            },
+            velocity,
+        }
+    }
+
+    #[test]
+    fn a_mover_coming_at_the_robot_is_evaded_sideways_by_both_planners() {
+        // Open space, goal straight ahead; a disc 7 ahead comes head-on at 4 units/s.
+        let goal = Vec2::new(20.0, 0.0);
+        let coming = [mover(Vec2::new(7.0, 0.0), Vec2::new(-4.0, 0.0))];
+        for kind in [PlannerKind::Dpna, PlannerKind::DpnaGa] {
+            let calm = plan_with(scan(9.0, None), goal, &[], &params(4.0, 200, 0), kind);
+            let ahead = calm.local_objective().unwrap();
+            assert!(ahead.x > 3.0 && ahead.y.abs() < 1.0, "{kind:?}: {ahead}");
+            let d = plan_among(
+                scan(9.0, None),
+                goal,
+                &[],
+                &params(4.0, 200, 0),
+                kind,
+                &coming,
+            );
+            assert_eq!(d.evasion, Evasion::Evaded, "{kind:?}");
+            let c = d.chosen_candidate().unwrap();
+            assert!(
+                c.terms.f.is_finite() && c.terms.mover_clearance > 0.0,
+                "{kind:?}"
+            );
+            assert!(
+                c.point.y.abs() > 2.0,
+                "{kind:?}: steps aside, got {}",
+                c.point
+            );
+            // Every candidate straight ahead is ruled out by the mover, and said so.
+            let blocked_ahead = d
+                .candidates
+                .iter()
+                .filter(|c| c.point.x > 1.0 && c.point.y.abs() < 0.5)
+                .all(|c| c.terms.moving_conflict && c.terms.b.is_infinite());
+            assert!(blocked_ahead, "{kind:?}");
+            assert_eq!(d.movers.len(), 1);
+            assert!(d.prediction_horizon > 1.0);
+        }
+    }
+
+    #[test]
+    fn a_mover_moving_away_changes_nothing() {
+        let goal = Vec2::new(20.0, 0.0);
+        let leaving = [mover(Vec2::new(-6.0, 0.0), Vec2::new(-3.0, 0.0))];
+        let calm = plan_with(
+            scan(9.0, None),
+            goal,
+            &[],
+            &params(4.0, 200, 0),
+            PlannerKind::Dpna,
+        );
+        let d = plan_among(
+            scan(9.0, None),
+            goal,
+            &[],
+            &params(4.0, 200, 0),
+            PlannerKind::Dpna,
+            &leaving,
+        );
+        assert_eq!(d.evasion, Evasion::None);
+        assert_eq!(d.local_objective(), calm.local_objective());
     }
 
     fn params(r_d: f32, n: u32, escape_growth: u32) -> PlannerParams {

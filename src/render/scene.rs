@@ -473,7 +473,8 @@ pub fn build_scene(
     bounds(&ctx, &mut dd);
     let world_layers: [(Layer, DrawLayer); 2] =
         [(Layer::Obstacles, obstacles), (Layer::Moving, moving)];
-    let displacement_layers: [(Layer, DrawDisplacementLayer); 8] = [
+    let displacement_layers: [(Layer, DrawDisplacementLayer); 9] = [
+        (Layer::Moving, predicted_movers),
         (Layer::History, history),
         (Layer::Field, field),
         (Layer::Rays, rays),
@@ -483,13 +484,14 @@ pub fn build_scene(
         (Layer::Candidates, candidates),
         (Layer::ObstaclePoints, obstacle_points),
     ];
-    let path_layers: [(Layer, DrawLayer); 6] = [
+    let path_layers: [(Layer, DrawLayer); 7] = [
         (Layer::Reference, reference),
         (Layer::Trajectory, trajectory),
         (Layer::Waypoints, waypoints),
         (Layer::Endpoints, endpoints),
         (Layer::Robot, robot_body),
         (Layer::Objective, objective),
+        (Layer::Robot, contact),
     ];
     for (layer, draw) in world_layers {
         if ctx.on(layer) {
@@ -580,6 +582,34 @@ fn moving(ctx: &FrameCtx, dd: &mut DrawData) {
     }
 }
 
+/// Each moving obstacle the planner sensed at displacement m, where it predicted it over the
+/// displacement (five instants up to the prediction horizon), fading with time.
+fn predicted_movers(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    let base = ctx.styles.predicted_mover;
+    for m in &d.movers {
+        for i in 1..=5 {
+            let fade = 1.0 - (i - 1) as f32 / 5.0;
+            let tau = d.prediction_horizon * i as f32 / 5.0;
+            let mut fill = base.fill;
+            fill[3] *= fade;
+            let outline = base.outline.map(|mut o| {
+                o.color[3] *= fade;
+                o
+            });
+            shape(dd, &m.shape_at(tau), FillStyle { fill, outline });
+        }
+    }
+}
+
+/// Where a collided run first touched something, from its time on.
+fn contact(ctx: &FrameCtx, dd: &mut DrawData) {
+    if let Some(c) = ctx.run.contact
+        && ctx.time >= c.time - 1e-9
+    {
+        marker(dd, c.position, ctx.styles.contact);
+    }
+}
+
 /// The r_d circle around every earlier position (the C penalty).
 fn history(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
     let r = ctx.run.world.planner.search_radius;
@@ -624,9 +654,14 @@ fn candidates(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
     let k = ctx.layout.k;
     let size = (spacing * 0.75).clamp(2.5 * k, st.candidate.size);
     let muted = size * st.blocked.size / st.candidate.size;
-    // B = inf first, in one batch: one draw call per marker shape, not per candidate.
+    // B = inf first, in one batch: one draw call per marker shape, not per candidate; those
+    // a predicted mover rules out in their own colour.
     for c in d.candidates.iter().filter(|c| !c.terms.f.is_finite()) {
-        let b = st.blocked;
+        let b = if c.terms.moving_conflict {
+            st.mover_blocked
+        } else {
+            st.blocked
+        };
         dd.marker(c.point, b.shape, muted, b.color, b.outline);
     }
     for c in d.candidates.iter().filter(|c| c.terms.f.is_finite()) {
@@ -817,7 +852,9 @@ fn title(ctx: &FrameCtx, dd: &mut DrawData) {
 fn legend(ctx: &FrameCtx, below_colorbar: bool, size: Vec2, dd: &mut DrawData) {
     let (l, k) = (&ctx.layout, ctx.layout.k);
     let has_moving = !ctx.run.world.moving_obstacles.is_empty();
-    let entries = ctx.styles.legend(ctx.layers, has_moving);
+    let entries = ctx
+        .styles
+        .legend(ctx.layers, has_moving, ctx.run.contact.is_some());
     let top = if below_colorbar {
         l.plot_min.y + 254.0 * k
     } else {
@@ -915,53 +952,55 @@ mod tests {
 
     #[test]
     fn every_legend_row_is_drawn_by_its_layer_with_the_same_style() {
-        // u_trap has revisits and blocked candidates; a moving obstacle is added.
+        // u_trap has revisits and blocked candidates; a moving obstacle shuttles across the
+        // robot's way out of the trap (candidates it rules out), and the run is given a contact
+        // to draw.
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/u_trap.toml");
         let mut world = crate::world::load_world(path).unwrap();
-        let (lo, hi) = world.extent();
+        let (start, goal) = (world.start.position, world.final_goal());
+        let across = (goal - start).normalize_or_zero().perp() * 6.0;
+        let centre = start + (goal - start) * 0.15;
         world.moving_obstacles.push(crate::world::MovingObstacle {
             shape: Shape::Circle {
-                center: lo + (hi - lo) * 0.1,
+                center: centre - across,
                 radius: 0.5,
             },
-            path: vec![lo + (hi - lo) * 0.1, lo + (hi - lo) * 0.2],
-            speed: 0.1,
+            path: vec![centre - across, centre + across],
+            speed: 2.0,
             mode: crate::world::MotionMode::PingPong,
         });
-        let run = crate::sim::simulate(&world, crate::planner::PlannerKind::Dpna);
-        let m = run
-            .displacements
-            .iter()
-            .position(|d| {
-                d.candidates
-                    .iter()
-                    .any(|c| c.terms.revisited && c.terms.f.is_finite())
-                    && d.candidates.iter().any(|c| !c.terms.f.is_finite())
-                    && !d.earlier_positions.is_empty()
-            })
-            .expect("a displacement with revisits and blocked candidates");
+        let mut run = crate::sim::simulate(&world, crate::planner::PlannerKind::Dpna);
+        run.contact = Some(crate::sim::Contact {
+            time: 0.0,
+            position: start,
+            with: crate::world::ContactWith::Bounds,
+        });
         let size = Vec2::new(640.0, 360.0);
         let rows = Styles::at(layout(size, true).k).legend_rows();
         assert_eq!(
-            Styles::at(1.0).legend(Layers::all(), true).len(),
+            Styles::at(1.0).legend(Layers::all(), true, true).len(),
             rows.len(),
             "every row is listed when every layer is on"
         );
         for (layer, swatch, label) in rows {
             let layers = Layers::NONE.with(layer).with(Layer::Legend);
-            let scene = build_scene(&run, Frame::Displacement(m), layers, size, None);
-            let legend = Styles::at(layout(size, true).k).legend(layers, true);
+            let legend = Styles::at(layout(size, true).k).legend(layers, true, true);
             assert!(legend.iter().any(|e| e.label == label), "{label} listed");
-            // The legend's own swatches are primitives too: look only before them.
-            let mut drawn = scene.data.clone();
-            let legend_start = drawn
-                .items
-                .iter()
-                .rposition(|p| matches!(p, Primitive::Clip(None)))
-                .unwrap();
-            drawn.items.truncate(legend_start);
+            // Some displacement's frame draws it (a revisit, a mover's conflict: not every one).
+            let drawn_somewhere = (0..run.displacements.len()).any(|m| {
+                let scene = build_scene(&run, Frame::Displacement(m), layers, size, None);
+                // The legend's own swatches are primitives too: look only before them.
+                let mut drawn = scene.data;
+                let legend_start = drawn
+                    .items
+                    .iter()
+                    .rposition(|p| matches!(p, Primitive::Clip(None)))
+                    .unwrap();
+                drawn.items.truncate(legend_start);
+                draws(&drawn, &swatch)
+            });
             assert!(
-                draws(&drawn, &swatch),
+                drawn_somewhere,
                 "{label}: {swatch:?} is not what {layer:?} draws"
             );
         }

@@ -56,6 +56,9 @@ pub struct Styles {
     pub moving: FillStyle,
     /// A moving obstacle's path.
     pub moving_path: Stroke,
+    /// A moving obstacle where the planner predicted it over the displacement (drawn fading,
+    /// at five instants).
+    pub predicted_mover: FillStyle,
     /// One scan ray.
     pub ray: Stroke,
     /// The delimiting polygon DP.
@@ -73,6 +76,11 @@ pub struct Styles {
     pub blocked: MarkerStyle,
     /// A revisited candidate, C = T; sized as `blocked`.
     pub revisit: MarkerStyle,
+    /// A candidate with B = inf because its motion meets a predicted moving obstacle; sized
+    /// as `blocked`.
+    pub mover_blocked: MarkerStyle,
+    /// The first contact of a collided run.
+    pub contact: MarkerStyle,
     /// The legend's key for the evaluation field.
     pub field_key: FillStyle,
     /// The local objective u_lo(m).
@@ -115,6 +123,10 @@ impl Styles {
                 outline: Some(Stroke::solid(1.5 * k, MOVING)),
             },
             moving_path: Stroke::dashed(1.2 * k, MOVING, 4.0 * k, 4.0 * k),
+            predicted_mover: FillStyle {
+                fill: [0.80, 0.35, 0.10, 0.22],
+                outline: Some(Stroke::dashed(1.0 * k, MOVING, 3.0 * k, 3.0 * k)),
+            },
             ray: Stroke::solid(0.6 * k, [0.12, 0.47, 0.71, 0.25]),
             dp: Stroke::dashed(1.4 * k, DP_BLUE, 6.0 * k, 4.0 * k),
             virtual_polygon: Stroke::dashed(1.6 * k, VP_PURPLE, 0.1, 3.5 * k),
@@ -145,6 +157,20 @@ impl Styles {
                 size: 0.8 * 6.5 * k,
                 legend_size: 5.0 * k,
                 color: PALE,
+                outline: None,
+            },
+            mover_blocked: MarkerStyle {
+                shape: MarkerShape::Cross,
+                size: 0.8 * 6.5 * k,
+                legend_size: 6.0 * k,
+                color: [0.90, 0.45, 0.0, 1.0],
+                outline: None,
+            },
+            contact: MarkerStyle {
+                shape: MarkerShape::Cross,
+                size: 22.0 * k,
+                legend_size: 12.0 * k,
+                color: [0.85, 0.0, 0.0, 1.0],
                 outline: None,
             },
             field_key: FillStyle {
@@ -199,6 +225,11 @@ impl Styles {
                 "moving obstacle, its path",
             ),
             (
+                Layer::Moving,
+                fill(self.predicted_mover),
+                "mover as predicted over m",
+            ),
+            (
                 Layer::Dp,
                 Swatch::Line(self.dp),
                 "delimiting polygon DP (K rays)",
@@ -229,6 +260,11 @@ impl Styles {
                 "B = inf (outside DP / unsafe)",
             ),
             (Layer::Candidates, marker(self.revisit), "revisit: C = T"),
+            (
+                Layer::Candidates,
+                marker(self.mover_blocked),
+                "B = inf: meets a predicted mover",
+            ),
             (
                 Layer::Field,
                 fill(self.field_key),
@@ -262,15 +298,33 @@ impl Styles {
             (Layer::Robot, fill(self.robot), "robot (radius R), heading"),
             (Layer::Endpoints, marker(self.start), "start"),
             (Layer::Endpoints, marker(self.goal), "goal u_of"),
+            (
+                Layer::Robot,
+                marker(self.contact),
+                "first contact (collided)",
+            ),
         ]
     }
 
-    /// The legend of a frame that shows `layers` (the moving-obstacle row only when the world
-    /// has moving obstacles).
-    pub fn legend(&self, layers: Layers, has_moving: bool) -> Vec<LegendEntry> {
+    /// The legend of a frame that shows `layers`: the rows about moving obstacles only when
+    /// the world has some, the contact's only when the run collided.
+    pub fn legend(&self, layers: Layers, has_moving: bool, has_contact: bool) -> Vec<LegendEntry> {
+        let mover_rows =
+            [self.moving, self.predicted_mover].map(|f| Swatch::Fill(f.fill, f.outline));
+        let mover_marker = Swatch::Marker(
+            self.mover_blocked.shape,
+            self.mover_blocked.legend_size,
+            self.mover_blocked.color,
+            self.mover_blocked.outline,
+        );
+        let contact = self.contact;
         self.legend_rows()
             .into_iter()
-            .filter(|(layer, ..)| layers.has(*layer) && (*layer != Layer::Moving || has_moving))
+            .filter(|(layer, swatch, _)| {
+                let about_movers = mover_rows.contains(swatch) || *swatch == mover_marker;
+                let about_contact = matches!(swatch, Swatch::Marker(_, s, c, _) if *s == contact.legend_size && *c == contact.color);
+                layers.has(*layer) && (has_moving || !about_movers) && (has_contact || !about_contact)
+            })
             .map(|(_, swatch, label)| LegendEntry {
                 swatch,
                 label: label.to_owned(),

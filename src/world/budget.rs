@@ -42,7 +42,10 @@ pub const MAX_TRACE_BYTES: u64 = 512 << 20;
 /// Bytes of one trajectory sample (`sim::TrackSample`; a test in `sim` keeps it true).
 pub const SAMPLE_BYTES: u64 = 136;
 /// Bytes of one evaluated candidate (`planner::Candidate`; a test in `planner` keeps it true).
-pub const CANDIDATE_BYTES: u64 = 40;
+pub const CANDIDATE_BYTES: u64 = 52;
+/// Bytes of one sensed moving obstacle in a record (`planner::SensedMover`, without a
+/// polygon's points; a test keeps it true).
+pub const MOVER_BYTES: u64 = 56;
 /// Bytes a displacement record keeps per scan ray: s_k, at most one obstacle point u^O and
 /// one safety-table bin (the table has max(K, 360) bins).
 pub const RAY_BYTES: u64 = 4 + 8 + 4;
@@ -117,7 +120,19 @@ impl RunBudget {
             // The GA's trace: one index per individual, one best F per generation.
             + ga * 4
             + (p.ga_generations as u64 + 1) * 4
-            + rays.max(360) * RAY_BYTES;
+            + rays.max(360) * RAY_BYTES
+            // Every moving obstacle may be sensed, with its outline.
+            + world
+                .moving_obstacles
+                .iter()
+                .map(|o| {
+                    let points = match &o.shape {
+                        super::Shape::Polygon(v) => v.len() as u64,
+                        _ => 0,
+                    };
+                    MOVER_BYTES + points * 8
+                })
+                .sum::<u64>();
         // Each record also keeps the earlier positions of its leg: at most m of them.
         let records = record
             .saturating_mul(m)

@@ -450,6 +450,30 @@ impl World {
         d
     }
 
+    /// What a disc of `radius` centred at `p` overlaps at time `t` (moving obstacles where
+    /// they are then): the first of the bounds, the static obstacles and the moving ones, in
+    /// that order. Touching (distance exactly `radius`) is not overlapping.
+    pub fn contact_at(&self, p: Vec2, radius: f32, t: f64) -> Option<ContactWith> {
+        if self.bounds.is_some_and(|b| b.inner_distance(p) < radius) {
+            return Some(ContactWith::Bounds);
+        }
+        let near = |s: &Shape| {
+            let (lo, hi) = s.aabb();
+            p.x > lo.x - radius && p.x < hi.x + radius && p.y > lo.y - radius && p.y < hi.y + radius
+        };
+        if let Some(i) = self
+            .obstacles
+            .iter()
+            .position(|s| near(s) && s.distance_to_point(p) < radius)
+        {
+            return Some(ContactWith::Obstacle(i));
+        }
+        self.moving_obstacles
+            .iter()
+            .position(|m| m.shape_at(t).distance_to_point(p) < radius)
+            .map(ContactWith::MovingObstacle)
+    }
+
     /// A world-space box that holds everything (bounds, obstacles, start, goals, paths).
     pub fn extent(&self) -> (Vec2, Vec2) {
         let mut lo = self.start.position.min(self.final_goal());
@@ -478,6 +502,46 @@ impl World {
         }
         let r = self.robot.radius;
         (lo - r, hi + r)
+    }
+}
+
+/// What the robot's body touched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactWith {
+    /// A wall of the bounds.
+    Bounds,
+    /// Static obstacle i (0-based, in file order).
+    Obstacle(usize),
+    /// Moving obstacle i (0-based, in file order).
+    MovingObstacle(usize),
+}
+
+impl ContactWith {
+    /// `bounds`, `obstacle`, `moving_obstacle` (the JSON `kind`).
+    pub fn kind(self) -> &'static str {
+        match self {
+            ContactWith::Bounds => "bounds",
+            ContactWith::Obstacle(_) => "obstacle",
+            ContactWith::MovingObstacle(_) => "moving_obstacle",
+        }
+    }
+
+    /// The obstacle's 0-based index in its list (None for the bounds).
+    pub fn index(self) -> Option<usize> {
+        match self {
+            ContactWith::Bounds => None,
+            ContactWith::Obstacle(i) | ContactWith::MovingObstacle(i) => Some(i),
+        }
+    }
+
+    /// `the bounds`, `obstacle #3`, `moving obstacle #1` (1-based, as world-file errors say).
+    pub fn describe(self) -> String {
+        match self {
+            ContactWith::Bounds => "the bounds".into(),
+            ContactWith::Obstacle(i) => format!("obstacle #{}", i + 1),
+            ContactWith::MovingObstacle(i) => format!("moving obstacle #{}", i + 1),
+        }
     }
 }
 

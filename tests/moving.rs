@@ -1,0 +1,201 @@
+//! Moving obstacles slower than the robot, with room to step aside, never touch it: random
+//! open rooms with one to six movers (ping-pong, loop and once paths, speeds up to 0.8 of the
+//! reference speed, start and goal off their paths), checked at every integration step with
+//! the independent geometry of tests/common. Every run ends, and a run that touches anything
+//! says `collided`.
+
+mod common;
+
+use dpna::planner::PlannerKind;
+use proptest::prelude::*;
+use std::fmt::Write as _;
+
+/// Robot radius and reference speed of every generated world (S1's: cm, cm/s).
+const R: f64 = 2.75;
+const V_R: f64 = 5.0;
+/// The room.
+const W: f64 = 80.0;
+const H: f64 = 50.0;
+
+/// One mover: a disc of `radius` whose path crosses the straight route from start to goal at
+/// `at` (a fraction of the way): `kind` 0 across it, 1 along it (head-on or overtaking), 2 a
+/// square loop around that point; `speed` as a fraction of v_r, mode 0 ping-pong, 1 loop
+/// (closed squares only), 2 once.
+#[derive(Debug, Clone)]
+struct Mover {
+    center: (f64, f64),
+    along: (f64, f64),
+    radius: f64,
+    speed: f64,
+    square: bool,
+    mode: usize,
+}
+
+fn mover(start: (f64, f64), goal: (f64, f64)) -> impl Strategy<Value = Mover> {
+    (
+        0.25..0.75f64,
+        -3.0..3.0f64,
+        0usize..3,
+        6.0..16.0f64,
+        -0.4..0.4f64,
+        1.0..3.0f64,
+        0.1..0.8f64,
+        0usize..3,
+    )
+        .prop_map(move |(at, off, kind, half, skew, radius, speed, mode)| {
+            let (dx, dy) = (goal.0 - start.0, goal.1 - start.1);
+            let len = (dx * dx + dy * dy).sqrt();
+            let (ux, uy) = (dx / len, dy / len);
+            let center = (start.0 + dx * at - uy * off, start.1 + dy * at + ux * off);
+            // Across the route (its normal, skewed), or along it.
+            let (nx, ny) = (-uy + skew * ux, ux + skew * uy);
+            let along = match kind {
+                1 => (ux * half, uy * half),
+                _ => (nx * half, ny * half),
+            };
+            // A `loop` on an open path jumps back to its start: no sensor can predict that, so
+            // loops go round closed squares.
+            let square = kind == 2;
+            let mode = if mode == 1 && !square { 0 } else { mode };
+            Mover {
+                center,
+                along,
+                radius,
+                speed,
+                square,
+                mode,
+            }
+        })
+}
+
+impl Mover {
+    fn path(&self) -> Vec<(f64, f64)> {
+        let (cx, cy) = self.center;
+        let (ax, ay) = self.along;
+        if self.square {
+            vec![
+                (cx - ax, cy - ay),
+                (cx - ay, cy + ax),
+                (cx + ax, cy + ay),
+                (cx + ay, cy - ax),
+                (cx - ax, cy - ay),
+            ]
+        } else {
+            vec![(cx - ax, cy - ay), (cx + ax, cy + ay)]
+        }
+    }
+
+    /// Distance from `p` to the region the mover's disc sweeps.
+    fn swept_distance(&self, p: (f64, f64)) -> f64 {
+        self.path()
+            .windows(2)
+            .map(|w| common::seg_dist(p.0, p.1, w[0].0, w[0].1, w[1].0, w[1].1))
+            .fold(f64::INFINITY, f64::min)
+            - self.radius
+    }
+}
+
+fn world_text(movers: &[Mover], start: (f64, f64), goal: (f64, f64), seed: u64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "name = \"movers\"\nunits = \"cm\"");
+    let _ = writeln!(s, "bounds = {{ min = [0.0, 0.0], max = [{W}, {H}] }}");
+    let _ = writeln!(
+        s,
+        "start = {{ position = [{}, {}], heading_deg = 0.0 }}",
+        start.0, start.1
+    );
+    let _ = writeln!(s, "goal = [{}, {}]", goal.0, goal.1);
+    let _ = writeln!(
+        s,
+        "[robot]\nradius = {R}\nwheel_base = 5.3\nmax_wheel_speed = 20.0"
+    );
+    let _ = writeln!(
+        s,
+        "[planner]\nmax_range = 12.0\nsearch_radius = 4.0\nmax_displacements = 200\nseed = {seed}"
+    );
+    let _ = writeln!(s, "[controller]\nreference_speed = {V_R}");
+    for m in movers {
+        let (cx, cy) = m.path()[0];
+        let path: Vec<String> = m
+            .path()
+            .iter()
+            .map(|(x, y)| format!("[{x}, {y}]"))
+            .collect();
+        let mode = ["ping-pong", "loop", "once"][m.mode];
+        let _ = writeln!(
+            s,
+            "[[moving_obstacles]]\ncircle = {{ center = [{cx}, {cy}], radius = {} }}\n\
+             path = [{}]\nspeed = {}\nmode = \"{mode}\"",
+            m.radius,
+            path.join(", "),
+            m.speed * V_R
+        );
+    }
+    s
+}
+
+/// The movers whose paths stay inside the room and keep off the start and the goal by two
+/// robot diameters.
+fn placeable(movers: Vec<Mover>, start: (f64, f64), goal: (f64, f64)) -> Vec<Mover> {
+    movers
+        .into_iter()
+        .filter(|m| {
+            m.path().iter().all(|(x, y)| {
+                *x > m.radius + 1.0
+                    && *x < W - m.radius - 1.0
+                    && *y > m.radius + 1.0
+                    && *y < H - m.radius - 1.0
+            }) && m.swept_distance(start) > 4.0 * R
+                && m.swept_distance(goal) > 4.0 * R
+        })
+        .collect()
+}
+
+/// Minimum over the trajectory of the distance from the body to every mover (independent
+/// geometry), and where.
+fn mover_clearance(run: &dpna::sim::Run) -> (f64, f64) {
+    let w = &run.world;
+    let mut worst = (f64::INFINITY, 0.0);
+    for s in &run.trajectory {
+        for m in &w.moving_obstacles {
+            let (ox, oy) = common::moving_offset(m, s.t);
+            let d =
+                common::shape_dist(&m.shape, ox, oy, s.pose.x, s.pose.y) - w.robot.radius as f64;
+            if d < worst.0 {
+                worst = (d, s.t);
+            }
+        }
+    }
+    worst
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn movers_slower_than_the_robot_never_touch_it(
+        (start, goal, movers) in (12.0..H - 12.0, 12.0..H - 12.0).prop_flat_map(|(sy, gy)| {
+            let (start, goal) = ((6.0, sy), (W - 6.0, gy));
+            (Just(start), Just(goal), prop::collection::vec(mover(start, goal), 1..7))
+        }),
+        seed in any::<u64>(),
+    ) {
+        let movers = placeable(movers, start, goal);
+        prop_assume!(!movers.is_empty());
+        let text = world_text(&movers, start, goal, seed);
+        let world = dpna::world::parse_world(&text, "movers.toml")
+            .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+        let budget = dpna::world::budget::RunBudget::of(&world);
+        prop_assert!(run.trajectory.len() as u64 <= budget.samples);
+        let (clearance, at) = mover_clearance(&run);
+        prop_assert!(
+            clearance >= 0.0,
+            "a mover touches the robot at t = {at:.2} s (clearance {clearance:.3}), status {}\n{text}",
+            run.status.name()
+        );
+        let walls = common::run_min_clearance(&run);
+        prop_assert!(walls >= -1e-6, "contact (clearance {walls}), status {}\n{text}", run.status.name());
+        prop_assert_ne!(run.status.name(), "collided");
+    }
+}
