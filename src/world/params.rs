@@ -355,7 +355,7 @@ pub const PARAMS: &[Param] = &[
     param!(Planner.safety_margin: OptionalReal, "s_m", "safety margin", "units", Range::within(0.0, MAX_COORD), 0.01, All,
         "Clearance kept beyond R along a candidate's segment; absent: 5 % of R."),
     param!(Planner.moving_safety: OptionalReal, "s_mv", "moving safety", "units", Range::within(0.0, MAX_COORD), 0.05, All,
-        "While driving, stop and replan when a moving obstacle closing in is nearer than this to the body; absent: R."),
+        "While driving, stop and replan when a moving obstacle the robot did not sense at the scan closes in nearer than this to the body; absent: R."),
     param!(Planner.sampler: Sampler, "sampler", "sampler", "", Range::within(0.0, 1.0), 1.0, All,
         "How the N candidates are placed in the r_d disk: \"sunflower\" (even spiral) or \"uniform\" (seeded random)."),
     param!(Planner.escape_growth: Count, "e", "escape growth", "", Range::within(0.0, MAX_ESCAPE_GROWTH as f64), 1.0, All,
