@@ -56,6 +56,13 @@ pub struct TrackSample {
     pub displacement: u32,
 }
 
+/// Per moving obstacle, what the planner sensed of it at the scan (None: out of range) and its
+/// gap to the body when the motion began ([`Simulation::watch`]).
+struct Watch<'a> {
+    sensed: Vec<Option<&'a SensedMover>>,
+    start_gap: Vec<f32>,
+}
+
 /// Where and when the body first overlapped something; the run ends there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
@@ -208,11 +215,6 @@ impl Simulation {
         }
     }
 
-    /// The limits of every displacement's reference ([`reference_limits`]).
-    pub fn reference_limits(&self) -> ReferenceLimits {
-        reference_limits(&self.world)
-    }
-
     /// Current simulated time, s.
     pub fn time(&self) -> f64 {
         self.step as f64 * self.world.controller.dt as f64
@@ -257,7 +259,7 @@ impl Simulation {
             earlier_positions: &self.leg_positions,
             scan: self.sensors.scan(here, heading, t, p.rays(), p.max_range),
             movers: &movers,
-            limits: self.reference_limits(),
+            limits: reference_limits(&self.world),
         };
         let mut d = planner::plan(self.kind, input, p, &self.world.robot);
         let Some(target) = d.local_objective() else {
@@ -332,13 +334,13 @@ impl Simulation {
         let w = &self.world;
         let dt = w.controller.dt as f64;
         let xi = w.planner.tolerance as f64;
-        let reference = self.reference_limits().reference(
+        let reference = reference_limits(&self.world).reference(
             (self.pose.x, self.pose.y),
             self.pose.alpha,
             (target.x as f64, target.y as f64),
         );
         let settle = budget::settle_time(reference.duration());
-        let start_gap = self.mover_gaps();
+        let watch = self.watch(sensed);
         let mut local_step = 0u64;
         loop {
             let tau = local_step as f64 * dt;
@@ -377,60 +379,58 @@ impl Simulation {
                     return (MotionEnd::Timeout, here);
                 }
             }
-            if tau > 0.1 && self.beyond_plan(here, t, tau, sensed, &start_gap) {
+            if tau > 0.1 && self.beyond_plan(here, t, tau, &watch) {
                 return (MotionEnd::Replanned, here);
             }
         }
     }
 
-    /// Whether a moving obstacle closes in beyond what the plan expected, at time `t`
-    /// (`tau` into the displacement) with the robot at `here`: nearer than three radii and a
-    /// quarter radius nearer than its predicted position (`sensed`, as the planner saw it)
-    /// would be; or one the robot did not sense comes into range (d_max), or nearer than the
-    /// safety distance and than it was at the start (`start_gap`). The quarter radius is hysteresis against
-    /// replanning at every step; a mover that keeps to its prediction does not stop a motion
-    /// planned around it (an evasion runs to its end), one that turns does, early.
-    fn beyond_plan(
-        &self,
-        here: Vec2,
-        t: f64,
-        tau: f64,
-        sensed: &[SensedMover],
-        start_gap: &[f32],
-    ) -> bool {
+    /// What to watch while displacement `sensed` was planned for runs: per moving obstacle,
+    /// what the planner sensed of it (if anything), and its gap to the body now.
+    fn watch<'a>(&self, sensed: &'a [SensedMover]) -> Watch<'a> {
+        let (here, t) = (vec(self.pose), self.time());
+        let radius = self.world.robot.radius;
+        let movers = &self.world.moving_obstacles;
+        let mut by_index = vec![None; movers.len()];
+        for s in sensed {
+            by_index[s.index] = Some(s);
+        }
+        Watch {
+            sensed: by_index,
+            start_gap: movers
+                .iter()
+                .map(|m| m.distance_at(here, t) - radius)
+                .collect(),
+        }
+    }
+
+    /// Whether a moving obstacle closes in beyond what the plan expected, at time `t` (`tau`
+    /// into the displacement) with the robot at `here`: nearer than three radii and a quarter
+    /// radius nearer than its predicted position (as the planner sensed it) would be; or one
+    /// the robot did not sense comes into range (d_max), or nearer than the safety distance
+    /// and than it was at the start. The quarter radius is hysteresis against replanning at
+    /// every step; a mover that keeps to its prediction does not stop a motion planned around
+    /// it (an evasion runs to its end), one that turns does, early.
+    fn beyond_plan(&self, here: Vec2, t: f64, tau: f64, watch: &Watch<'_>) -> bool {
         let radius = self.world.robot.radius;
         let safety = self.world.planner.moving_safety.unwrap_or(radius);
+        let range = self.world.planner.max_range;
         self.world
             .moving_obstacles
             .iter()
-            .zip(start_gap)
-            .enumerate()
-            .any(|(i, (m, gap0))| {
-                let gap = m.shape_at(t).distance_to_point(here) - radius;
-                match sensed.iter().find(|s| s.index == i) {
+            .zip(watch.sensed.iter().zip(&watch.start_gap))
+            .any(|(m, (sensed, gap0))| {
+                let gap = m.distance_at(here, t) - radius;
+                match sensed {
                     Some(s) => {
                         let expected = s.distance_at(here, tau as f32) - radius;
                         gap < 3.0 * radius && gap < expected - 0.25 * radius
                     }
                     // One the robot did not sense comes into its sensors' range (or, whatever
                     // that range, closes in within the safety distance): plan again, seeing it.
-                    None => {
-                        gap + radius <= self.world.planner.max_range
-                            || (gap < safety && gap < gap0 - 0.25 * radius)
-                    }
+                    None => gap + radius <= range || (gap < safety && gap < gap0 - 0.25 * radius),
                 }
             })
-    }
-
-    /// Gaps from the robot's body to every moving obstacle now.
-    fn mover_gaps(&self) -> Vec<f32> {
-        let (here, t) = (vec(self.pose), self.time());
-        let radius = self.world.robot.radius;
-        self.world
-            .moving_obstacles
-            .iter()
-            .map(|m| m.shape_at(t).distance_to_point(here) - radius)
-            .collect()
     }
 
     /// Holds the robot still for `seconds` (zero wheel speeds), recording the samples; ends
@@ -438,7 +438,7 @@ impl Simulation {
     fn hold(&mut self, seconds: f64, index: u32, sensed: &[SensedMover]) -> MotionEnd {
         let dt = self.world.controller.dt as f64;
         let steps = ((seconds / dt).ceil() as u64).min(self.steps_cap);
-        let start_gap = self.mover_gaps();
+        let watch = self.watch(sensed);
         let here = vec(self.pose);
         for i in 1..=steps {
             self.step += 1;
@@ -446,7 +446,7 @@ impl Simulation {
                 return MotionEnd::Collided;
             }
             let tau = i as f64 * dt;
-            if self.beyond_plan(here, self.time(), tau, sensed, &start_gap) {
+            if self.beyond_plan(here, self.time(), tau, &watch) {
                 return MotionEnd::Replanned;
             }
         }

@@ -213,7 +213,8 @@ impl Evaluator {
         // The space-time check only where nothing static rules the point out already.
         let (mover_clearance, time_to_contact) = match &self.movers {
             Some(check) if !outside_dp && !unsafe_path => {
-                (check.clearance(p), check.time_to_contact(p))
+                let predicted = check.predict(p);
+                (predicted.clearance, predicted.time_to_contact)
             }
             _ => (f32::INFINITY, f32::INFINITY),
         };

@@ -71,6 +71,20 @@ pub struct MoverCheck {
     tail: f32,
     /// The longest motion of a candidate in the r_d disk, plus the tail.
     horizon: f32,
+    /// The step between checked instants, s, and the slack on the distance that covers what
+    /// lies between two of them ([`Self::step`]).
+    dt: f32,
+    slack: f32,
+}
+
+/// What [`MoverCheck::predict`] finds over the motion to one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prediction {
+    /// The smallest predicted gap between the body and any mover (negative: they would meet;
+    /// infinite when no mover matters).
+    pub clearance: f32,
+    /// How long the motion keeps clear of every mover, s (infinite: always).
+    pub time_to_contact: f32,
 }
 
 impl MoverCheck {
@@ -102,7 +116,12 @@ impl MoverCheck {
                 m.shape.distance_to_point(origin) <= reach + travel + radius
             })
             .cloned()
-            .collect();
+            .collect::<Vec<_>>();
+        let fastest = movers
+            .iter()
+            .map(|m| m.velocity.length())
+            .fold(0.0, f32::max);
+        let (dt, slack) = Self::step(radius, limits.cruise as f32, fastest);
         Self {
             movers,
             origin,
@@ -111,6 +130,8 @@ impl MoverCheck {
             radius,
             tail,
             horizon,
+            dt,
+            slack,
         }
     }
 
@@ -124,31 +145,23 @@ impl MoverCheck {
         self.horizon
     }
 
-    /// The step between checked instants for movers of speed `u`: the robot (at most the
-    /// cruise speed) and the mover close in by at most (v + u) dt between two instants, so a
-    /// slack of (v + u) dt / 2 = R / 8 on the distance covers what lies between.
-    fn step(&self, u: f32) -> (f32, f32) {
-        let slack = self.radius / 8.0;
-        let dt = 2.0 * slack / (self.limits.cruise as f32 + u).max(1e-6);
+    /// The step between checked instants for movers of speed at most `u` and a robot of
+    /// `radius` at most `cruise`: they close in by at most (cruise + u) dt between two instants,
+    /// so a slack of (cruise + u) dt / 2 = R / 8 on the distance covers what lies between.
+    fn step(radius: f32, cruise: f32, u: f32) -> (f32, f32) {
+        let slack = radius / 8.0;
+        let dt = 2.0 * slack / (cruise + u).max(1e-6);
         (dt, slack)
     }
 
     /// The smallest predicted gap between the body and any mover over the motion to `p` and
-    /// the stay there (negative: they would meet). Infinite when no mover matters.
-    pub fn clearance(&self, p: Vec2) -> f32 {
-        self.predict(p).0
-    }
-
-    /// How long the motion to `p` (and the stay there) keeps clear of every mover, s:
-    /// infinite when it always does. What a robot with no safe choice flees by.
-    pub fn time_to_contact(&self, p: Vec2) -> f32 {
-        self.predict(p).1
-    }
-
-    /// (smallest predicted gap, first time it is negative) over the motion to `p`.
-    fn predict(&self, p: Vec2) -> (f32, f32) {
+    /// the stay there (negative: they would meet), and the first time it is negative.
+    pub fn predict(&self, p: Vec2) -> Prediction {
         if self.movers.is_empty() {
-            return (f32::INFINITY, f32::INFINITY);
+            return Prediction {
+                clearance: f32::INFINITY,
+                time_to_contact: f32::INFINITY,
+            };
         }
         let reference = self.limits.reference(
             (self.origin.x as f64, self.origin.y as f64),
@@ -156,54 +169,41 @@ impl MoverCheck {
             (p.x as f64, p.y as f64),
         );
         let moving = reference.duration() as f32;
-        let total = moving + self.tail;
-        let u = self
-            .movers
-            .iter()
-            .map(|m| m.velocity.length())
-            .fold(0.0, f32::max);
-        let (dt, slack) = self.step(u);
-        let steps = ((total / dt).ceil() as usize).clamp(2, 4096);
-        let (mut best, mut contact) = (f32::INFINITY, f32::INFINITY);
-        for i in 0..=steps {
-            let tau = total * i as f32 / steps as f32;
-            let q = if tau >= moving {
+        self.sweep(moving + self.tail, |tau| {
+            if tau >= moving {
                 p
             } else {
                 let r = reference.at(tau as f64);
                 Vec2::new(r.x as f32, r.y as f32)
-            };
-            for m in &self.movers {
-                let gap = m.cautious_distance_at(q, tau, self.radius) - self.radius - slack;
-                if gap < 0.0 && contact.is_infinite() {
-                    contact = tau;
-                }
-                best = best.min(gap);
             }
-        }
-        (best, contact)
+        })
     }
 
     /// The smallest predicted gap if the robot stays where it is for as long as a candidate's
-    /// end must stay clear (the stay the check of [`Self::clearance`] promised at arrival).
+    /// end must stay clear (the stay [`Self::predict`] promised at arrival).
     pub fn standing_clearance(&self) -> f32 {
-        let u = self
-            .movers
-            .iter()
-            .map(|m| m.velocity.length())
-            .fold(0.0, f32::max);
-        let (dt, slack) = self.step(u);
-        let steps = ((self.tail / dt).ceil() as usize).clamp(2, 4096);
-        let mut best = f32::INFINITY;
+        self.sweep(self.tail, |_| self.origin).clearance
+    }
+
+    /// The gaps over `[0, total]` seconds with the robot at `at(tau)`, every [`Self::step`].
+    fn sweep(&self, total: f32, at: impl Fn(f32) -> Vec2) -> Prediction {
+        let steps = ((total / self.dt).ceil() as usize).clamp(2, 4096);
+        let mut found = Prediction {
+            clearance: f32::INFINITY,
+            time_to_contact: f32::INFINITY,
+        };
         for i in 0..=steps {
-            let tau = self.tail * i as f32 / steps as f32;
+            let tau = total * i as f32 / steps as f32;
+            let q = at(tau);
             for m in &self.movers {
-                best = best.min(
-                    m.cautious_distance_at(self.origin, tau, self.radius) - self.radius - slack,
-                );
+                let gap = m.cautious_distance_at(q, tau, self.radius) - self.radius - self.slack;
+                if gap < 0.0 && found.time_to_contact.is_infinite() {
+                    found.time_to_contact = tau;
+                }
+                found.clearance = found.clearance.min(gap);
             }
         }
-        best
+        found
     }
 }
 
@@ -252,10 +252,10 @@ mod tests {
         let m = [disc(Vec2::new(9.0, 0.0), Vec2::new(-3.0, 0.0))];
         let c = MoverCheck::new(&m, Vec2::ZERO, 0.0, limits(), 1.0, 4.0);
         assert!(!c.is_empty());
-        assert!(c.clearance(Vec2::new(4.0, 0.0)) < 0.0);
+        assert!(c.predict(Vec2::new(4.0, 0.0)).clearance < 0.0);
         // Sideways it passes about 4 away: less the bodies' radii, the slack and the
         // prediction's doubt, still more than the gap the planner asks for (R / 2).
-        let aside = c.clearance(Vec2::new(0.0, 4.0));
+        let aside = c.predict(Vec2::new(0.0, 4.0)).clearance;
         assert!(aside > crate::planner::eval::MOVER_MARGIN, "{aside}");
         // Standing still it would be hit.
         assert!(c.standing_clearance() < 0.0);
@@ -267,18 +267,14 @@ mod tests {
         // robot passes x = 4 after about 1 s, on its way to x = 9, and is gone.
         let m = [disc(Vec2::new(4.0, -10.0), Vec2::new(0.0, 4.0))];
         let c = MoverCheck::new(&m, Vec2::ZERO, 0.0, limits(), 1.0, 9.0);
-        let passing = c.clearance(Vec2::new(9.0, 0.0));
-        assert!(
-            passing > 0.0,
-            "{passing} at {}",
-            c.time_to_contact(Vec2::new(9.0, 0.0))
-        );
-        assert_eq!(c.time_to_contact(Vec2::new(9.0, 0.0)), f32::INFINITY);
+        let passing = c.predict(Vec2::new(9.0, 0.0));
+        assert!(passing.clearance > 0.0, "{passing:?}");
+        assert_eq!(passing.time_to_contact, f32::INFINITY);
         // But stopping right in its lane, it would be hit while waiting there, about when
         // it gets there.
-        assert!(c.clearance(Vec2::new(4.0, 0.0)) < 0.0);
-        let contact = c.time_to_contact(Vec2::new(4.0, 0.0));
-        assert!((1.0..2.5).contains(&contact), "{contact}");
+        let waiting = c.predict(Vec2::new(4.0, 0.0));
+        assert!(waiting.clearance < 0.0);
+        assert!((1.0..2.5).contains(&waiting.time_to_contact), "{waiting:?}");
     }
 
     #[test]
@@ -286,6 +282,6 @@ mod tests {
         let m = [disc(Vec2::new(40.0, 0.0), Vec2::new(-1.0, 0.0))];
         let c = MoverCheck::new(&m, Vec2::ZERO, 0.0, limits(), 1.0, 4.0);
         assert!(c.is_empty());
-        assert_eq!(c.clearance(Vec2::new(4.0, 0.0)), f32::INFINITY);
+        assert_eq!(c.predict(Vec2::new(4.0, 0.0)).clearance, f32::INFINITY);
     }
 }

@@ -982,7 +982,13 @@ mod tests {
             rows.len(),
             "every row is listed when every layer is on"
         );
-        for (layer, swatch, label) in rows {
+        for crate::render::style::LegendRow {
+            layer,
+            swatch,
+            label,
+            ..
+        } in rows
+        {
             let layers = Layers::NONE.with(layer).with(Layer::Legend);
             let legend = Styles::at(layout(size, true).k).legend(layers, true, true);
             assert!(legend.iter().any(|e| e.label == label), "{label} listed");

@@ -45,6 +45,30 @@ pub struct FillStyle {
     pub outline: Option<Stroke>,
 }
 
+/// When a legend row is listed (besides its layer being on).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shown {
+    /// Always.
+    Always,
+    /// When the world has moving obstacles.
+    WithMovers,
+    /// When the run collided.
+    WithContact,
+}
+
+/// One row of the legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegendRow {
+    /// The layer that draws it.
+    pub layer: Layer,
+    /// Its swatch: the style the layer draws with.
+    pub swatch: Swatch,
+    /// Its text.
+    pub label: &'static str,
+    /// When it is listed.
+    pub shown: Shown,
+}
+
 /// Every style of a frame at one scale.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Styles {
@@ -213,95 +237,137 @@ impl Styles {
         }
     }
 
-    /// The legend's rows, in order: (the layer that draws it, its swatch, its text).
-    pub fn legend_rows(&self) -> Vec<(Layer, Swatch, &'static str)> {
+    /// The legend's rows, in order.
+    pub fn legend_rows(&self) -> Vec<LegendRow> {
         let marker = |m: MarkerStyle| Swatch::Marker(m.shape, m.legend_size, m.color, m.outline);
         let fill = |f: FillStyle| Swatch::Fill(f.fill, f.outline);
+        let row = |layer, swatch, label, shown| LegendRow {
+            layer,
+            swatch,
+            label,
+            shown,
+        };
         vec![
-            (Layer::Obstacles, fill(self.obstacle), "obstacle"),
-            (
+            row(
+                Layer::Obstacles,
+                fill(self.obstacle),
+                "obstacle",
+                Shown::Always,
+            ),
+            row(
                 Layer::Moving,
                 fill(self.moving),
                 "moving obstacle, its path",
+                Shown::WithMovers,
             ),
-            (
+            row(
                 Layer::Moving,
                 fill(self.predicted_mover),
                 "mover as predicted over m",
+                Shown::WithMovers,
             ),
-            (
+            row(
                 Layer::Dp,
                 Swatch::Line(self.dp),
                 "delimiting polygon DP (K rays)",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::VirtualPolygon,
                 Swatch::Line(self.virtual_polygon),
                 "virtual polygon r_pv",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::ObstaclePoints,
                 marker(self.obstacle_point),
                 "obstacle points u^O (L)",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::SearchDisk,
                 Swatch::Ring(self.search_disk),
                 "search disk r_d",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::Candidates,
                 marker(self.candidate),
                 "candidate u_j, coloured by F",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::Candidates,
                 marker(self.blocked),
                 "B = inf (outside DP / unsafe)",
+                Shown::Always,
             ),
-            (Layer::Candidates, marker(self.revisit), "revisit: C = T"),
-            (
+            row(
+                Layer::Candidates,
+                marker(self.revisit),
+                "revisit: C = T",
+                Shown::Always,
+            ),
+            row(
                 Layer::Candidates,
                 marker(self.mover_blocked),
                 "B = inf: meets a predicted mover",
+                Shown::WithMovers,
             ),
-            (
+            row(
                 Layer::Field,
                 fill(self.field_key),
                 "field F(x, y); grey: C = T",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::Objective,
                 marker(self.objective),
                 "local objective u_lo(m)",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::History,
                 Swatch::Ring(self.history),
                 "r_d around earlier u_R(l)",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::Waypoints,
                 Swatch::Ring(self.waypoint),
                 "waypoints u_R(0..m)",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::Trajectory,
                 Swatch::Line(self.trajectory),
                 "tracked trajectory (SMC)",
+                Shown::Always,
             ),
-            (
+            row(
                 Layer::Reference,
                 Swatch::Line(self.reference),
                 "SMC reference",
+                Shown::Always,
             ),
-            (Layer::Robot, fill(self.robot), "robot (radius R), heading"),
-            (Layer::Endpoints, marker(self.start), "start"),
-            (Layer::Endpoints, marker(self.goal), "goal u_of"),
-            (
+            row(
+                Layer::Robot,
+                fill(self.robot),
+                "robot (radius R), heading",
+                Shown::Always,
+            ),
+            row(Layer::Endpoints, marker(self.start), "start", Shown::Always),
+            row(
+                Layer::Endpoints,
+                marker(self.goal),
+                "goal u_of",
+                Shown::Always,
+            ),
+            row(
                 Layer::Robot,
                 marker(self.contact),
                 "first contact (collided)",
+                Shown::WithContact,
             ),
         ]
     }
@@ -309,25 +375,19 @@ impl Styles {
     /// The legend of a frame that shows `layers`: the rows about moving obstacles only when
     /// the world has some, the contact's only when the run collided.
     pub fn legend(&self, layers: Layers, has_moving: bool, has_contact: bool) -> Vec<LegendEntry> {
-        let mover_rows =
-            [self.moving, self.predicted_mover].map(|f| Swatch::Fill(f.fill, f.outline));
-        let mover_marker = Swatch::Marker(
-            self.mover_blocked.shape,
-            self.mover_blocked.legend_size,
-            self.mover_blocked.color,
-            self.mover_blocked.outline,
-        );
-        let contact = self.contact;
         self.legend_rows()
             .into_iter()
-            .filter(|(layer, swatch, _)| {
-                let about_movers = mover_rows.contains(swatch) || *swatch == mover_marker;
-                let about_contact = matches!(swatch, Swatch::Marker(_, s, c, _) if *s == contact.legend_size && *c == contact.color);
-                layers.has(*layer) && (has_moving || !about_movers) && (has_contact || !about_contact)
+            .filter(|r| {
+                layers.has(r.layer)
+                    && match r.shown {
+                        Shown::Always => true,
+                        Shown::WithMovers => has_moving,
+                        Shown::WithContact => has_contact,
+                    }
             })
-            .map(|(_, swatch, label)| LegendEntry {
-                swatch,
-                label: label.to_owned(),
+            .map(|r| LegendEntry {
+                swatch: r.swatch,
+                label: r.label.to_owned(),
             })
             .collect()
     }

@@ -41,10 +41,10 @@ pub const MAX_TRACE_BYTES: u64 = 512 << 20;
 
 /// Bytes of one trajectory sample (`sim::TrackSample`; a test in `sim` keeps it true).
 pub const SAMPLE_BYTES: u64 = 136;
-/// Bytes of one evaluated candidate (`planner::Candidate`; a test in `planner` keeps it true).
+/// Bytes of one evaluated candidate (`planner::Candidate`; `tests/limits.rs` keeps it true).
 pub const CANDIDATE_BYTES: u64 = 52;
 /// Bytes of one sensed moving obstacle in a record (`planner::SensedMover`, without a
-/// polygon's points; a test keeps it true).
+/// polygon's points; `tests/limits.rs` keeps it true).
 pub const MOVER_BYTES: u64 = 56;
 /// Bytes a displacement record keeps per scan ray: s_k, at most one obstacle point u^O and
 /// one safety-table bin (the table has max(K, 360) bins).

@@ -151,6 +151,13 @@ impl MovingObstacle {
     pub fn shape_at(&self, t: f64) -> Shape {
         self.shape.translated(self.position_at(t) - self.path[0])
     }
+
+    /// Distance from `p` to the obstacle at time `t` (0 inside), without building its shape
+    /// there: what the simulation asks at every control step.
+    pub fn distance_at(&self, p: Vec2, t: f64) -> f32 {
+        self.shape
+            .distance_to_point(p - (self.position_at(t) - self.path[0]))
+    }
 }
 
 /// Rectangular bounds of the world; when present they are walls the sensors see.
@@ -445,7 +452,7 @@ impl World {
             d = d.min(s.distance_to_point(p));
         }
         for m in &self.moving_obstacles {
-            d = d.min(m.shape_at(t).distance_to_point(p));
+            d = d.min(m.distance_at(p, t));
         }
         d
     }
@@ -470,7 +477,7 @@ impl World {
         }
         self.moving_obstacles
             .iter()
-            .position(|m| m.shape_at(t).distance_to_point(p) < radius)
+            .position(|m| m.distance_at(p, t) < radius)
             .map(ContactWith::MovingObstacle)
     }
 

@@ -400,7 +400,7 @@ impl Places<'_> {
             // A goal is never free where a moving obstacle stays for ever: one whose path
             // has no length, or a `once` path's end (where it is at t = infinity).
             let rests = m.path_length() <= 0.0 || m.mode == super::MotionMode::Once;
-            if !t0 && rests && m.shape_at(f64::INFINITY).distance_to_point(p) <= self.radius {
+            if !t0 && rests && m.distance_at(p, f64::INFINITY) <= self.radius {
                 return Err(self.loc.at(
                     span.clone(),
                     format!("{what} {p} is inside or touching moving obstacle #{}, which comes to rest there (robot radius {radius} counted)", i + 1),
