@@ -334,10 +334,10 @@ fn param_row(ui: &mut egui::Ui, spec: &Param, params: &mut Parameters) -> bool {
         Field::Sampler(v) => {
             let before = *v;
             egui::ComboBox::from_id_salt(spec.key)
-                .selected_text(sampler_name(*v))
+                .selected_text(v.name())
                 .show_ui(ui, |ui| {
-                    for s in [Sampler::Sunflower, Sampler::Uniform] {
-                        ui.selectable_value(v, s, sampler_name(s));
+                    for s in Sampler::ALL {
+                        ui.selectable_value(v, s, s.name());
                     }
                 })
                 .response
@@ -366,13 +366,6 @@ fn real_widget(
     );
     *v = v.clamp(lo, hi);
     r.labelled_by(name).changed()
-}
-
-fn sampler_name(s: Sampler) -> &'static str {
-    match s {
-        Sampler::Sunflower => "sunflower",
-        Sampler::Uniform => "uniform",
-    }
 }
 
 /// One heading and grid of the Parameters panel: the table's rows of `section` read by `reader`.

@@ -221,6 +221,19 @@ pub enum Sampler {
     Uniform,
 }
 
+impl Sampler {
+    /// Both samplers, in the order the panel lists them.
+    pub const ALL: [Sampler; 2] = [Sampler::Sunflower, Sampler::Uniform];
+
+    /// The world file's name (`sunflower`, `uniform`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Sampler::Sunflower => "sunflower",
+            Sampler::Uniform => "uniform",
+        }
+    }
+}
+
 /// Planner parameters; names follow the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

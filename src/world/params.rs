@@ -157,6 +157,8 @@ pub struct Coupling {
     pub range: fn(&Parameters) -> Range,
     /// The error for a value outside it (`v` as read).
     pub message: fn(&Parameters, f64) -> String,
+    /// What README's key list says it accepts, given the parameter's own range.
+    pub accepted: fn(Range) -> String,
 }
 
 /// One parameter of a world file.
@@ -182,6 +184,10 @@ pub struct Param {
     pub reader: Reader,
     /// A further limit from other parameters.
     pub coupling: Option<Coupling>,
+    /// For an optional value, what applies when it is absent (README's key list).
+    pub absent: &'static str,
+    /// Where its range comes from, when that is worth saying in an error (` (paper, ...)`).
+    pub source: &'static str,
     /// Where the value lives.
     pub field: for<'a> fn(&'a mut Parameters) -> Field<'a>,
 }
@@ -242,7 +248,7 @@ impl Param {
                 format!(
                     "{name} must lie in {}{unit}{}, got {shown}",
                     r.interval(),
-                    note(self)
+                    self.source
                 )
             });
         }
@@ -260,21 +266,13 @@ fn format_value(v: f64) -> String {
     }
 }
 
-/// Where a range comes from, when it is the paper's.
-fn note(p: &Param) -> &'static str {
-    if p.key == "epsilon" {
-        " (paper, section III.B)"
-    } else {
-        ""
-    }
-}
-
 /// The largest seed: any u64.
 const MAX_SEED: f64 = u64::MAX as f64;
 
 macro_rules! param {
     ($section:ident . $key:ident : $kind:ident, $symbol:expr, $label:expr, $unit:expr,
-     $range:expr, $step:expr, $reader:ident, $help:expr $(, coupling = $c:expr)?) => {
+     $range:expr, $step:expr, $reader:ident, $help:expr $(, coupling = $c:expr)?
+     $(, absent = $absent:expr)? $(, source = $source:expr)?) => {
         Param {
             section: Section::$section,
             key: stringify!($key),
@@ -286,11 +284,15 @@ macro_rules! param {
             step: $step,
             reader: Reader::$reader,
             coupling: param!(@coupling $($c)?),
+            absent: param!(@text $($absent)?),
+            source: param!(@text $($source)?),
             field: |p| Field::$kind(&mut param!(@table p, $section).$key),
         }
     };
     (@coupling) => { None };
     (@coupling $c:expr) => { Some($c) };
+    (@text) => { "" };
+    (@text $t:expr) => { $t };
     (@table $p:ident, Robot) => { $p.robot };
     (@table $p:ident, Planner) => { $p.planner };
     (@table $p:ident, Controller) => { $p.controller };
@@ -308,6 +310,7 @@ const RAYS: Coupling = Coupling {
             p.planner.rays()
         )
     },
+    accepted: |own| format!("{}, K = n·q ≤ {MAX_RAYS}", own.interval()),
 };
 
 /// r_d <= r_pv = d_max (1 - epsilon).
@@ -320,6 +323,7 @@ const SEARCH_IN_VIRTUAL: Coupling = Coupling {
             p.planner.virtual_radius()
         )
     },
+    accepted: |_| "(0, r_pv]".to_owned(),
 };
 
 /// Every parameter, in the order the world file and the panel list them.
@@ -338,7 +342,8 @@ pub const PARAMS: &[Param] = &[
     param!(Planner.max_range: Real, "d_max", "sensor range", "units", Range::above(0.0, MAX_COORD), 0.05, All,
         "Maximum range of a distance sensor; s_k = min(d_k, d_max) (eq. 3)."),
     param!(Planner.epsilon: Real, "ε", "epsilon", "", Range::above(0.0, 0.1), 0.001, All,
-        "r_pv = d_max·(1 − ε), the virtual polygon's radius (eq. 4)."),
+        "r_pv = d_max·(1 − ε), the virtual polygon's radius (eq. 4).",
+        source = " (paper, section III.B)"),
     param!(Planner.search_radius: Real, "r_d", "search radius", "units", Range::above(0.0, MAX_COORD), 0.02, All,
         "Radius of the disk around u_R where the N candidates lie (eq. 7-8); at most r_pv.",
         coupling = SEARCH_IN_VIRTUAL),
@@ -353,9 +358,11 @@ pub const PARAMS: &[Param] = &[
     param!(Planner.seed: Seed, "seed", "random seed", "", Range::within(0.0, MAX_SEED), 1.0, All,
         "Seed of every random choice (sampler rotation, GA)."),
     param!(Planner.safety_margin: OptionalReal, "s_m", "safety margin", "units", Range::within(0.0, MAX_COORD), 0.01, All,
-        "Clearance kept beyond R along a candidate's segment; absent: 5 % of R."),
+        "Clearance kept beyond R along a candidate's segment; absent: 5 % of R.",
+        absent = "0.05 R"),
     param!(Planner.moving_safety: OptionalReal, "s_mv", "moving safety", "units", Range::within(0.0, MAX_COORD), 0.05, All,
-        "While driving, stop and replan when a moving obstacle the robot did not sense at the scan closes in nearer than this to the body; absent: R."),
+        "While driving, stop and replan when a moving obstacle the robot did not sense at the scan closes in nearer than this to the body; absent: R.",
+        absent = "R"),
     param!(Planner.sampler: Sampler, "sampler", "sampler", "", Range::within(0.0, 1.0), 1.0, All,
         "How the N candidates are placed in the r_d disk: \"sunflower\" (even spiral) or \"uniform\" (seeded random)."),
     param!(Planner.escape_growth: Count, "e", "escape growth", "", Range::within(0.0, MAX_ESCAPE_GROWTH as f64), 1.0, All,
@@ -411,8 +418,7 @@ pub fn section_toml(p: &Parameters, section: Section) -> String {
             Field::OptionalReal(Some(v)) => toml_number(*v),
             Field::Count(v) => v.to_string(),
             Field::Seed(v) => v.to_string(),
-            Field::Sampler(Sampler::Sunflower) => "\"sunflower\"".into(),
-            Field::Sampler(Sampler::Uniform) => "\"uniform\"".into(),
+            Field::Sampler(v) => format!("\"{}\"", v.name()),
         };
         let _ = writeln!(s, "{} = {value}", spec.key);
     }
@@ -426,20 +432,21 @@ pub fn markdown_table() -> String {
         "| table | key | symbol | unit | accepted | default | what it does |\n|---|---|---|---|---|---|---|\n",
     );
     for p in PARAMS {
-        let accepted = match p.coupling {
-            Some(_) if p.key == "rotations" => {
-                format!("{}, K = n·q ≤ {MAX_RAYS}", p.range.interval())
+        let mut copy = defaults;
+        let (accepted, default) = match ((p.field)(&mut copy), p.coupling) {
+            (Field::Sampler(v), _) => {
+                let names: Vec<&str> = Sampler::ALL.iter().map(|s| s.name()).collect();
+                (names.join(", "), v.name().to_owned())
             }
-            Some(_) => "(0, r_pv]".to_owned(),
-            None if p.key == "sampler" => "sunflower, uniform".to_owned(),
-            None => p.range.interval(),
-        };
-        let default = match (p.key, p.value(&defaults)) {
-            ("sampler", _) => "sunflower".to_owned(),
-            ("safety_margin", None) => "0.05 R".to_owned(),
-            ("moving_safety", None) => "R".to_owned(),
-            (_, Some(v)) => format_value(v),
-            (_, None) => "-".to_owned(),
+            (Field::OptionalReal(None), _) => (p.range.interval(), p.absent.to_owned()),
+            (_, Some(c)) => (
+                (c.accepted)(p.range),
+                p.value(&defaults).map_or("-".into(), format_value),
+            ),
+            (_, None) => (
+                p.range.interval(),
+                p.value(&defaults).map_or("-".into(), format_value),
+            ),
         };
         let unit = if p.unit.is_empty() { "-" } else { p.unit };
         let _ = writeln!(
