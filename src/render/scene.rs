@@ -879,10 +879,16 @@ fn trim(x: f32) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_owned()
 }
 
-/// The instants of a `time` export at `fps` frames per second, from 0 to the run's end.
+/// The instants of a `time` export at `fps` frames per second, from 0, ending at the run's end.
 pub fn time_frames(run: &Run, fps: f64) -> Vec<f64> {
-    let n = (run.duration() * fps).floor() as usize;
-    (0..=n).map(|i| i as f64 / fps).collect()
+    let end = run.duration();
+    let n = (end * fps).floor() as usize;
+    let mut times: Vec<f64> = (0..=n).map(|i| i as f64 / fps).collect();
+    // The last frame shows the end: the robot at rest, or a collided run's contact.
+    if times.last().is_some_and(|t| end - t > 1e-9) {
+        times.push(end);
+    }
+    times
 }
 
 #[cfg(test)]
@@ -890,6 +896,22 @@ mod tests {
     use super::*;
     use crate::render::overlay::Swatch;
     use crate::render::{MarkerShape, Primitive};
+
+    #[test]
+    fn time_frames_end_with_the_run() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml");
+        let run = crate::sim::simulate(
+            &crate::world::load_world(path).unwrap(),
+            crate::planner::PlannerKind::Dpna,
+        );
+        let t = time_frames(&run, 4.0);
+        assert_eq!((t[0], t[1]), (0.0, 0.25));
+        assert_eq!(*t.last().unwrap(), run.duration());
+        assert!(
+            t.windows(2)
+                .all(|w| w[1] > w[0] && w[1] - w[0] <= 0.25 + 1e-9)
+        );
+    }
 
     #[test]
     fn layer_lists_parse() {
