@@ -15,6 +15,7 @@ pub mod export;
 pub mod geom;
 #[cfg(feature = "render")]
 pub mod headless;
+pub mod link;
 pub mod metrics;
 pub mod planner;
 #[cfg(feature = "render")]

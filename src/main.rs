@@ -78,6 +78,18 @@ enum Command {
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
     },
+    /// Print a share link for a world file: the web page's URL, then `#world=` and the file
+    /// compressed (raw DEFLATE, base64url), then `&m=N` with --m.
+    Link {
+        /// World file.
+        world: PathBuf,
+        /// The displacement the link opens at.
+        #[arg(long, value_name = "N")]
+        m: Option<usize>,
+        /// The web page's URL (where `bash web/build.sh`'s site is served).
+        #[arg(long, value_name = "URL", default_value = dpna::link::DEFAULT_BASE)]
+        base: String,
+    },
     /// Validate world files.
     Check {
         /// World files.
@@ -328,6 +340,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 adapter.name,
                 adapter.backend,
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Link { world, m, base }) => {
+            // The file as written (comments kept), once it is known to load.
+            load_world(&world)?;
+            let text = std::fs::read_to_string(&world)
+                .with_context(|| format!("cannot read {}", world.display()))?;
+            let url = dpna::link::link(&base, &text, m).map_err(|e| BadInput(e.to_string()))?;
+            println!("{url}");
             Ok(ExitCode::SUCCESS)
         }
         Some(Command::Check { worlds }) => {

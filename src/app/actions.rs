@@ -22,6 +22,8 @@ pub enum Action {
     ExportPng,
     /// Export the run's motion as a GIF.
     ExportGif,
+    /// Put a share link of the world (and the displacement on screen) on the clipboard.
+    CopyLink,
     /// Close the window.
     Quit,
     /// Undo the last edit.
@@ -159,6 +161,7 @@ pub const ACTIONS: &[ActionSpec] = &[
         &[],
         Some(Menu::File),
     ),
+    spec(Action::CopyLink, "Copy link", &[], Some(Menu::File)),
     spec(Action::Quit, "Quit", &[], Some(Menu::File)),
     spec(Action::Undo, "Undo", &[cmd(Key::Z)], Some(Menu::Edit)),
     spec(
@@ -342,7 +345,7 @@ pub fn enabled(app: &DpnaApp, action: Action) -> bool {
         Action::Undo => app.history.can_undo(),
         Action::Redo => app.history.can_redo(),
         Action::Delete => app.selected_obstacle.is_some(),
-        Action::ExportPng | Action::ExportGif => !app.exporting(),
+        Action::ExportPng | Action::ExportGif => !app.exporting() && !cfg!(target_arch = "wasm32"),
         _ => true,
     }
 }
@@ -353,6 +356,8 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
         Action::New => app.request(Pending::New),
         Action::Open => app.request(Pending::OpenDialog),
         Action::Save => files::save(app),
+        // A browser has no paths: Save As is a download, like Save.
+        Action::SaveAs if cfg!(target_arch = "wasm32") => files::save(app),
         Action::SaveAs => app.path_dialog = Some((app.default_path_text(), PathPurpose::Save)),
         Action::ExportPng => {
             app.path_dialog = Some((files::export_default(app, "png"), PathPurpose::ExportPng));
@@ -360,6 +365,7 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
         Action::ExportGif => {
             app.path_dialog = Some((files::export_default(app, "gif"), PathPurpose::ExportGif));
         }
+        Action::CopyLink => files::copy_link(app, ctx),
         Action::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
         Action::Undo => app.undo(),
         Action::Redo => app.redo(),
@@ -395,7 +401,11 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
 pub fn menu(app: &mut DpnaApp, ui: &mut egui::Ui, which: Menu) {
     let ctx = ui.ctx().clone();
     for spec in ACTIONS.iter().filter(|s| s.menu == Some(which)) {
-        if spec.action == Action::Quit || spec.action == Action::ExportPng {
+        // A page is closed with its tab.
+        if spec.action == Action::Quit && cfg!(target_arch = "wasm32") {
+            continue;
+        }
+        if spec.action == Action::CopyLink || spec.action == Action::ExportPng {
             ui.separator();
         }
         let mut button = egui::Button::new(spec.label);
@@ -405,7 +415,15 @@ pub fn menu(app: &mut DpnaApp, ui: &mut egui::Ui, which: Menu) {
         if spec.action == Action::TogglePlots {
             button = button.selected(app.show_plots);
         }
-        if ui.add_enabled(enabled(app, spec.action), button).clicked() {
+        let mut response = ui.add_enabled(enabled(app, spec.action), button);
+        if matches!(spec.action, Action::ExportPng | Action::ExportGif) {
+            response = response.on_disabled_hover_text(if cfg!(target_arch = "wasm32") {
+                files::NO_WEB_EXPORT
+            } else {
+                "an export is running"
+            });
+        }
+        if response.clicked() {
             perform(app, &ctx, spec.action);
         }
     }

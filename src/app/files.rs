@@ -3,14 +3,102 @@
 
 use std::path::PathBuf;
 
+#[cfg(not(target_arch = "wasm32"))]
+use super::APP_ID;
+#[cfg(not(target_arch = "wasm32"))]
 use super::worker::{ExportJob, Progress};
-use super::{APP_ID, DpnaApp, PathPurpose};
+use super::{DpnaApp, PathPurpose};
 use crate::world::{load_world, parse_world, save_world, world_to_toml};
 
 /// Where the recovery autosave lives: eframe's storage directory, else the temp directory.
+/// (A browser page has none: its storage keeps the world instead, [`super::Persisted`].)
 pub fn recovery_path() -> Option<PathBuf> {
-    let dir = eframe::storage_dir(APP_ID).unwrap_or_else(std::env::temp_dir);
-    Some(dir.join("recovery.toml"))
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let dir = eframe::storage_dir(APP_ID).unwrap_or_else(std::env::temp_dir);
+        Some(dir.join("recovery.toml"))
+    }
+    #[cfg(target_arch = "wasm32")]
+    None
+}
+
+/// File > Open: the path dialog on desktop, the browser's file picker in a page.
+pub(super) fn open_dialog(app: &mut DpnaApp) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        app.path_dialog = Some((app.default_path_text(), PathPurpose::Open));
+    }
+    #[cfg(target_arch = "wasm32")]
+    super::web::pick_file(app);
+}
+
+/// The file name a download of the world gets in a browser: the file it came from, else
+/// the world's name made safe for a file name.
+#[cfg(any(test, target_arch = "wasm32"))]
+pub(super) fn download_name(app: &DpnaApp) -> String {
+    if let Some(name) = app.path.as_ref().and_then(|p| p.file_name()) {
+        return name.to_string_lossy().into_owned();
+    }
+    let stem: String = app
+        .world
+        .name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .take(60)
+        .collect();
+    let stem = stem.trim_matches('_');
+    format!("{}.toml", if stem.is_empty() { "world" } else { stem })
+}
+
+/// File > Save in a browser: the world's TOML as a download.
+#[cfg(target_arch = "wasm32")]
+pub(super) fn download_world(app: &mut DpnaApp) {
+    let name = download_name(app);
+    match super::web::download(
+        &name,
+        "application/toml",
+        world_to_toml(&app.world).as_bytes(),
+    ) {
+        Ok(()) => {
+            app.info = Some(format!("downloaded {name}"));
+            app.error = None;
+            app.dirty = false;
+        }
+        Err(e) => app.error = Some(format!("cannot download {name}: {e}")),
+    }
+}
+
+/// The URL of the web page a copied link opens: this page in a browser; on desktop
+/// `DPNA_WEB_URL` when set, else [`crate::link::DEFAULT_BASE`].
+fn link_base() -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        super::web::page_url()
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::env::var("DPNA_WEB_URL").unwrap_or_else(|_| crate::link::DEFAULT_BASE.to_owned())
+    }
+}
+
+/// File > Copy link: the world on screen and its displacement as a share link, on the
+/// clipboard.
+pub(super) fn copy_link(app: &mut DpnaApp, ctx: &egui::Context) {
+    let toml = world_to_toml(&app.world);
+    match crate::link::link(&link_base(), &toml, Some(app.timeline.displacement)) {
+        Ok(url) => {
+            app.info = Some(format!("link copied ({} characters)", url.len()));
+            app.error = None;
+            ctx.copy_text(url);
+        }
+        Err(e) => app.error = Some(format!("cannot copy a link: {e}")),
+    }
 }
 
 /// Opens `path`; errors are shown, never raised.
@@ -24,8 +112,11 @@ pub(super) fn open(app: &mut DpnaApp, path: PathBuf) {
     }
 }
 
-/// Saves to the current path, or asks for one.
+/// Saves to the current path, or asks for one (in a browser: a download).
 pub(super) fn save(app: &mut DpnaApp) {
+    #[cfg(target_arch = "wasm32")]
+    return download_world(app);
+    #[cfg(not(target_arch = "wasm32"))]
     match app.path.clone() {
         Some(p) => save_to(app, p),
         None => app.path_dialog = Some((app.default_path_text(), PathPurpose::Save)),
@@ -75,6 +166,21 @@ pub(super) fn export_default(app: &DpnaApp, ext: &str) -> String {
 /// Exports the view as on screen (frame, layers, camera, size) to a PNG, on a background
 /// thread through the headless renderer.
 pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = path;
+        app.error = Some(NO_WEB_EXPORT.into());
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    export_png_native(app, path);
+}
+
+/// Why File > Export is greyed out in a browser.
+pub(super) const NO_WEB_EXPORT: &str =
+    "exports need the desktop app or `dpna render` (not in the browser yet)";
+
+#[cfg(not(target_arch = "wasm32"))]
+fn export_png_native(app: &mut DpnaApp, path: PathBuf) {
     let Some(camera) = app.camera else {
         app.error = Some("nothing to export yet: the view has not been drawn".into());
         return;
@@ -118,12 +224,24 @@ pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
     ));
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 /// Size of exported GIF frames, px.
 pub const GIF_SIZE: (u32, u32) = (960, 540);
 
 /// Exports the run's SMC motion as an animated GIF (10 frames/s, `dpna render --frames time
 /// --gif`'s layers), on a background thread through the headless renderer.
 pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = path;
+        app.error = Some(NO_WEB_EXPORT.into());
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    export_gif_native(app, path);
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn export_gif_native(app: &mut DpnaApp, path: PathBuf) {
     use crate::export::{ExportOptions, export};
     use crate::render::scene::FrameMode;
     if let Err(e) = crate::export::check_file_output(&path) {
@@ -198,6 +316,7 @@ pub(super) fn clear_recovery(app: &DpnaApp) {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 fn browse(purpose: PathPurpose, current: &str) -> Option<PathBuf> {
     let start = PathBuf::from(current);
     let save = purpose != PathPurpose::Open;
@@ -275,6 +394,7 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
                 if r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
                     done = Some(Some(PathBuf::from(text.trim())));
                 }
+                #[cfg(not(target_arch = "wasm32"))]
                 if ui.button("Browse…").clicked()
                     && let Some(p) = browse(purpose, &text)
                 {
@@ -309,6 +429,16 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
             None => app.path_dialog = Some((text, purpose)),
         }
     }
+    if let Some((title, text)) = app.notice.clone() {
+        egui::Modal::new(egui::Id::unique("notice")).show(ctx, |ui| {
+            ui.heading(title);
+            ui.label(text);
+            ui.add_space(8.0);
+            if ui.button("OK").clicked() {
+                app.notice = None;
+            }
+        });
+    }
     if let Some(w) = app.recovery_offer.clone() {
         let mut answer = None;
         egui::Modal::new(egui::Id::unique("recovery")).show(ctx, |ui| {
@@ -342,5 +472,67 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
             }
             None => {}
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn app() -> DpnaApp {
+        let mut app = DpnaApp::new(DpnaApp::default_world(), None, None);
+        app.replan_wait = std::time::Duration::from_secs(60);
+        app
+    }
+
+    #[test]
+    fn downloads_are_named_after_the_file_or_a_safe_form_of_the_world_name() {
+        let mut app = app();
+        assert_eq!(download_name(&app), "S1.toml");
+        app.world.name = "a/b: c é".into();
+        assert_eq!(download_name(&app), "a_b__c.toml");
+        app.world.name = "///".into();
+        assert_eq!(download_name(&app), "world.toml");
+        app.path = Some(PathBuf::from("some/dir/u_trap.toml"));
+        assert_eq!(download_name(&app), "u_trap.toml");
+    }
+
+    #[test]
+    fn copy_link_puts_the_world_and_the_displacement_on_the_clipboard() {
+        let mut app = app();
+        app.go_to_displacement(3);
+        let ctx = egui::Context::default();
+        let mut output = ctx.run_ui(egui::RawInput::default(), |ui| {
+            copy_link(&mut app, ui.ctx())
+        });
+        output.textures_delta.clear();
+        let copied: Vec<&String> = output
+            .platform_output
+            .commands
+            .iter()
+            .filter_map(|c| match c {
+                egui::OutputCommand::CopyText(t) => Some(t),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(copied.len(), 1, "{:?}", output.platform_output.commands);
+        let (page, fragment) = copied[0].split_once('#').unwrap();
+        assert_eq!(page, crate::link::DEFAULT_BASE);
+        let data = crate::link::parse_fragment(fragment).unwrap();
+        assert_eq!(data.displacement, Some(3));
+        assert_eq!(parse_world(&data.toml, "link").unwrap(), app.world);
+    }
+
+    #[test]
+    fn a_loaded_world_opens_at_its_displacement_once_planned() {
+        let mut app = app();
+        let w = parse_world(crate::world::examples::find("u_trap").unwrap().toml, "u").unwrap();
+        app.request(super::super::Pending::Load(Box::new(w.clone()), Some(2)));
+        assert_eq!(app.world, w);
+        assert_eq!(app.timeline.displacement, 2);
+        assert!(app.path.is_none() && !app.dirty);
+        // A displacement past the run's end shows the last one.
+        app.perform(super::super::Pending::Load(Box::new(w), Some(100_000)));
+        assert_eq!(app.timeline.displacement, app.run.displacement_count() - 1);
     }
 }

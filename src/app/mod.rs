@@ -19,6 +19,8 @@ pub use stats::FrameStatsOptions;
 mod teach;
 pub mod timeline;
 mod view;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 mod worker;
 
 use std::path::PathBuf;
@@ -32,13 +34,13 @@ use timeline::Timeline;
 use crate::planner::PlannerKind;
 use crate::render::Camera2D;
 use crate::render::scene::{Frame, FrameMode, Layer, Layers};
-use crate::sim::{Run, replan_from, simulate};
+use crate::sim::{Run, Simulation, replan_from, simulate};
 use crate::world::{World, WorldError, parse_world, world_to_toml};
 
 pub use files::recovery_path;
 
 /// The built-in default world (the paper's S1).
-pub const DEFAULT_WORLD: &str = include_str!("../../worlds/s1.toml");
+pub const DEFAULT_WORLD: &str = crate::world::examples::S1;
 
 /// The application id used for eframe's storage directory.
 pub const APP_ID: &str = "dpna";
@@ -119,6 +121,9 @@ pub enum Pending {
     New,
     /// Open this file.
     Open(PathBuf),
+    /// Open this world (an example, a share link, a file picked or dropped in a browser), at
+    /// this displacement when one is given.
+    Load(Box<World>, Option<usize>),
     /// Show the open-path dialog.
     OpenDialog,
     /// Close the window.
@@ -156,6 +161,10 @@ pub struct Persisted {
     pub show_plots: bool,
     /// Tool in use.
     pub tool: Tool,
+    /// In a browser, which has no files: the world on screen, as TOML.
+    pub last_world: Option<String>,
+    /// Whether that world had changes not saved (downloaded).
+    pub last_world_dirty: bool,
 }
 
 impl Default for Persisted {
@@ -168,6 +177,8 @@ impl Default for Persisted {
             tab: SideTab::Inspector,
             show_plots: true,
             tool: Tool::Select,
+            last_world: None,
+            last_world_dirty: false,
         }
     }
 }
@@ -232,6 +243,11 @@ pub struct DpnaApp {
     pub error: Option<String>,
     /// Last informational message.
     pub info: Option<String>,
+    /// A message that waits for OK (a share link that cannot be opened): title and text.
+    pub notice: Option<(String, String)>,
+    /// Whether the renderer draws the field layer (not on WebGL2, which has no storage
+    /// buffers): the layer list says so when it does not.
+    pub field_drawn: bool,
     /// Right-hand panel tab.
     pub tab: SideTab,
     /// Plots panel shown.
@@ -263,8 +279,15 @@ pub struct DpnaApp {
     pub(crate) cursor_world: Option<Vec2>,
     /// A `--frame-stats` session in progress.
     pub(crate) frame_stats: Option<stats::FrameStats>,
+    /// A `--frame-stats` session has ended (a page stays open after it).
+    pub(crate) measured: bool,
     pub(crate) replanner: worker::Replanner,
     pub(crate) export: Option<worker::ExportJob>,
+    /// The displacement to show once the replan in progress lands (a link's `m=`).
+    pub(crate) show_after_replan: Option<usize>,
+    /// The page's state, in a browser.
+    #[cfg(target_arch = "wasm32")]
+    pub(crate) web: web::WebState,
     /// The title last sent to the window.
     shown_title: String,
 }
@@ -295,6 +318,8 @@ impl DpnaApp {
             history: EditHistory::default(),
             error: None,
             info: None,
+            notice: None,
+            field_drawn: true,
             tab: SideTab::Inspector,
             show_plots: true,
             show_help: false,
@@ -312,9 +337,13 @@ impl DpnaApp {
             allow_close: false,
             cursor_world: None,
             frame_stats: None,
+            measured: false,
             replan_wait: std::time::Duration::from_millis(12),
             replanner: worker::Replanner::default(),
             export: None,
+            show_after_replan: None,
+            #[cfg(target_arch = "wasm32")]
+            web: web::WebState::default(),
             shown_title: String::new(),
         };
         app.clamp_timeline();
@@ -368,6 +397,8 @@ impl DpnaApp {
             tab: self.tab,
             show_plots: self.show_plots,
             tool: self.tool,
+            last_world: cfg!(target_arch = "wasm32").then(|| world_to_toml(&self.world)),
+            last_world_dirty: self.dirty,
         }
     }
 
@@ -375,8 +406,7 @@ impl DpnaApp {
     /// in this frame when it comes within [`Self::replan_wait`], else in a later one.
     pub fn replan(&mut self) {
         let (world, planner) = (self.world.clone(), self.planner);
-        self.replanner
-            .request(Box::new(move || simulate(&world, planner)));
+        self.replanner.request(Simulation::new(world, planner));
         self.poll_replan(self.replan_wait);
     }
 
@@ -385,6 +415,9 @@ impl DpnaApp {
         if let Some(run) = self.replanner.poll(wait) {
             self.run = run;
             self.clamp_timeline();
+            if let Some(m) = self.show_after_replan.take() {
+                self.go_to_displacement(m);
+            }
         }
     }
 
@@ -533,8 +566,7 @@ impl DpnaApp {
                     // continue from its state, but in the world as it is now.
                     let (mut run, time) = (self.run.clone(), self.timeline.time);
                     run.world = self.world.clone();
-                    self.replanner
-                        .request(Box::new(move || replan_from(&run, time, goals).run()));
+                    self.replanner.request(replan_from(&run, time, goals));
                     self.poll_replan(self.replan_wait);
                 }
                 Err(e) => self.error = Some(format!("edit rejected: {}", e.message)),
@@ -584,6 +616,8 @@ impl DpnaApp {
     /// Draws the whole application into `ui` (the window's root).
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        #[cfg(target_arch = "wasm32")]
+        web::begin_frame(self);
         self.poll_replan(std::time::Duration::ZERO);
         files::poll_export(self);
         if self.replanning() || self.exporting() {
@@ -643,6 +677,8 @@ impl DpnaApp {
         }
         // The title says what is on screen once it has been drawn (DESIGN.md section 7).
         let title = self.window_title();
+        #[cfg(target_arch = "wasm32")]
+        web::end_frame(self, &title);
         if title != self.shown_title {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.shown_title = title;
@@ -698,11 +734,21 @@ impl DpnaApp {
                 self.load(w, None);
             }
             Pending::Open(p) => files::open(self, p),
+            Pending::Load(w, m) => {
+                let name = w.name.clone();
+                self.load(*w, None);
+                self.info = Some(format!("opened “{name}”"));
+                match m {
+                    Some(m) if self.replanning() => self.show_after_replan = Some(m),
+                    Some(m) => self.go_to_displacement(m),
+                    None => {}
+                }
+            }
             Pending::OpenDialog => {
                 if self.dirty {
                     self.pending = Some(Pending::OpenDialog);
                 } else {
-                    self.path_dialog = Some((self.default_path_text(), PathPurpose::Open));
+                    files::open_dialog(self);
                 }
             }
             Pending::Quit => self.allow_close = true,
@@ -728,18 +774,21 @@ impl DpnaApp {
         files::clear_recovery(self);
     }
 
+    /// A world file dropped on the window: opened by its path on desktop; in a browser its
+    /// bytes are read and opened at a later frame, as a picked file is.
     fn handle_dropped_files(&mut self, ctx: &egui::Context) {
-        let dropped: Vec<PathBuf> = ctx.input(|i| {
-            i.raw
-                .dropped_files
-                .iter()
-                .map(|f| f.path().to_path_buf())
-                .filter(|p| !p.as_os_str().is_empty())
-                .collect()
-        });
-        if let Some(p) = dropped.into_iter().next() {
-            self.request(Pending::Open(p));
+        let Some(file) = ctx.input(|i| i.raw.dropped_files.first().cloned()) else {
+            return;
+        };
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let p = file.path().to_path_buf();
+            if !p.as_os_str().is_empty() {
+                self.request(Pending::Open(p));
+            }
         }
+        #[cfg(target_arch = "wasm32")]
+        web::read_dropped(self, file);
     }
 
     fn autosave(&mut self, ctx: &egui::Context) {
@@ -775,7 +824,13 @@ impl DpnaApp {
                         ("View", Menu::View),
                         ("Help", Menu::Help),
                     ] {
-                        ui.menu_button(title, |ui| actions::menu(self, ui, menu));
+                        ui.menu_button(title, |ui| {
+                            actions::menu(self, ui, menu);
+                            if menu == Menu::File {
+                                ui.separator();
+                                ui.menu_button("Examples", |ui| self.examples_menu(ui));
+                            }
+                        });
                     }
                     ui.separator();
                     let name = self
@@ -795,6 +850,18 @@ impl DpnaApp {
                     );
                 });
             });
+    }
+
+    /// File > Examples: the worlds of `worlds/`, built in.
+    fn examples_menu(&mut self, ui: &mut egui::Ui) {
+        for e in crate::world::examples::EXAMPLES {
+            if ui.button(e.stem).clicked() {
+                match parse_world(e.toml, e.stem) {
+                    Ok(w) => self.request(Pending::Load(Box::new(w), None)),
+                    Err(err) => self.error = Some(err.to_string()),
+                }
+            }
+        }
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
@@ -869,10 +936,18 @@ impl eframe::App for DpnaApp {
         if stats.done() {
             let size = ctx.input(|i| i.viewport().inner_rect.map(|r| r.size()));
             let px = size.unwrap_or_default() * ctx.pixels_per_point();
-            println!("{}", stats.summary(&self.world.name, px));
+            let summary = stats.summary(&self.world.name, px);
             // The scripted edits are not the user's: close without the unsaved-changes modal.
             self.dirty = false;
-            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                println!("{summary}");
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            // A page cannot close itself: the figures go into its status element.
+            #[cfg(target_arch = "wasm32")]
+            web::frame_stats_done(&summary);
+            self.measured = true;
             return;
         }
         ctx.request_repaint();
@@ -881,8 +956,17 @@ impl eframe::App for DpnaApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         // A measuring session leaves the user's settings alone.
-        if self.frame_stats.is_none() {
+        if self.frame_stats.is_none() && !self.measured {
             eframe::set_value(storage, APP_ID, &self.persisted());
+        }
+    }
+
+    fn auto_save_interval(&self) -> std::time::Duration {
+        // A page has no recovery file: the browser's storage is what keeps unsaved work.
+        if cfg!(target_arch = "wasm32") {
+            std::time::Duration::from_secs(3)
+        } else {
+            std::time::Duration::from_secs(30)
         }
     }
 
@@ -911,6 +995,7 @@ pub fn install_renderer(render_state: &egui_wgpu::RenderState, ctx: &egui::Conte
 /// when it still loads, else the built-in S1. With `frame_stats: Some(options)` the window
 /// is 1280x720 without vsync, runs the scripted measurement (`app::stats`) for its frames, prints
 /// its figures and closes (the user's saved settings are neither read nor written).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run_native(
     opened: Option<(World, PathBuf)>,
     frame_stats: Option<FrameStatsOptions>,

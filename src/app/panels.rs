@@ -98,9 +98,19 @@ pub(super) fn tools_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
     });
     for l in Layer::ALL {
         let mut on = app.layers.has(l);
+        // WebGL2 has no storage buffers, which the field's shader reads.
+        let drawable = l != Layer::Field || app.field_drawn;
+        let hover = if drawable {
+            format!("--layers name: {}", l.name())
+        } else {
+            "the field needs WebGPU (this browser draws with WebGL2); the desktop app and \
+             `dpna render` draw it"
+                .to_owned()
+        };
         if ui
-            .checkbox(&mut on, layer_label(l))
-            .on_hover_text(format!("--layers name: {}", l.name()))
+            .add_enabled(drawable, egui::Checkbox::new(&mut on, layer_label(l)))
+            .on_hover_text(hover.clone())
+            .on_disabled_hover_text(hover)
             .changed()
         {
             app.layers = if on {

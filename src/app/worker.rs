@@ -4,14 +4,25 @@
 //! for it waits at most [`super::DpnaApp::replan_wait`] for the result, so a usual replan
 //! (about 1 ms of planning on S1) still shows in the same frame; a longer one shows a spinner
 //! and lands in a later frame, while the view keeps the previous run.
+//!
+//! In a browser (wasm32) there are no threads: the replan is a [`Simulation`] advanced one
+//! displacement at a time for at most the frame's wait (at least [`WEB_SLICE`]), so a long
+//! one is split over frames and the page stays responsive.
 
+use std::sync::Arc;
+#[cfg(not(target_arch = "wasm32"))]
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
-use std::sync::{Arc, Mutex};
+use std::sync::mpsc::Receiver;
+#[cfg(not(target_arch = "wasm32"))]
+use std::sync::mpsc::RecvTimeoutError;
+#[cfg(not(target_arch = "wasm32"))]
+use std::sync::mpsc::channel;
 use std::time::Duration;
 
-use crate::sim::Run;
+use crate::sim::{Run, Simulation};
 
+#[cfg(not(target_arch = "wasm32"))]
 /// Runs `work` on a thread named `name`; where no thread can be started (the system is out of
 /// them), runs it here instead, so the work is never lost.
 fn spawn_or_run(name: &str, work: impl FnOnce() + Send + 'static) {
@@ -32,19 +43,28 @@ fn spawn_or_run(name: &str, work: impl FnOnce() + Send + 'static) {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 /// A job producing a new [`Run`].
 pub(crate) type ReplanJob = Box<dyn FnOnce() -> Run + Send + 'static>;
 
 /// One replan at a time on a background thread, plus the newest request waiting behind it.
+#[cfg(not(target_arch = "wasm32"))]
 #[derive(Default)]
 pub(crate) struct Replanner {
     running: Option<Receiver<Run>>,
     queued: Option<ReplanJob>,
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 impl Replanner {
+    /// Asks for the run of `sim` (driven to its end on the replan thread); a request still
+    /// queued (not started) is replaced by it.
+    pub(crate) fn request(&mut self, sim: Simulation) {
+        self.request_job(Box::new(move || sim.run()));
+    }
+
     /// Asks for `job`; a request still queued (not started) is replaced by it.
-    pub(crate) fn request(&mut self, job: ReplanJob) {
+    fn request_job(&mut self, job: ReplanJob) {
         if self.running.is_some() {
             self.queued = Some(job);
         } else {
@@ -68,10 +88,10 @@ impl Replanner {
     /// Waits up to `wait` for the newest requested run. Returns it when it is ready and no
     /// newer request is queued (an older result is dropped, and the newer job started).
     pub(crate) fn poll(&mut self, wait: Duration) -> Option<Run> {
-        let deadline = std::time::Instant::now() + wait;
+        let deadline = web_time::Instant::now() + wait;
         loop {
             let rx = self.running.as_ref()?;
-            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            let left = deadline.saturating_duration_since(web_time::Instant::now());
             let run = match rx.recv_timeout(left) {
                 Ok(run) => run,
                 Err(RecvTimeoutError::Timeout) => return None,
@@ -89,6 +109,44 @@ impl Replanner {
                 Some(job) => self.start(job),
             }
         }
+    }
+}
+
+/// The least time a frame in a browser gives a replan in progress, even when it asked not to
+/// wait: enough for a few displacements of the paper's worlds, short enough for 30 frames/s.
+#[cfg(target_arch = "wasm32")]
+pub(crate) const WEB_SLICE: Duration = Duration::from_millis(16);
+
+/// The newest requested replan, advanced a slice per frame on the page's only thread.
+#[cfg(target_arch = "wasm32")]
+#[derive(Default)]
+pub(crate) struct Replanner {
+    running: Option<Simulation>,
+}
+
+#[cfg(target_arch = "wasm32")]
+impl Replanner {
+    /// Asks for the run of `sim`; one in progress is dropped (the newest request wins).
+    pub(crate) fn request(&mut self, sim: Simulation) {
+        self.running = Some(sim);
+    }
+
+    /// Whether a replan is in progress.
+    pub(crate) fn busy(&self) -> bool {
+        self.running.is_some()
+    }
+
+    /// Advances the replan for up to `wait` (at least [`WEB_SLICE`]); returns its run once
+    /// it has ended.
+    pub(crate) fn poll(&mut self, wait: Duration) -> Option<Run> {
+        let sim = self.running.as_mut()?;
+        let deadline = web_time::Instant::now() + wait.max(WEB_SLICE);
+        while sim.step_displacement() {
+            if web_time::Instant::now() >= deadline {
+                return None;
+            }
+        }
+        self.running.take().map(Simulation::finish)
     }
 }
 
@@ -129,6 +187,7 @@ pub(crate) struct ExportJob {
 
 impl ExportJob {
     /// Runs `work` on a thread; it reports into the returned job's progress.
+    #[cfg(not(target_arch = "wasm32"))]
     pub(crate) fn spawn(
         label: String,
         cancellable: bool,
@@ -166,7 +225,7 @@ mod tests {
         let (tx, rx) = channel::<()>();
         // A first job that waits until told to finish.
         let slow = w.clone();
-        r.request(Box::new(move || {
+        r.request_job(Box::new(move || {
             let _ = rx.recv();
             simulate(&slow, PlannerKind::Dpna)
         }));
@@ -177,8 +236,8 @@ mod tests {
             n.name = "newest".into();
             n
         };
-        r.request(Box::new(move || simulate(&newer, PlannerKind::Dpna)));
-        r.request(Box::new(move || simulate(&newest, PlannerKind::Dpna)));
+        r.request(crate::sim::Simulation::new(newer, PlannerKind::Dpna));
+        r.request(crate::sim::Simulation::new(newest, PlannerKind::Dpna));
         assert!(r.busy());
         assert!(
             r.poll(Duration::ZERO).is_none(),
@@ -196,9 +255,8 @@ mod tests {
     #[test]
     fn a_panicking_job_does_not_stall_the_queue() {
         let mut r = Replanner::default();
-        r.request(Box::new(|| panic!("planner bug")));
-        let w = world();
-        r.request(Box::new(move || simulate(&w, PlannerKind::Dpna)));
+        r.request_job(Box::new(|| panic!("planner bug")));
+        r.request(crate::sim::Simulation::new(world(), PlannerKind::Dpna));
         let run = r.poll(Duration::from_secs(60));
         assert!(run.is_some());
     }

@@ -45,11 +45,10 @@ struct GpuTexture {
 
 /// What [`EguiPainter::paint`] does, in order.
 enum Draw {
-    /// A mesh: `indices` into the index buffer, vertex indices offset by `base_vertex`.
+    /// A mesh: `indices` into the index buffer (already offset to its vertices).
     Mesh {
         scissor: [u32; 4],
         indices: Range<u32>,
-        base_vertex: i32,
         texture: TextureId,
     },
     /// The scene prepared in the [`Renderer`], drawn into `viewport` (pixels).
@@ -356,13 +355,14 @@ impl EguiPainter {
                         continue;
                     }
                     let start = indices.len() as u32;
-                    let base_vertex = vertices.len() as i32;
+                    // The indices are offset here rather than by a base vertex in the draw:
+                    // WebGL2 has no base vertex.
+                    let base = vertices.len() as u32;
                     vertices.extend_from_slice(&mesh.vertices);
-                    indices.extend_from_slice(&mesh.indices);
+                    indices.extend(mesh.indices.iter().map(|i| i + base));
                     self.draws.push(Draw::Mesh {
                         scissor,
                         indices: start..indices.len() as u32,
-                        base_vertex,
                         texture: mesh.texture_id,
                     });
                 }
@@ -408,7 +408,6 @@ impl EguiPainter {
                 Draw::Mesh {
                     scissor,
                     indices,
-                    base_vertex,
                     texture,
                 } => {
                     let Some(t) = self.textures.get(texture) else {
@@ -428,7 +427,7 @@ impl EguiPainter {
                     let [x, y, w, h] = *scissor;
                     pass.set_scissor_rect(x, y, w, h);
                     pass.set_bind_group(1, &t.bind_group, &[]);
-                    pass.draw_indexed(indices.clone(), *base_vertex, 0..1);
+                    pass.draw_indexed(indices.clone(), 0, 0..1);
                 }
                 Draw::Scene { scissor, viewport } => {
                     let Some(renderer) = scene else {

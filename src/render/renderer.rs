@@ -141,7 +141,8 @@ pub struct Renderer {
     globals_bind_group: wgpu::BindGroup,
     vertices: GrowBuffer,
     indices: GrowBuffer,
-    field: FieldGpu,
+    /// None where the device has no storage buffers in fragment shaders (WebGL2).
+    field: Option<FieldGpu>,
     mesh: Mesh,
     viewport: [u32; 2],
     target_format: wgpu::TextureFormat,
@@ -189,11 +190,6 @@ impl Renderer {
             label: Some("dpna shapes.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SHAPES_WGSL.into()),
         });
-        let field_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("dpna field.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(FIELD_WGSL.into()),
-        });
-
         let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("dpna globals layout"),
             entries: &[uniform_entry(
@@ -271,92 +267,101 @@ impl Renderer {
             })
             .collect();
 
-        let field_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("dpna field layout"),
-            entries: &[
-                uniform_entry(0, wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT),
-                storage_entry(1),
-                storage_entry(2),
-                storage_entry(3),
-                storage_entry(4),
-            ],
-        });
-        let field_pipeline_layout =
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("dpna field pipeline layout"),
-                bind_group_layouts: &[Some(&globals_layout), Some(&field_layout)],
-                immediate_size: 0,
+        // The field layer reads storage buffers in its fragment shader, which WebGL2 does
+        // not have: there the renderer draws every other layer and no field.
+        let field = Self::supports_field_on(device).then(|| {
+            let field_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("dpna field.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(FIELD_WGSL.into()),
             });
-        let field_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("dpna field pipeline"),
-            layout: Some(&field_pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &field_module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive,
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &field_module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
+
+            let field_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("dpna field layout"),
+                entries: &[
+                    uniform_entry(0, wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT),
+                    storage_entry(1),
+                    storage_entry(2),
+                    storage_entry(3),
+                    storage_entry(4),
+                ],
+            });
+            let field_pipeline_layout =
+                device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("dpna field pipeline layout"),
+                    bind_group_layouts: &[Some(&globals_layout), Some(&field_layout)],
+                    immediate_size: 0,
+                });
+            let field_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("dpna field pipeline"),
+                layout: Some(&field_pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &field_module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive,
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &field_module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+            let storage = wgpu::BufferUsages::STORAGE;
+            let field_uniform = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("dpna field uniform"),
+                size: std::mem::size_of::<FieldUniform>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let cells = GrowBuffer::new(device, "dpna field cells", storage, 256);
+            let cell_points = GrowBuffer::new(device, "dpna field cell points", storage, 256);
+            let ranges = GrowBuffer::new(device, "dpna field ranges", storage, 256);
+            let free_len = GrowBuffer::new(device, "dpna field free_len", storage, 256);
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("dpna field bind group"),
+                layout: &field_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: field_uniform.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: cells.buffer.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: cell_points.buffer.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: ranges.buffer.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: free_len.buffer.as_entire_binding(),
+                    },
+                ],
+            });
+            FieldGpu {
+                pipeline: field_pipeline,
+                layout: field_layout,
+                uniform: field_uniform,
+                cells,
+                cell_points,
+                vertex_count: 0,
+                uploaded: None,
+                ranges,
+                free_len,
+                bind_group,
+            }
         });
-        let storage = wgpu::BufferUsages::STORAGE;
-        let field_uniform = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("dpna field uniform"),
-            size: std::mem::size_of::<FieldUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let cells = GrowBuffer::new(device, "dpna field cells", storage, 256);
-        let cell_points = GrowBuffer::new(device, "dpna field cell points", storage, 256);
-        let ranges = GrowBuffer::new(device, "dpna field ranges", storage, 256);
-        let free_len = GrowBuffer::new(device, "dpna field free_len", storage, 256);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("dpna field bind group"),
-            layout: &field_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: field_uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: cells.buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: cell_points.buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: ranges.buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: free_len.buffer.as_entire_binding(),
-                },
-            ],
-        });
-        let field = FieldGpu {
-            pipeline: field_pipeline,
-            layout: field_layout,
-            uniform: field_uniform,
-            cells,
-            cell_points,
-            vertex_count: 0,
-            uploaded: None,
-            ranges,
-            free_len,
-            bind_group,
-        };
 
         Self {
             shapes_pipelines,
@@ -369,6 +374,17 @@ impl Renderer {
             viewport: [1, 1],
             target_format,
         }
+    }
+
+    /// Whether `device` can draw the field layer (storage buffers in fragment shaders: WebGPU,
+    /// Vulkan, Metal, DX12; not WebGL2).
+    pub fn supports_field_on(device: &wgpu::Device) -> bool {
+        device.limits().max_storage_buffers_per_shader_stage >= 4
+    }
+
+    /// Whether this renderer draws the field layer ([`Self::supports_field_on`]).
+    pub fn draws_field(&self) -> bool {
+        self.field.is_some()
     }
 
     /// The colour format this renderer's pipelines draw into.
@@ -411,7 +427,9 @@ impl Renderer {
     }
 
     fn upload_field(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, layer: &FieldLayer) {
-        let f = &mut self.field;
+        let Some(f) = self.field.as_mut() else {
+            return;
+        };
         if f.uploaded.as_ref() == Some(layer) {
             return;
         }
@@ -504,12 +522,15 @@ impl Renderer {
                     pass.draw_indexed(indices.clone(), 0, 0..1);
                 }
                 DrawCmd::Field { clip } => {
+                    let Some(field) = &self.field else {
+                        continue;
+                    };
                     if !scissor(pass, clip) {
                         continue;
                     }
-                    pass.set_pipeline(&self.field.pipeline);
-                    pass.set_bind_group(1, &self.field.bind_group, &[]);
-                    pass.draw(0..self.field.vertex_count, 0..1);
+                    pass.set_pipeline(&field.pipeline);
+                    pass.set_bind_group(1, &field.bind_group, &[]);
+                    pass.draw(0..field.vertex_count, 0..1);
                 }
             }
         }

@@ -5,6 +5,7 @@
 //! are degrees, inside the program radians. World frame: x right, y up.
 
 pub mod budget;
+pub mod examples;
 mod file;
 pub mod params;
 mod raw;
