@@ -344,9 +344,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Some(Command::Link { world, m, base }) => {
             // The file as written (comments kept), once it is known to load.
-            load_world(&world)?;
-            let text = std::fs::read_to_string(&world)
-                .with_context(|| format!("cannot read {}", world.display()))?;
+            let text = dpna::world::read_world_text(&world)?;
+            dpna::world::parse_world(&text, &world.display().to_string())?;
             let url = dpna::link::link(&base, &text, m).map_err(|e| BadInput(e.to_string()))?;
             println!("{url}");
             Ok(ExitCode::SUCCESS)

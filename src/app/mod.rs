@@ -736,13 +736,8 @@ impl DpnaApp {
             Pending::Open(p) => files::open(self, p),
             Pending::Load(w, m) => {
                 let name = w.name.clone();
-                self.load(*w, None);
+                self.load_at(*w, None, m);
                 self.info = Some(format!("opened “{name}”"));
-                match m {
-                    Some(m) if self.replanning() => self.show_after_replan = Some(m),
-                    Some(m) => self.go_to_displacement(m),
-                    None => {}
-                }
             }
             Pending::OpenDialog => {
                 if self.dirty {
@@ -757,6 +752,13 @@ impl DpnaApp {
 
     /// Replaces the world (a file opened, a new world), clearing history.
     pub fn load(&mut self, world: World, path: Option<PathBuf>) {
+        self.load_at(world, path, None);
+    }
+
+    /// [`Self::load`], then shows displacement `m` (when given) once the new run lands: in
+    /// this frame, or after a long replan in a later one.
+    fn load_at(&mut self, world: World, path: Option<PathBuf>, m: Option<usize>) {
+        self.show_after_replan = m;
         self.world = world;
         self.path = path;
         self.dirty = false;

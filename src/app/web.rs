@@ -17,10 +17,11 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
 use super::{APP_ID, DpnaApp, Pending, Persisted};
-use crate::world::parse_world;
+use crate::world::budget::MAX_FILE_BYTES;
+use crate::world::{parse_world, world_text};
 
-/// A file the user gave the page: its name, and its text or why it could not be read.
-type Picked = (String, Result<String, String>);
+/// A file the user gave the page: its name, and its bytes or why they could not be read.
+type Picked = (String, Result<Vec<u8>, String>);
 
 /// What the page knows beyond the app: the backend in use and where the URL was.
 #[derive(Debug, Default)]
@@ -33,8 +34,8 @@ pub struct WebState {
     inbox: Rc<RefCell<Vec<Picked>>>,
     /// The title and status last written to the page.
     shown: String,
-    /// Frames drawn (for `data-frames`).
-    frames: u64,
+    /// A frame has been drawn (the first one sets `data-first-world-ms`).
+    drawn: bool,
     /// The app's egui context (callbacks from the page ask it for a frame).
     ctx: egui::Context,
     /// `?selfcheck`: the plan reports of the examples done so far (one per frame).
@@ -132,7 +133,7 @@ pub fn start() {
             Err(e) => {
                 let text = e.as_string().unwrap_or_else(|| format!("{e:?}"));
                 show_loading_text(&format!("dpna could not start: {text}"));
-                set_status_attr("init-error", &text);
+                set_status(&[("init-error", &text)]);
             }
         }
     });
@@ -235,7 +236,7 @@ fn selfcheck_step(app: &mut DpnaApp) {
         app.web.ctx.request_repaint();
         if done.len() == examples.len() {
             let all: serde_json::Map<String, serde_json::Value> = done.iter().cloned().collect();
-            set_status_attr("selfcheck", &serde_json::Value::Object(all).to_string());
+            set_status(&[("selfcheck", &serde_json::Value::Object(all).to_string())]);
         }
     }
 }
@@ -244,10 +245,15 @@ fn selfcheck_step(app: &mut DpnaApp) {
 pub(super) fn begin_frame(app: &mut DpnaApp) {
     selfcheck_step(app);
     let picked: Vec<_> = app.web.inbox.borrow_mut().drain(..).collect();
-    for (name, text) in picked {
-        match text.and_then(|t| parse_world(&t, &name).map_err(|e| e.to_string())) {
+    for (name, bytes) in picked {
+        // The file's errors name it (file:line:col), as on desktop.
+        let opened = bytes
+            .map_err(|e| format!("cannot open {name}: {e}"))
+            .and_then(|b| world_text(b, &name).map_err(|e| e.to_string()))
+            .and_then(|t| parse_world(&t, &name).map_err(|e| e.to_string()));
+        match opened {
             Ok(w) => app.request(Pending::Load(Box::new(w), None)),
-            Err(e) => app.error = Some(format!("cannot open {name}: {e}")),
+            Err(e) => app.error = Some(e),
         }
     }
     let hash = window().location().hash().unwrap_or_default();
@@ -258,45 +264,54 @@ pub(super) fn begin_frame(app: &mut DpnaApp) {
 
 /// Called at the end of every frame: the tab's title and the status element.
 pub(super) fn end_frame(app: &mut DpnaApp, title: &str) {
-    app.web.frames += 1;
-    if app.web.frames == 1 {
+    if !app.web.drawn {
+        app.web.drawn = true;
         // Milliseconds from navigation to the first frame with the world in it.
         let now = window().performance().map_or(0.0, |p| p.now());
-        set_status_attr("first-world-ms", &format!("{now:.0}"));
+        set_status(&[("first-world-ms", &format!("{now:.0}"))]);
     }
-    let notice = app.notice.as_ref().map(|(t, b)| format!("{t}: {b}"));
-    let shown = format!("{title}|{notice:?}|{}", app.replanning());
-    if shown == app.web.shown && !app.web.frames.is_multiple_of(30) {
+    // The title names the world and the displacement; the rest changes with these.
+    let notice = app
+        .notice
+        .as_ref()
+        .map(|(t, b)| format!("{t}: {b}"))
+        .unwrap_or_default();
+    let replanning = app.replanning().to_string();
+    let shown = format!("{title}|{notice}|{replanning}");
+    if shown == app.web.shown {
         return;
     }
     app.web.shown = shown;
     if let Some(d) = window().document() {
         d.set_title(title);
     }
-    set_status_attr("backend", &app.web.backend);
-    set_status_attr("world", &app.world.name);
-    set_status_attr("m", &app.timeline.displacement.to_string());
-    set_status_attr("displacements", &app.run.displacement_count().to_string());
-    set_status_attr("frames", &app.web.frames.to_string());
-    set_status_attr("replanning", &app.replanning().to_string());
-    set_status_attr("notice", notice.as_deref().unwrap_or(""));
-    set_status_attr("field", &app.field_drawn.to_string());
+    set_status(&[
+        ("backend", &app.web.backend),
+        ("world", &app.world.name),
+        ("m", &app.timeline.displacement.to_string()),
+        ("displacements", &app.run.displacement_count().to_string()),
+        ("replanning", &replanning),
+        ("notice", &notice),
+        ("field", &app.field_drawn.to_string()),
+    ]);
 }
 
 /// A `?frame_stats=N` measurement has ended: its figures go to `data-frame-stats` (and the
 /// console).
 pub(super) fn frame_stats_done(summary: &str) {
     log::warn!("{summary}");
-    set_status_attr("frame-stats", summary);
+    set_status(&[("frame-stats", summary)]);
 }
 
-/// Sets `data-<name>` of the page's `#status` element (when the page has one).
-fn set_status_attr(name: &str, value: &str) {
+/// Sets `data-<name>` = value of the page's `#status` element (when the page has one).
+fn set_status(attrs: &[(&str, &str)]) {
     if let Some(el) = window()
         .document()
         .and_then(|d| d.get_element_by_id("status"))
     {
-        let _ = el.set_attribute(&format!("data-{name}"), value);
+        for (name, value) in attrs {
+            let _ = el.set_attribute(&format!("data-{name}"), value);
+        }
     }
 }
 
@@ -331,19 +346,19 @@ pub(super) fn pick_file(app: &mut DpnaApp) {
         let (inbox, ctx) = (Rc::clone(&inbox), ctx.clone());
         wasm_bindgen_futures::spawn_local(async move {
             let name = file.name();
-            let text = if file.size() > crate::world::budget::MAX_FILE_BYTES as f64 {
+            // A huge file is refused before it is read into memory (parse_world refuses
+            // anything over the limit that gets that far).
+            let bytes = if file.size() > MAX_FILE_BYTES as f64 {
                 Err(format!(
-                    "larger than a world file may be ({} bytes)",
-                    crate::world::budget::MAX_FILE_BYTES
+                    "larger than a world file may be ({MAX_FILE_BYTES} bytes)"
                 ))
             } else {
-                wasm_bindgen_futures::JsFuture::from(file.text())
+                wasm_bindgen_futures::JsFuture::from(file.array_buffer())
                     .await
-                    .ok()
-                    .and_then(|t| t.as_string())
-                    .ok_or_else(|| "the browser could not read it".to_owned())
+                    .map(|b| js_sys::Uint8Array::new(&b).to_vec())
+                    .map_err(|_| "the browser could not read it".to_owned())
             };
-            inbox.borrow_mut().push((name, text));
+            inbox.borrow_mut().push((name, bytes));
             ctx.request_repaint();
         });
     });
@@ -359,15 +374,8 @@ pub(super) fn read_dropped(app: &mut DpnaApp, file: egui::DroppedFileHandle) {
     let (inbox, ctx) = (Rc::clone(&app.web.inbox), app.web.ctx.clone());
     wasm_bindgen_futures::spawn_local(async move {
         let name = file.path().display().to_string();
-        let text = match file.bytes_async().await {
-            Ok(b) if b.len() as u64 > crate::world::budget::MAX_FILE_BYTES => Err(format!(
-                "larger than a world file may be ({} bytes)",
-                crate::world::budget::MAX_FILE_BYTES
-            )),
-            Ok(b) => String::from_utf8(b).map_err(|_| "it is not text".to_owned()),
-            Err(e) => Err(e),
-        };
-        inbox.borrow_mut().push((name, text));
+        let bytes = file.bytes_async().await;
+        inbox.borrow_mut().push((name, bytes));
         ctx.request_repaint();
     });
 }

@@ -104,28 +104,124 @@ struct FieldGpu {
 }
 
 impl FieldGpu {
-    fn make_bind_group(&self, device: &wgpu::Device) -> wgpu::BindGroup {
-        let entries = [
-            self.uniform.as_entire_binding(),
-            self.cells.buffer.as_entire_binding(),
-            self.cell_points.buffer.as_entire_binding(),
-            self.ranges.buffer.as_entire_binding(),
-            self.free_len.buffer.as_entire_binding(),
-        ];
-        let entries: Vec<wgpu::BindGroupEntry<'_>> = entries
-            .into_iter()
-            .enumerate()
-            .map(|(i, resource)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource,
-            })
-            .collect();
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("dpna field bind group"),
-            layout: &self.layout,
-            entries: &entries,
-        })
+    /// The field's pipeline (bind group 0: `globals_layout`) and its buffers, empty.
+    fn new(
+        device: &wgpu::Device,
+        globals_layout: &wgpu::BindGroupLayout,
+        primitive: wgpu::PrimitiveState,
+        targets: &[Option<wgpu::ColorTargetState>],
+    ) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("dpna field.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(FIELD_WGSL.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("dpna field layout"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT),
+                storage_entry(1),
+                storage_entry(2),
+                storage_entry(3),
+                storage_entry(4),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("dpna field pipeline layout"),
+            bind_group_layouts: &[Some(globals_layout), Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("dpna field pipeline"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive,
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let storage = wgpu::BufferUsages::STORAGE;
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("dpna field uniform"),
+            size: std::mem::size_of::<FieldUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let cells = GrowBuffer::new(device, "dpna field cells", storage, 256);
+        let cell_points = GrowBuffer::new(device, "dpna field cell points", storage, 256);
+        let ranges = GrowBuffer::new(device, "dpna field ranges", storage, 256);
+        let free_len = GrowBuffer::new(device, "dpna field free_len", storage, 256);
+        let bind_group = bind_group_of(
+            device,
+            &layout,
+            [
+                &uniform,
+                &cells.buffer,
+                &cell_points.buffer,
+                &ranges.buffer,
+                &free_len.buffer,
+            ],
+        );
+        Self {
+            pipeline,
+            layout,
+            uniform,
+            cells,
+            cell_points,
+            ranges,
+            free_len,
+            bind_group,
+            vertex_count: 0,
+            uploaded: None,
+        }
     }
+
+    /// A bind group of the buffers as they are now (they are replaced when they grow).
+    fn make_bind_group(&self, device: &wgpu::Device) -> wgpu::BindGroup {
+        bind_group_of(
+            device,
+            &self.layout,
+            [
+                &self.uniform,
+                &self.cells.buffer,
+                &self.cell_points.buffer,
+                &self.ranges.buffer,
+                &self.free_len.buffer,
+            ],
+        )
+    }
+}
+
+/// The field's bind group: the uniform at binding 0, then the four storage buffers.
+fn bind_group_of(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    buffers: [&wgpu::Buffer; 5],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry<'_>> = buffers
+        .into_iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("dpna field bind group"),
+        layout,
+        entries: &entries,
+    })
 }
 
 /// Draws [`DrawData`] scenes. Create once per device and target format; call
@@ -269,99 +365,10 @@ impl Renderer {
 
         // The field layer reads storage buffers in its fragment shader, which WebGL2 does
         // not have: there the renderer draws every other layer and no field.
-        let field = Self::supports_field_on(device).then(|| {
-            let field_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("dpna field.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(FIELD_WGSL.into()),
-            });
-
-            let field_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("dpna field layout"),
-                entries: &[
-                    uniform_entry(0, wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT),
-                    storage_entry(1),
-                    storage_entry(2),
-                    storage_entry(3),
-                    storage_entry(4),
-                ],
-            });
-            let field_pipeline_layout =
-                device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some("dpna field pipeline layout"),
-                    bind_group_layouts: &[Some(&globals_layout), Some(&field_layout)],
-                    immediate_size: 0,
-                });
-            let field_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("dpna field pipeline"),
-                layout: Some(&field_pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &field_module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive,
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &field_module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
-            let storage = wgpu::BufferUsages::STORAGE;
-            let field_uniform = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("dpna field uniform"),
-                size: std::mem::size_of::<FieldUniform>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let cells = GrowBuffer::new(device, "dpna field cells", storage, 256);
-            let cell_points = GrowBuffer::new(device, "dpna field cell points", storage, 256);
-            let ranges = GrowBuffer::new(device, "dpna field ranges", storage, 256);
-            let free_len = GrowBuffer::new(device, "dpna field free_len", storage, 256);
-            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("dpna field bind group"),
-                layout: &field_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: field_uniform.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: cells.buffer.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: cell_points.buffer.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: ranges.buffer.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 4,
-                        resource: free_len.buffer.as_entire_binding(),
-                    },
-                ],
-            });
-            FieldGpu {
-                pipeline: field_pipeline,
-                layout: field_layout,
-                uniform: field_uniform,
-                cells,
-                cell_points,
-                vertex_count: 0,
-                uploaded: None,
-                ranges,
-                free_len,
-                bind_group,
-            }
-        });
+        // The field layer reads storage buffers in its fragment shader, which WebGL2 does
+        // not have: there the renderer draws every other layer and no field.
+        let field = Self::supports_field_on(device)
+            .then(|| FieldGpu::new(device, &globals_layout, primitive, &targets));
 
         Self {
             shapes_pipelines,

@@ -50,6 +50,14 @@ pub fn parse_world(text: &str, path: &str) -> Result<World, WorldError> {
 /// Reads, parses and validates a world file.
 pub fn load_world(path: impl AsRef<Path>) -> Result<World, WorldError> {
     let path = path.as_ref();
+    parse_world(&read_world_text(path)?, &path.display().to_string())
+}
+
+/// Reads a world file's text, refusing one over the size limit without reading it all and
+/// one that is not UTF-8 (with the first bad byte's position): what [`load_world`] parses, and
+/// what `dpna link` puts in a link as written.
+pub fn read_world_text(path: impl AsRef<Path>) -> Result<String, WorldError> {
+    let path = path.as_ref();
     let shown = path.display().to_string();
     let error = |message: String| WorldError {
         path: shown.clone(),
@@ -74,16 +82,22 @@ pub fn load_world(path: impl AsRef<Path>) -> Result<World, WorldError> {
             "the file is larger than a world file may be ({MAX_FILE_BYTES} bytes)"
         )));
     }
-    let text = String::from_utf8(bytes).map_err(|e| {
+    world_text(bytes, &shown)
+}
+
+/// A world file's bytes as text, or an error at the first byte that is not UTF-8 (`path`
+/// names the file in it). A file's bytes from anywhere (disk, a browser's file picker or a
+/// dropped file) go through here.
+pub fn world_text(bytes: Vec<u8>, path: &str) -> Result<String, WorldError> {
+    String::from_utf8(bytes).map_err(|e| {
         // The position of the first byte that is not UTF-8.
         let good = e.utf8_error().valid_up_to();
         let text = String::from_utf8_lossy(&e.as_bytes()[..good]).into_owned();
-        Locator::new(&shown, &text).error(
+        Locator::new(path, &text).error(
             Some(good),
             format!("not a text file (invalid UTF-8 at byte {good}): expected a TOML world file"),
         )
-    })?;
-    parse_world(&text, &shown)
+    })
 }
 
 /// Writes `world` to `path` atomically ([`crate::atomic_file::write`]).

@@ -11,7 +11,7 @@ pub mod params;
 mod raw;
 mod validate;
 
-pub use file::{load_world, parse_world, save_world, world_to_toml};
+pub use file::{load_world, parse_world, read_world_text, save_world, world_text, world_to_toml};
 pub use params::Parameters;
 
 use glam::Vec2;
