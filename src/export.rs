@@ -1,5 +1,6 @@
 //! `dpna render`: a run's frames, rendered headless and written as numbered PNGs (and,
 //! optionally, an animated GIF). Encoding runs on a second thread while the next frame renders.
+//! [`SteppedExport`] makes the same files a frame per call, with no threads, for a browser.
 
 use crate::headless::{GifWriter, HeadlessError, HeadlessRenderer, encode_png};
 use crate::render::scene::{Frame, FrameMode, Layers, build_scene, fit_camera, time_frames};
@@ -309,6 +310,176 @@ pub fn export(
         wall_s: started.elapsed().as_secs_f64(),
         first_frame_s,
     })
+}
+
+/// An export advanced one frame at a time by its caller, with no threads and no waiting: what
+/// a browser page runs, since it can neither block nor start threads (the page's File >
+/// Export). The frames, camera, scenes and encoders are [`export`]'s (and File > Export
+/// view's, for [`Self::view`]); only the pacing differs.
+pub struct SteppedExport {
+    source: Source,
+    width: u32,
+    height: u32,
+    /// Frames submitted so far.
+    next: usize,
+    /// The frame submitted and not yet read.
+    pending: Option<crate::headless::PendingFrame>,
+    output: Output,
+}
+
+/// Where a stepped export's scenes come from.
+enum Source {
+    /// One scene, already built (the view as on screen).
+    View(Box<crate::render::scene::Scene>),
+    /// A run's frames through one camera.
+    Run {
+        run: Box<Run>,
+        frames: Vec<Frame>,
+        layers: Layers,
+        camera: crate::render::Camera2D,
+    },
+}
+
+/// What a stepped export encodes into.
+enum Output {
+    /// One PNG, once its frame is in.
+    Png(Option<Vec<u8>>),
+    /// An animated GIF assembled in memory.
+    Gif {
+        writer: Option<GifWriter<SharedBytes>>,
+        bytes: SharedBytes,
+    },
+}
+
+/// Where a [`SteppedExport`] stands after a step.
+#[derive(Debug, PartialEq)]
+pub enum ExportStep {
+    /// `done` of `total` frames encoded.
+    Working {
+        /// Frames encoded.
+        done: usize,
+        /// Frames in all.
+        total: usize,
+    },
+    /// Every frame is in: the file's bytes (PNG or GIF).
+    Done(Vec<u8>),
+}
+
+impl SteppedExport {
+    /// A PNG of `scene` (built for a `width` x `height` frame), as File > Export view writes.
+    pub fn view(scene: crate::render::scene::Scene, width: u32, height: u32) -> Self {
+        Self {
+            source: Source::View(Box::new(scene)),
+            width,
+            height,
+            next: 0,
+            pending: None,
+            output: Output::Png(None),
+        }
+    }
+
+    /// An animated GIF of `run` at `fps`, `width` x `height`, with `layers` (None: the
+    /// mode's default), as [`export`] writes with `mode` and `gif` set.
+    pub fn gif(
+        run: Run,
+        mode: FrameMode,
+        fps: f64,
+        layers: Option<Layers>,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, ExportError> {
+        let layers = layers.unwrap_or(match mode {
+            FrameMode::Displacements => Layers::displacement_default(),
+            FrameMode::Time => Layers::motion_default(),
+        });
+        let frames = frames_of(&run, mode, fps);
+        let camera = fit_camera(&run, layers, Vec2::new(width as f32, height as f32));
+        let bytes = SharedBytes::default();
+        Ok(Self {
+            source: Source::Run {
+                run: Box::new(run),
+                frames,
+                layers,
+                camera,
+            },
+            width,
+            height,
+            next: 0,
+            pending: None,
+            output: Output::Gif {
+                writer: Some(GifWriter::new(bytes.clone(), fps)?),
+                bytes,
+            },
+        })
+    }
+
+    /// Frames in all.
+    pub fn total(&self) -> usize {
+        match &self.source {
+            Source::View(_) => 1,
+            Source::Run { frames, .. } => frames.len(),
+        }
+    }
+
+    /// Encodes the frame read back last, if the device has it, and submits the next one:
+    /// at most one frame each way per call, so a step costs one frame's encoding. Call it
+    /// (say once per page frame) until it gives [`ExportStep::Done`].
+    pub fn step(&mut self, renderer: &mut HeadlessRenderer) -> Result<ExportStep, ExportError> {
+        let total = self.total();
+        let mut done = self.next - usize::from(self.pending.is_some());
+        if let Some(frame) = self.pending.take() {
+            match renderer.try_read(frame)? {
+                crate::headless::FrameRead::Pending(f) => {
+                    self.pending = Some(f);
+                    return Ok(ExportStep::Working { done, total });
+                }
+                crate::headless::FrameRead::Ready(img) => {
+                    match &mut self.output {
+                        Output::Png(png) => *png = Some(encode_png(&img)?),
+                        Output::Gif { writer, .. } => {
+                            if let Some(w) = writer {
+                                w.push(img)?;
+                            }
+                        }
+                    }
+                    done += 1;
+                }
+            }
+        }
+        if self.next == total {
+            return Ok(ExportStep::Done(match &mut self.output {
+                Output::Png(png) => png.take().unwrap_or_default(),
+                Output::Gif { writer, bytes } => {
+                    // Dropping the encoder writes the GIF's trailer.
+                    drop(writer.take());
+                    bytes.take()
+                }
+            }));
+        }
+        let (w, h) = (self.width, self.height);
+        let built;
+        let scene = match &self.source {
+            Source::View(scene) => scene.as_ref(),
+            Source::Run {
+                run,
+                frames,
+                layers,
+                camera,
+            } => {
+                let size = Vec2::new(w as f32, h as f32);
+                built = build_scene(run, frames[self.next], *layers, size, Some(*camera));
+                &built
+            }
+        };
+        self.pending =
+            Some(
+                renderer.submit_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
+                    scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY)
+                })?,
+            );
+        self.next += 1;
+        Ok(ExportStep::Working { done, total })
+    }
 }
 
 /// One row of `dpna bench --render`: `dpna render` of one world and layer set, repeated;

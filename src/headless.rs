@@ -77,6 +77,14 @@ pub struct PendingFrame {
     padded_row: u32,
 }
 
+/// What [`HeadlessRenderer::try_read`] found.
+pub enum FrameRead {
+    /// The frame's pixels.
+    Ready(image::RgbaImage),
+    /// Not on the host yet: the frame, to try again.
+    Pending(PendingFrame),
+}
+
 /// Headless renderer: a device, the scene renderer, the egui overlay and a reusable target.
 pub struct HeadlessRenderer {
     device: wgpu::Device,
@@ -169,9 +177,19 @@ impl HeadlessRenderer {
             adapter: adapter_info.name.clone(),
             source,
         })?;
+        Ok(Self::on_device(device, queue, adapter_info))
+    }
+
+    /// A renderer on a device opened elsewhere (a browser page's, shared with its window):
+    /// frames are drawn offscreen as on a device of its own.
+    pub fn on_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        adapter_info: wgpu::AdapterInfo,
+    ) -> Self {
         let scene = Renderer::new(&device, FORMAT);
         let overlay = EguiOverlay::new(&device, FORMAT);
-        Ok(Self {
+        Self {
             device,
             queue,
             adapter_info,
@@ -179,7 +197,7 @@ impl HeadlessRenderer {
             overlay,
             target: None,
             clear_color: [1.0, 1.0, 1.0, 1.0],
-        })
+        }
     }
 
     /// The adapter in use (name, backend, device type).
@@ -416,11 +434,42 @@ impl HeadlessRenderer {
     pub fn read_into(
         &mut self,
         frame: PendingFrame,
-        mut pixels: Vec<u8>,
+        pixels: Vec<u8>,
     ) -> Result<image::RgbaImage, HeadlessError> {
         let readback = |e: &dyn std::fmt::Display| HeadlessError::Readback(e.to_string());
-        // Its slot was reused by a later submission: the buffer holds another frame now.
-        // (A frame whose target was replaced keeps its own buffer and reads normally.)
+        self.check_current(&frame)?;
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(frame.submission.clone()),
+                timeout: None,
+            })
+            .map_err(|e| readback(&e))?;
+        let mapped = frame.mapped.recv().map_err(|e| readback(&e))?;
+        self.copy_out(frame, mapped, pixels)
+    }
+
+    /// Like [`Self::read`] without waiting: the frame's pixels when the device has them,
+    /// else the frame back, to ask again later (a browser maps buffers between its frames,
+    /// so a page cannot wait).
+    pub fn try_read(&mut self, frame: PendingFrame) -> Result<FrameRead, HeadlessError> {
+        self.check_current(&frame)?;
+        self.device
+            .poll(wgpu::PollType::Poll)
+            .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+        match frame.mapped.try_recv() {
+            Ok(mapped) => Ok(FrameRead::Ready(self.copy_out(
+                frame,
+                mapped,
+                Vec::new(),
+            )?)),
+            Err(std::sync::mpsc::TryRecvError::Empty) => Ok(FrameRead::Pending(frame)),
+            Err(e) => Err(HeadlessError::Readback(e.to_string())),
+        }
+    }
+
+    /// An error when `frame`'s slot was reused by a later submission: its buffer holds
+    /// another frame now. (A frame whose target was replaced keeps its own buffer.)
+    fn check_current(&self, frame: &PendingFrame) -> Result<(), HeadlessError> {
         if let Some(target) = &self.target
             && target.readback[frame.slot] == frame.buffer
             && target.generation[frame.slot] != frame.generation
@@ -429,13 +478,17 @@ impl HeadlessRenderer {
                 "frame retired: its readback buffer was reused by a later frame".into(),
             ));
         }
-        self.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(frame.submission.clone()),
-                timeout: None,
-            })
-            .map_err(|e| readback(&e))?;
-        let mapped = frame.mapped.recv().map_err(|e| readback(&e))?;
+        Ok(())
+    }
+
+    /// Copies a mapped frame's rows out (dropping the row padding) and unmaps its buffer.
+    fn copy_out(
+        &mut self,
+        frame: PendingFrame,
+        mapped: Result<(), wgpu::BufferAsyncError>,
+        mut pixels: Vec<u8>,
+    ) -> Result<image::RgbaImage, HeadlessError> {
+        let readback = |e: &dyn std::fmt::Display| HeadlessError::Readback(e.to_string());
         if let Err(e) = mapped {
             // A failed mapping leaves the buffer unmapped: nothing to unmap before reuse.
             if let Some(target) = self.target.as_mut()

@@ -10,7 +10,7 @@ pub mod app;
 pub mod atomic_file;
 pub mod bench;
 pub mod control;
-#[cfg(all(feature = "render", not(target_arch = "wasm32")))]
+#[cfg(feature = "render")]
 pub mod export;
 pub mod geom;
 #[cfg(feature = "render")]

@@ -296,3 +296,91 @@ fn frames_in_flight_read_back_what_was_drawn() {
     assert_eq!(small.dimensions(), (80, 60));
     assert_eq!(h.read(g).unwrap(), full);
 }
+
+/// `try_read` never waits: it hands the frame back until the device has it, then gives the
+/// same pixels as a blocking read.
+#[test]
+fn try_read_gives_the_frame_once_it_is_there() {
+    let mut h = HeadlessRenderer::new_cpu().expect("an adapter (lavapipe is fine)");
+    let (dd, cam) = scene();
+    let full = h.render(&dd, &cam, &[], 160, 120).unwrap();
+    let mut frame = h
+        .submit_with(&dd, &cam, &[], 160, 120, &mut |_| {})
+        .unwrap();
+    for _ in 0..10_000 {
+        match h.try_read(frame).unwrap() {
+            dpna::headless::FrameRead::Ready(img) => {
+                assert_eq!(img, full);
+                return;
+            }
+            dpna::headless::FrameRead::Pending(f) => frame = f,
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    panic!("the frame never came back");
+}
+
+/// The browser's export, stepped a frame at a time with no threads, writes the same GIF, byte
+/// for byte, as `dpna render --gif` with the same frames and size, and the same PNG as a
+/// blocking render of the view.
+#[test]
+fn stepped_export_makes_the_files_dpna_render_makes() {
+    use dpna::export::{ExportOptions, ExportStep, SteppedExport, export};
+    use dpna::render::scene::{Frame, FrameMode, Layers, build_scene};
+    let path = format!("{}/worlds/s1.toml", env!("CARGO_MANIFEST_DIR"));
+    let run = dpna::sim::simulate(
+        &dpna::world::load_world(path).unwrap(),
+        dpna::planner::PlannerKind::Dpna,
+    );
+    let mut h = HeadlessRenderer::new_cpu().expect("an adapter (lavapipe is fine)");
+    let drive = |task: &mut SteppedExport, h: &mut HeadlessRenderer| {
+        let mut last_done = 0;
+        for _ in 0..100_000 {
+            match task.step(h).unwrap() {
+                ExportStep::Done(bytes) => return bytes,
+                ExportStep::Working { done, total } => {
+                    assert!(done >= last_done && done <= total, "{done} of {total}");
+                    last_done = done;
+                }
+            }
+        }
+        panic!("the export never finished");
+    };
+
+    let dir = std::env::temp_dir().join(format!("dpna-stepped-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gif = dir.join("run.gif");
+    let (w, hgt) = (160, 90);
+    let opts = ExportOptions {
+        width: w,
+        height: hgt,
+        mode: FrameMode::Displacements,
+        fps: 4.0,
+        layers: None,
+        out_dir: None,
+        gif: Some(gif.clone()),
+        cancel: None,
+    };
+    export(&mut h, &run, &opts, &mut |_, _| {}).unwrap();
+    let threaded = std::fs::read(&gif).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let mut task =
+        SteppedExport::gif(run.clone(), FrameMode::Displacements, 4.0, None, w, hgt).unwrap();
+    assert_eq!(task.total(), run.displacements.len());
+    let stepped = drive(&mut task, &mut h);
+    assert!(stepped.starts_with(b"GIF89a"));
+    assert_eq!(stepped, threaded, "same frames, same encoder, same bytes");
+
+    let size = Vec2::new(w as f32, hgt as f32);
+    let layers = Layers::displacement_default();
+    let scene = || build_scene(&run, Frame::Displacement(1), layers, size, None);
+    let s = scene();
+    let blocking = h
+        .render_with(&s.data, &s.camera, &[], w, hgt, &mut |p| {
+            s.paint_overlay(p, dpna::render::overlay::PxToPoints::IDENTITY)
+        })
+        .unwrap();
+    let mut task = SteppedExport::view(scene(), w, hgt);
+    let png = drive(&mut task, &mut h);
+    assert_eq!(png, encode_png(&blocking).unwrap());
+}

@@ -11,6 +11,8 @@ WebGPU and with `?backend=gl` (WebGL2), each in a fresh browser profile:
 - ArrowRight steps: the tab title's m advances and the picture changes;
 - a share link of a world that is not built in (made here, independently of the app's
   code: raw DEFLATE + base64url) opens that world at its displacement (title and picture);
+- File > Export view as PNG (both backends) and run as GIF (WebGPU) render on the page's
+  device and arrive as downloads;
 - a broken link shows the app's message and the built-in S1;
 - with --dpna: `?selfcheck` plans every built-in world in the page, and M and the waypoints
   must equal the native `dpna plan --json` (to 1e-4 of the world's size).
@@ -136,6 +138,9 @@ class Browser:
         self.call("Page.enable")
         self.call("Emulation.setDeviceMetricsOverride", width=WIDTH, height=HEIGHT,
                   deviceScaleFactor=1, mobile=False)
+        self.downloads = os.path.join(self.profile, "downloads")
+        os.makedirs(self.downloads)
+        self.call("Browser.setDownloadBehavior", behavior="allow", downloadPath=self.downloads)
 
     def _event(self, msg):
         method = msg.get("method")
@@ -187,10 +192,17 @@ class Browser:
     def screenshot(self):
         return base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
 
-    def key(self, key, code, vk):
+    def key(self, key, code, vk, modifiers=0):
         for kind in ("keyDown", "keyUp"):
             self.call("Input.dispatchKeyEvent", type=kind, key=key, code=code,
-                      windowsVirtualKeyCode=vk, nativeVirtualKeyCode=vk)
+                      windowsVirtualKeyCode=vk, nativeVirtualKeyCode=vk, modifiers=modifiers)
+
+    def download(self, what, name, timeout=60):
+        """The bytes of the download `name`, once the browser has written all of it."""
+        path = os.path.join(self.downloads, name)
+        self.wait(what, lambda: os.path.exists(path) and not os.path.exists(path + ".crdownload"),
+                  timeout)
+        return open(path, "rb").read()
 
     def close(self):
         try:
@@ -265,6 +277,8 @@ def check_backend(b, base, query, expect_backend, shots, label):
         raise Failure(f"{label}: the linked world looks like S1")
     print(f"  {label}: link opened {linked}")
 
+    check_exports(b, shots, label, gif=label == "webgpu")
+
     broken = link_fragment(LINK_WORLD)[:40]
     b.navigate(base + query + sep + "t=broken#" + broken)
     notice = b.wait("the broken link's message", lambda: b.status("notice"))
@@ -275,6 +289,58 @@ def check_backend(b, base, query, expect_backend, shots, label):
         raise Failure(f"{label}: broken link message {notice!r}")
     print(f"  {label}: broken link -> {back}: {notice.splitlines()[0]}")
     return first_s
+
+
+CTRL, SHIFT = 2, 8
+# The link world's downloads are named after it, as the app names them.
+LINK_STEM = "Link_test__two_pillars"
+
+
+def export_done(b, name):
+    """The status bar's message once the export of `name` has ended (an error fails)."""
+    def ended():
+        message = b.status("message") or ""
+        if b.status("exporting") != "false" or name not in message:
+            return None
+        if not message.startswith("downloaded"):
+            raise Failure(f"export of {name}: {message}")
+        return message
+    return ended
+
+
+def check_exports(b, shots, label, gif):
+    """File > Export view as PNG (Ctrl+E) and, with `gif`, run as GIF (Ctrl+Shift+E): the
+    page's own renderer makes them and the browser downloads them."""
+    name = LINK_STEM + ".png"
+    b.eval("document.getElementById('the_canvas_id').focus()")
+    b.key("e", "KeyE", 69, CTRL)
+    message = b.wait("the PNG export", export_done(b, name))
+    png = b.download("the PNG download", name)
+    open(os.path.join(shots, f"{label}-export.png"), "wb").write(png)
+    img = Image.open(io.BytesIO(png))
+    # The view: the window less the menu, status, timeline and side panels.
+    if not (WIDTH // 3 < img.width < WIDTH and HEIGHT // 3 < img.height < HEIGHT):
+        raise Failure(f"{label}: exported PNG is {img.size}, not the view's size")
+    n = colours(png)
+    if n < 100:
+        raise Failure(f"{label}: the exported PNG has {n} colours: blank?")
+    print(f"  {label}: {message}: {img.size[0]}x{img.size[1]}, {n} colours")
+    if not gif:
+        return
+    name = LINK_STEM + ".gif"
+    b.key("E", "KeyE", 69, CTRL | SHIFT)
+    t0 = time.time()
+    message = b.wait("the GIF export", export_done(b, name), timeout=300)
+    data = b.download("the GIF download", name)
+    anim = Image.open(io.BytesIO(data))
+    if data[:6] != b"GIF89a" or anim.size != (960, 540) or anim.n_frames < 20:
+        raise Failure(f"{label}: exported GIF {data[:6]!r} {anim.size}, {anim.n_frames} frames")
+    first = anim.convert("RGB")
+    anim.seek(anim.n_frames - 1)
+    last = anim.convert("RGB")
+    if first.tobytes() == last.tobytes():
+        raise Failure(f"{label}: the exported GIF does not move")
+    print(f"  {label}: {message}: {anim.n_frames} frames in {time.time() - t0:.0f} s")
 
 
 def selfcheck(b, base, dpna, root):

@@ -152,13 +152,13 @@ pub const ACTIONS: &[ActionSpec] = &[
     spec(
         Action::ExportPng,
         "Export view as PNG…",
-        &[],
+        &[cmd(Key::E)],
         Some(Menu::File),
     ),
     spec(
         Action::ExportGif,
         "Export run as GIF…",
-        &[],
+        &[cmd_shift(Key::E)],
         Some(Menu::File),
     ),
     spec(Action::CopyLink, "Copy link", &[], Some(Menu::File)),
@@ -345,7 +345,7 @@ pub fn enabled(app: &DpnaApp, action: Action) -> bool {
         Action::Undo => app.history.can_undo(),
         Action::Redo => app.history.can_redo(),
         Action::Delete => app.selected_obstacle.is_some(),
-        Action::ExportPng | Action::ExportGif => !app.exporting() && !cfg!(target_arch = "wasm32"),
+        Action::ExportPng | Action::ExportGif => !app.exporting(),
         _ => true,
     }
 }
@@ -359,9 +359,16 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
         // A browser has no paths: Save As is a download, like Save.
         Action::SaveAs if cfg!(target_arch = "wasm32") => files::save(app),
         Action::SaveAs => app.path_dialog = Some((app.default_path_text(), PathPurpose::Save)),
+        // A browser has no paths: an export is a download.
+        #[cfg(target_arch = "wasm32")]
+        Action::ExportPng => app.export_png(files::download_name(app, "png").into()),
+        #[cfg(target_arch = "wasm32")]
+        Action::ExportGif => app.export_gif(files::download_name(app, "gif").into()),
+        #[cfg(not(target_arch = "wasm32"))]
         Action::ExportPng => {
             app.path_dialog = Some((files::export_default(app, "png"), PathPurpose::ExportPng));
         }
+        #[cfg(not(target_arch = "wasm32"))]
         Action::ExportGif => {
             app.path_dialog = Some((files::export_default(app, "gif"), PathPurpose::ExportGif));
         }
@@ -417,11 +424,7 @@ pub fn menu(app: &mut DpnaApp, ui: &mut egui::Ui, which: Menu) {
         }
         let mut response = ui.add_enabled(enabled(app, spec.action), button);
         if matches!(spec.action, Action::ExportPng | Action::ExportGif) {
-            response = response.on_disabled_hover_text(if cfg!(target_arch = "wasm32") {
-                files::NO_WEB_EXPORT
-            } else {
-                "an export is running"
-            });
+            response = response.on_disabled_hover_text("an export is running");
         }
         if response.clicked() {
             perform(app, &ctx, spec.action);

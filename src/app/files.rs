@@ -32,12 +32,12 @@ pub(super) fn open_dialog(app: &mut DpnaApp) {
     super::web::pick_file(app);
 }
 
-/// The file name a download of the world gets in a browser: the file it came from, else
-/// the world's name made safe for a file name.
+/// The file name a download gets in a browser: the file the world came from, else the
+/// world's name made safe for a file name, with the extension `ext`.
 #[cfg(any(test, target_arch = "wasm32"))]
-pub(super) fn download_name(app: &DpnaApp) -> String {
-    if let Some(name) = app.path.as_ref().and_then(|p| p.file_name()) {
-        return name.to_string_lossy().into_owned();
+pub(super) fn download_name(app: &DpnaApp, ext: &str) -> String {
+    if let Some(stem) = app.path.as_ref().and_then(|p| p.file_stem()) {
+        return format!("{}.{ext}", stem.to_string_lossy());
     }
     let stem: String = app
         .world
@@ -53,13 +53,13 @@ pub(super) fn download_name(app: &DpnaApp) -> String {
         .take(60)
         .collect();
     let stem = stem.trim_matches('_');
-    format!("{}.toml", if stem.is_empty() { "world" } else { stem })
+    format!("{}.{ext}", if stem.is_empty() { "world" } else { stem })
 }
 
 /// File > Save in a browser: the world's TOML as a download.
 #[cfg(target_arch = "wasm32")]
 pub(super) fn download_world(app: &mut DpnaApp) {
-    let name = download_name(app);
+    let name = download_name(app, "toml");
     match super::web::download(
         &name,
         "application/toml",
@@ -147,6 +147,7 @@ pub(super) fn write_recovery(app: &DpnaApp) {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 /// A default export path beside the world file (or in the working directory), with `ext`.
 pub(super) fn export_default(app: &DpnaApp, ext: &str) -> String {
     let stem = app
@@ -163,32 +164,12 @@ pub(super) fn export_default(app: &DpnaApp, ext: &str) -> String {
     }
 }
 
-/// Exports the view as on screen (frame, layers, camera, size) to a PNG, on a background
-/// thread through the headless renderer.
-pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
-    #[cfg(target_arch = "wasm32")]
-    {
-        let _ = path;
-        app.error = Some(NO_WEB_EXPORT.into());
-    }
-    #[cfg(not(target_arch = "wasm32"))]
-    export_png_native(app, path);
-}
-
-/// Why File > Export is greyed out in a browser.
-pub(super) const NO_WEB_EXPORT: &str =
-    "exports need the desktop app or `dpna render` (not in the browser yet)";
-
-#[cfg(not(target_arch = "wasm32"))]
-fn export_png_native(app: &mut DpnaApp, path: PathBuf) {
+/// The view as on screen (frame, layers, camera) as a scene for an export, and its size in
+/// px; an error when the view has not been drawn yet.
+fn view_scene(app: &DpnaApp) -> Result<(crate::render::scene::Scene, u32, u32), String> {
     let Some(camera) = app.camera else {
-        app.error = Some("nothing to export yet: the view has not been drawn".into());
-        return;
+        return Err("nothing to export yet: the view has not been drawn".into());
     };
-    if let Err(e) = crate::export::check_file_output(&path) {
-        app.error = Some(format!("cannot export: {e}"));
-        return;
-    }
     let scene = crate::render::scene::build_scene(
         &app.run,
         app.scene_frame(),
@@ -200,41 +181,80 @@ fn export_png_native(app: &mut DpnaApp, path: PathBuf) {
         camera.viewport.x.round().max(1.0) as u32,
         camera.viewport.y.round().max(1.0) as u32,
     );
-    let label = format!("exporting {}", path.display());
-    app.export = Some(ExportJob::spawn(
-        label,
-        false,
-        move |progress: &Progress| {
-            progress
-                .total
-                .store(1, std::sync::atomic::Ordering::Relaxed);
-            let mut renderer =
-                crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
-            let img = renderer
-                .render_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
-                    scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY)
-                })
-                .map_err(|e| e.to_string())?;
-            let bytes = crate::headless::encode_png(&img).map_err(|e| e.to_string())?;
-            crate::atomic_file::write(&path, &bytes)
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-            progress.done.store(1, std::sync::atomic::Ordering::Relaxed);
-            Ok(format!("exported {} ({w}x{h})", path.display()))
-        },
-    ));
+    Ok((scene, w, h))
 }
 
-#[cfg(not(target_arch = "wasm32"))]
 /// Size of exported GIF frames, px.
 pub const GIF_SIZE: (u32, u32) = (960, 540);
 
+/// Frames per second of exported GIFs (`dpna render --frames time --gif`'s default).
+const GIF_FPS: f64 = 10.0;
+
+/// Exports the view as on screen (frame, layers, camera, size) to a PNG, on a background
+/// thread through the headless renderer; in a browser, a frame at a time on the page's
+/// device, then a download (`path` is then the download's name).
+pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Err(e) = crate::export::check_file_output(&path) {
+        app.error = Some(format!("cannot export: {e}"));
+        return;
+    }
+    let (scene, w, h) = match view_scene(app) {
+        Ok(v) => v,
+        Err(e) => {
+            app.error = Some(e);
+            return;
+        }
+    };
+    #[cfg(target_arch = "wasm32")]
+    super::web::start_export(
+        app,
+        crate::export::SteppedExport::view(scene, w, h),
+        path.display().to_string(),
+        "image/png",
+    );
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let label = format!("exporting {}", path.display());
+        app.export = Some(ExportJob::spawn(
+            label,
+            false,
+            move |progress: &Progress| {
+                progress
+                    .total
+                    .store(1, std::sync::atomic::Ordering::Relaxed);
+                let mut renderer =
+                    crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
+                let img = renderer
+                    .render_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
+                        scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY)
+                    })
+                    .map_err(|e| e.to_string())?;
+                let bytes = crate::headless::encode_png(&img).map_err(|e| e.to_string())?;
+                crate::atomic_file::write(&path, &bytes)
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                progress.done.store(1, std::sync::atomic::Ordering::Relaxed);
+                Ok(format!("exported {} ({w}x{h})", path.display()))
+            },
+        ));
+    }
+}
+
 /// Exports the run's SMC motion as an animated GIF (10 frames/s, `dpna render --frames time
-/// --gif`'s layers), on a background thread through the headless renderer.
+/// --gif`'s layers), on a background thread through the headless renderer; in a browser, a
+/// frame at a time on the page's device, then a download (`path` is its name).
 pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
     #[cfg(target_arch = "wasm32")]
-    {
-        let _ = path;
-        app.error = Some(NO_WEB_EXPORT.into());
+    match crate::export::SteppedExport::gif(
+        app.run.clone(),
+        crate::render::scene::FrameMode::Time,
+        GIF_FPS,
+        None,
+        GIF_SIZE.0,
+        GIF_SIZE.1,
+    ) {
+        Ok(task) => super::web::start_export(app, task, path.display().to_string(), "image/gif"),
+        Err(e) => app.error = Some(format!("cannot export: {e}")),
     }
     #[cfg(not(target_arch = "wasm32"))]
     export_gif_native(app, path);
@@ -257,7 +277,7 @@ fn export_gif_native(app: &mut DpnaApp, path: PathBuf) {
             width: GIF_SIZE.0,
             height: GIF_SIZE.1,
             mode: FrameMode::Time,
-            fps: 10.0,
+            fps: GIF_FPS,
             layers: None,
             out_dir: None,
             gif: Some(path.clone()),
@@ -488,13 +508,13 @@ mod tests {
     #[test]
     fn downloads_are_named_after_the_file_or_a_safe_form_of_the_world_name() {
         let mut app = app();
-        assert_eq!(download_name(&app), "S1.toml");
+        assert_eq!(download_name(&app, "toml"), "S1.toml");
         app.world.name = "a/b: c é".into();
-        assert_eq!(download_name(&app), "a_b__c.toml");
+        assert_eq!(download_name(&app, "toml"), "a_b__c.toml");
         app.world.name = "///".into();
-        assert_eq!(download_name(&app), "world.toml");
+        assert_eq!(download_name(&app, "toml"), "world.toml");
         app.path = Some(PathBuf::from("some/dir/u_trap.toml"));
-        assert_eq!(download_name(&app), "u_trap.toml");
+        assert_eq!(download_name(&app, "toml"), "u_trap.toml");
     }
 
     #[test]

@@ -937,7 +937,8 @@ impl eframe::App for DpnaApp {
         let ctx = ui.ctx().clone();
         if stats.done() {
             let size = ctx.input(|i| i.viewport().inner_rect.map(|r| r.size()));
-            let px = size.unwrap_or_default() * ctx.pixels_per_point();
+            // A page has no viewport rectangle: its canvas is egui's content rectangle.
+            let px = size.unwrap_or_else(|| ctx.content_rect().size()) * ctx.pixels_per_point();
             let summary = stats.summary(&self.world.name, px);
             // The scripted edits are not the user's: close without the unsaved-changes modal.
             self.dirty = false;

@@ -16,7 +16,12 @@ use std::rc::Rc;
 use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
+use egui_wgpu::wgpu;
+
+use super::worker::{ExportJob, Progress};
 use super::{APP_ID, DpnaApp, Pending, Persisted};
+use crate::export::{ExportStep, SteppedExport};
+use crate::headless::HeadlessRenderer;
 use crate::world::budget::MAX_FILE_BYTES;
 use crate::world::{parse_world, world_text};
 
@@ -40,6 +45,97 @@ pub struct WebState {
     ctx: egui::Context,
     /// `?selfcheck`: the plan reports of the examples done so far (one per frame).
     selfcheck: Option<Vec<(String, serde_json::Value)>>,
+    /// File > Export on the page's device.
+    exports: Exports,
+}
+
+/// Exports in a page: a [`HeadlessRenderer`] on the page's own device (made at the first
+/// export), and the export it is stepping through, a frame per page frame.
+#[derive(Default)]
+struct Exports {
+    /// The page's device, queue and adapter (eframe's).
+    gpu: Option<(wgpu::Device, wgpu::Queue, wgpu::AdapterInfo)>,
+    renderer: Option<HeadlessRenderer>,
+    running: Option<RunningExport>,
+}
+
+impl std::fmt::Debug for Exports {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Exports")
+            .field("renderer", &self.renderer.is_some())
+            .field("running", &self.running.as_ref().map(|r| &r.name))
+            .finish()
+    }
+}
+
+/// An export being stepped: what it makes, the download it becomes, and the status bar's job.
+struct RunningExport {
+    task: SteppedExport,
+    /// The download's file name.
+    name: String,
+    mime: &'static str,
+    /// The status bar's progress and Cancel.
+    progress: std::sync::Arc<Progress>,
+    /// Where the outcome goes ([`super::files::poll_export`] shows it).
+    done: std::sync::mpsc::Sender<Result<String, String>>,
+}
+
+/// Starts `task`, to be downloaded as `name` (`mime`) when its last frame is in; the status
+/// bar shows its progress (and Cancel, for more than one frame).
+pub(super) fn start_export(
+    app: &mut DpnaApp,
+    task: SteppedExport,
+    name: String,
+    mime: &'static str,
+) {
+    let (job, done) = ExportJob::new(format!("exporting {name}"), task.total() > 1);
+    job.progress
+        .total
+        .store(task.total(), std::sync::atomic::Ordering::Relaxed);
+    app.web.exports.running = Some(RunningExport {
+        task,
+        name,
+        mime,
+        progress: std::sync::Arc::clone(&job.progress),
+        done,
+    });
+    app.export = Some(job);
+    app.web.ctx.request_repaint();
+}
+
+/// Advances the running export by one frame; when it is complete, offers the download.
+fn step_export(app: &mut DpnaApp) {
+    use std::sync::atomic::Ordering::Relaxed;
+    let exports = &mut app.web.exports;
+    let Some(x) = exports.running.as_mut() else {
+        return;
+    };
+    if x.progress.cancel.load(Relaxed) {
+        let _ = x.done.send(Ok(format!("export of {} cancelled", x.name)));
+        exports.running = None;
+        return;
+    }
+    let Some((device, queue, info)) = exports.gpu.clone() else {
+        let _ = x.done.send(Err("the page has no graphics device".into()));
+        exports.running = None;
+        return;
+    };
+    let renderer = exports
+        .renderer
+        .get_or_insert_with(|| HeadlessRenderer::on_device(device, queue, info));
+    let outcome = match x.task.step(renderer) {
+        Ok(ExportStep::Working { done, total }) => {
+            x.progress.done.store(done, Relaxed);
+            x.progress.total.store(total, Relaxed);
+            return;
+        }
+        Ok(ExportStep::Done(bytes)) => download(&x.name, x.mime, &bytes)
+            .map(|()| format!("downloaded {} ({} kB)", x.name, bytes.len().div_ceil(1000)))
+            .map_err(|e| format!("cannot download {}: {e}", x.name)),
+        Err(e) => Err(e.to_string()),
+    };
+    let _ = x.done.send(outcome);
+    exports.running = None;
 }
 
 /// The page's `window`. Every page has one.
@@ -175,6 +271,10 @@ fn create(
         backend,
         ctx: cc.egui_ctx.clone(),
         selfcheck: url.selfcheck.then(Vec::new),
+        exports: Exports {
+            gpu: Some((rs.device.clone(), rs.queue.clone(), rs.adapter.get_info())),
+            ..Exports::default()
+        },
         ..WebState::default()
     };
     app.field_drawn = crate::render::Renderer::supports_field_on(&rs.device);
@@ -241,9 +341,11 @@ fn selfcheck_step(app: &mut DpnaApp) {
     }
 }
 
-/// Called at the start of every frame: files picked, a new link pasted into this tab.
+/// Called at the start of every frame: files picked, a new link pasted into this tab, the
+/// next frame of an export.
 pub(super) fn begin_frame(app: &mut DpnaApp) {
     selfcheck_step(app);
+    step_export(app);
     let picked: Vec<_> = app.web.inbox.borrow_mut().drain(..).collect();
     for (name, bytes) in picked {
         // The file's errors name it (file:line:col), as on desktop.
@@ -262,7 +364,9 @@ pub(super) fn begin_frame(app: &mut DpnaApp) {
     }
 }
 
-/// Called at the end of every frame: the tab's title and the status element.
+/// Called at the end of every frame: the tab's title and the status element (`data-backend`,
+/// `-world`, `-m`, `-displacements`, `-replanning`, `-notice`, `-field`, `-exporting` and
+/// `-message`, the status bar's error or information).
 pub(super) fn end_frame(app: &mut DpnaApp, title: &str) {
     if !app.web.drawn {
         app.web.drawn = true;
@@ -277,7 +381,14 @@ pub(super) fn end_frame(app: &mut DpnaApp, title: &str) {
         .map(|(t, b)| format!("{t}: {b}"))
         .unwrap_or_default();
     let replanning = app.replanning().to_string();
-    let shown = format!("{title}|{notice}|{replanning}");
+    let exporting = app.exporting().to_string();
+    let message = app
+        .error
+        .as_ref()
+        .or(app.info.as_ref())
+        .cloned()
+        .unwrap_or_default();
+    let shown = format!("{title}|{notice}|{replanning}|{exporting}|{message}");
     if shown == app.web.shown {
         return;
     }
@@ -293,6 +404,8 @@ pub(super) fn end_frame(app: &mut DpnaApp, title: &str) {
         ("replanning", &replanning),
         ("notice", &notice),
         ("field", &app.field_drawn.to_string()),
+        ("exporting", &exporting),
+        ("message", &message),
     ]);
 }
 
@@ -397,6 +510,12 @@ pub(super) fn download(name: &str, mime: &str, bytes: &[u8]) -> Result<(), Strin
     a.set_href(&url);
     a.set_download(name);
     a.click();
-    let _ = web_sys::Url::revoke_object_url(&url);
+    // The download reads the object URL after this returns: it is freed a minute later.
+    let revoke = Closure::once_into_js(move || {
+        let _ = web_sys::Url::revoke_object_url(&url);
+    });
+    window()
+        .set_timeout_with_callback_and_timeout_and_arguments_0(revoke.unchecked_ref(), 60_000)
+        .map_err(js)?;
     Ok(())
 }

@@ -13,11 +13,11 @@ use std::sync::Arc;
 #[cfg(not(target_arch = "wasm32"))]
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::mpsc::Receiver;
 #[cfg(not(target_arch = "wasm32"))]
 use std::sync::mpsc::RecvTimeoutError;
 #[cfg(not(target_arch = "wasm32"))]
 use std::sync::mpsc::channel;
+use std::sync::mpsc::{Receiver, Sender};
 use std::time::Duration;
 
 use crate::sim::{Run, Simulation};
@@ -186,6 +186,19 @@ pub(crate) struct ExportJob {
 }
 
 impl ExportJob {
+    /// A job whose work reports into its `progress` and sends its outcome on the returned
+    /// sender (in a browser, the page steps it a frame at a time).
+    pub(crate) fn new(label: String, cancellable: bool) -> (Self, Sender<Result<String, String>>) {
+        let (tx, result) = std::sync::mpsc::channel();
+        let job = Self {
+            label,
+            cancellable,
+            progress: Arc::new(Progress::default()),
+            result,
+        };
+        (job, tx)
+    }
+
     /// Runs `work` on a thread; it reports into the returned job's progress.
     #[cfg(not(target_arch = "wasm32"))]
     pub(crate) fn spawn(
@@ -193,18 +206,12 @@ impl ExportJob {
         cancellable: bool,
         work: impl FnOnce(&Progress) -> Result<String, String> + Send + 'static,
     ) -> Self {
-        let progress = Arc::new(Progress::default());
-        let (tx, result) = channel();
-        let shared = Arc::clone(&progress);
+        let (job, tx) = Self::new(label, cancellable);
+        let shared = Arc::clone(&job.progress);
         spawn_or_run("dpna export", move || {
             let _ = tx.send(work(&shared));
         });
-        Self {
-            label,
-            cancellable,
-            progress,
-            result,
-        }
+        job
     }
 }
 
