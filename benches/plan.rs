@@ -63,6 +63,7 @@ fn one_displacement(c: &mut Criterion) {
                 scan: scan.clone(),
                 movers: &[],
                 limits: dpna::sim::reference_limits(&w),
+                route: None,
             };
             black_box(plan(PlannerKind::Dpna, input, &p, &w.robot))
         })
@@ -94,6 +95,7 @@ fn scaling(c: &mut Criterion) {
                     scan: scan.clone(),
                     movers: &[],
                     limits: dpna::sim::reference_limits(&base),
+                    route: None,
                 };
                 black_box(plan(PlannerKind::Dpna, input, &p, &base.robot))
             })

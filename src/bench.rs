@@ -305,6 +305,7 @@ fn measure_point(
                     scan: scan.clone(),
                     movers: &[],
                     limits,
+                    route: None,
                 };
                 let t = Instant::now();
                 let d = planner::plan(kind, input, params, &robot);

@@ -41,6 +41,9 @@ pub struct PlanReport {
     pub replans: usize,
     /// Simulated time, s.
     pub duration_s: f64,
+    /// Displacements planned with d_route, after the robot was trapped
+    /// ([`crate::planner::memory`]; 0 when no leg routed).
+    pub routed: usize,
     /// The first contact, when the status is `collided` (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub contact: Option<ContactReport>,
@@ -101,6 +104,7 @@ pub fn plan_report(run: &Run, with_trajectory: bool) -> PlanReport {
             .iter()
             .filter(|d| d.motion_end == crate::planner::MotionEnd::Replanned)
             .count(),
+        routed: run.displacements.iter().filter(|d| d.routed).count(),
         duration_s: run.duration(),
         contact: run.contact.map(|c| ContactReport {
             time: c.time,

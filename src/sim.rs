@@ -8,6 +8,7 @@
 //! and a new displacement is planned from where it is.
 
 use crate::control::{ControlOutput, Pose, ReferenceLimits, SlidingModeController, rk4_step};
+use crate::planner::memory::ObstacleMap;
 use crate::planner::{self, Displacement, Evasion, MotionEnd, PlanInput, PlannerKind, SensedMover};
 use crate::sensing::SensorWorld;
 use crate::world::budget::{self, RunBudget};
@@ -136,6 +137,13 @@ pub struct Simulation {
     pose: Pose,
     goal_index: usize,
     leg_positions: Vec<Vec2>,
+    /// Every static obstacle point sensed so far ([`planner::memory`]).
+    memory: ObstacleMap,
+    /// The leg routes through `memory`: the robot was trapped ([`crate::world::Escape::Map`]).
+    routing: bool,
+    /// A moving obstacle was sensed in this leg: its revisits may be a mover's blockade, not
+    /// a trap, so the leg does not route.
+    leg_saw_mover: bool,
     displacements: Vec<Displacement>,
     waypoints: Vec<Vec2>,
     trajectory: Vec<TrackSample>,
@@ -197,9 +205,20 @@ impl Simulation {
             wheel_base: world.robot.wheel_base as f64,
             max_wheel_speed: world.robot.max_wheel_speed as f64,
         };
+        // What the robot remembers from the displacements kept; a leg that was routing goes on.
+        let memory = ObstacleMap::after(&world, &displacements);
+        let routing = displacements
+            .last()
+            .is_some_and(|d| d.routed && d.goal_index == goal_index);
+        let leg_saw_mover = displacements
+            .iter()
+            .any(|d| d.goal_index == goal_index && !d.movers.is_empty());
         Self {
             sensors: SensorWorld::new(&world),
             steps_cap: RunBudget::of(&world).steps_per_displacement,
+            memory,
+            routing,
+            leg_saw_mover,
             world,
             kind,
             controller,
@@ -240,6 +259,8 @@ impl Simulation {
             }
             self.goal_index += 1;
             self.leg_positions.clear();
+            self.routing = false;
+            self.leg_saw_mover = false;
         }
         if self.displacements.len() >= p.max_displacements as usize {
             self.status = Some(RunStatus::MaxDisplacements);
@@ -250,18 +271,49 @@ impl Simulation {
         // What moves is sensed where it is and how fast it goes; the planner predicts it.
         let dt = self.world.controller.dt as f64;
         let movers = self.sensors.movers(here, t, dt, p.max_range);
+        let scan = self.sensors.scan(here, heading, t, p.rays(), p.max_range);
+        self.memory.add_scan(&scan, &movers);
+        self.leg_saw_mover |= !movers.is_empty();
+        let goal = self.world.goals[self.goal_index];
         let input = PlanInput {
             index: self.displacements.len(),
             time: t,
             heading,
-            goal: self.world.goals[self.goal_index],
+            goal,
             goal_index: self.goal_index,
             earlier_positions: &self.leg_positions,
-            scan: self.sensors.scan(here, heading, t, p.rays(), p.max_range),
+            scan,
             movers: &movers,
             limits: reference_limits(&self.world),
+            route: self
+                .routing
+                .then(|| std::sync::Arc::new(self.memory.route(goal))),
         };
-        let mut d = planner::plan(self.kind, input, p, &self.world.robot);
+        let mut d = planner::plan(self.kind, input.clone(), p, &self.world.robot);
+        // Trapped: the escape rule is spent and every safe choice is a revisit, and nothing
+        // moving was sensed in the leg (a mover's blockade passes; the revisits it caused are
+        // no trap). The rest of the leg routes through the map, and this displacement is
+        // planned again so.
+        if !self.routing
+            && !self.leg_saw_mover
+            && planner::memory::trapped(
+                p.escape,
+                d.chosen_candidate().is_some_and(|c| c.terms.revisited),
+                d.escape_steps,
+                p.escape_growth,
+                d.search_radius,
+                p.virtual_radius(),
+            )
+        {
+            self.routing = true;
+            let routed = PlanInput {
+                earlier_positions: &[],
+                route: Some(std::sync::Arc::new(self.memory.route(goal))),
+                ..input
+            };
+            d = planner::plan(self.kind, routed, p, &self.world.robot);
+            self.leg_positions.clear();
+        }
         let Some(target) = d.local_objective() else {
             if self.world.moving_obstacles.is_empty() {
                 self.displacements.push(d);

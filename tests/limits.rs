@@ -3,6 +3,8 @@
 //! temporary directory. The reproducers of a fuzzing campaign, one test each, then a property
 //! test over parameters anywhere in their accepted ranges.
 
+mod common;
+
 use dpna::planner::PlannerKind;
 use dpna::sim::{Run, TrackSample};
 use dpna::world::budget::{self, RunBudget};
@@ -395,6 +397,7 @@ fn trace_bytes(run: &Run) -> u64 {
                 + d.obstacle_points.len() * 8
                 + d.safety.free_len.len() * 4
                 + d.earlier_positions.len() * 8
+                + d.route.len() * 8
                 + ga
         })
         .sum();
@@ -414,7 +417,7 @@ fn log_range(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(24))]
 
     /// Any world `check` accepts, with its step and speed parameters anywhere in their
     /// accepted ranges (log-uniform, down to the floors the budget sets), plans to an end

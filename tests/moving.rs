@@ -170,7 +170,7 @@ fn mover_clearance(run: &dpna::sim::Run) -> (f64, f64) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(24))]
 
     #[test]
     fn movers_slower_than_the_robot_never_touch_it(
@@ -199,3 +199,58 @@ proptest! {
         prop_assert_ne!(run.status.name(), "collided");
     }
 }
+
+/// Found by the property above with a random seed (CI, 2026-12-17): four movers whose paths
+/// cross around the robot corner it at t = 75 s (every candidate meets one), it flees 1.6 cm
+/// and the square mover grazes it (clearance -0.005 cm at t = 77.23 s). Open in issue 12:
+/// evasion must look further ahead than one displacement when two movers' paths cross.
+#[test]
+#[ignore = "known failure, issue 12: two crossing movers corner the robot"]
+fn four_crossing_movers_do_not_touch_the_robot() {
+    let world = dpna::world::parse_world(FOUR_MOVERS, "four_movers.toml").unwrap();
+    let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+    let (clearance, at) = mover_clearance(&run);
+    assert!(
+        clearance >= 0.0,
+        "touched at t = {at:.2} s ({clearance:.3})"
+    );
+}
+
+const FOUR_MOVERS: &str = r#"
+name = "movers"
+units = "cm"
+bounds = { min = [0.0, 0.0], max = [80, 50] }
+start = { position = [6, 18.868107420906238], heading_deg = 0.0 }
+goal = [74, 13.474923867542833]
+[robot]
+radius = 2.75
+wheel_base = 5.3
+max_wheel_speed = 20.0
+[planner]
+max_range = 12.0
+search_radius = 4.0
+max_displacements = 200
+seed = 4149823583210986651
+[controller]
+reference_speed = 5
+[[moving_obstacles]]
+circle = { center = [38.834494418254344, 5.636618925615204], radius = 1.4353709971179933 }
+path = [[38.834494418254344, 5.636618925615204], [30.927478790424562, 13.811334949741532], [39.10219481455089, 21.718350577571314], [47.00921044238068, 13.543634553444988], [38.834494418254344, 5.636618925615204]]
+speed = 1.8216351993749205
+mode = "ping-pong"
+[[moving_obstacles]]
+circle = { center = [36.3543947037796, 9.934108092364577], radius = 2.004507091280663 }
+path = [[36.3543947037796, 9.934108092364577], [34.97702965777115, 27.663410788018048]]
+speed = 0.5
+mode = "once"
+[[moving_obstacles]]
+circle = { center = [40.5295425318115, 5.819308659715395], radius = 1.9039778348508347 }
+path = [[40.5295425318115, 5.819308659715395], [32.215486651167296, 16.705647506202233], [43.10182549765413, 25.019703386846437], [51.41588137829834, 14.133364540359603], [40.5295425318115, 5.819308659715395]]
+speed = 2.3585183581481695
+mode = "ping-pong"
+[[moving_obstacles]]
+circle = { center = [28.54660869617634, 7.623016425589254], radius = 2.52339891443793 }
+path = [[28.54660869617634, 7.623016425589254], [27.941625835870507, 23.039657946998837]]
+speed = 1.7588828044462101
+mode = "ping-pong"
+"#;

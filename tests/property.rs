@@ -199,7 +199,7 @@ fn check_run(world: &dpna::world::World, kind: PlannerKind) -> Result<(), TestCa
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 100_000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { max_global_rejects: 100_000, ..common::proptest_config(256) })]
 
     #[test]
     fn random_worlds_never_collide(
@@ -388,7 +388,7 @@ fn check_dynamic_run(run: &dpna::sim::Run) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+    #![proptest_config(common::proptest_config(32))]
 
     /// Moving obstacles (ping-pong, loop and once paths up to 0.8 of the reference speed),
     /// one to three goals, controller gains anywhere in their chatter-free range, the same

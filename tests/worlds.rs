@@ -6,7 +6,7 @@ mod common;
 
 use dpna::planner::{Evasion, PlannerKind};
 use dpna::sim::{RunStatus, simulate};
-use dpna::world::{World, load_world, parse_world, world_to_toml};
+use dpna::world::{Escape, World, load_world, parse_world, world_to_toml};
 
 fn worlds() -> Vec<(String, World)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
@@ -173,7 +173,7 @@ fn dpna_ga_reaches_the_paper_worlds_without_collision() {
 #[test]
 fn teaching_worlds_use_the_default_planner_settings() {
     let defaults = dpna::world::PlannerParams::default();
-    for name in ["u_trap", "corridor", "clutter"] {
+    for name in ["u_trap", "corridor", "clutter", "nested_trap"] {
         let w = load_world(format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
         assert_eq!(w.planner, defaults, "{name} must not tune the planner");
     }
@@ -334,15 +334,17 @@ fn every_choice_is_the_goal_in_reach_or_the_argmin_of_f() {
     }
 }
 
-/// What the escape rule does, measured: the visit-counted revisit penalty alone gets the robot
-/// out of the U trap (the same 30 displacements without the rule), and the rule shortens the
-/// S corridor (109 displacements with it, 156 without).
+/// What the escape rule's growth does, measured without the map (`escape = "grow"`): the
+/// visit-counted revisit penalty alone gets the robot out of the U trap (the same 30
+/// displacements without the growth), and the growth shortens the S corridor (109
+/// displacements with it, 156 without).
 #[test]
 fn the_escape_rule_shortens_the_corridor_but_the_u_trap_needs_only_the_revisit_penalty() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
     let count = |name: &str, escape: u32| {
         let mut w = load_world(format!("{dir}/{name}.toml")).unwrap();
         w.planner.escape_growth = escape;
+        w.planner.escape = Escape::Grow;
         let run = simulate(&w, PlannerKind::Dpna);
         assert_eq!(
             run.status,
@@ -365,4 +367,39 @@ fn the_escape_rule_shortens_the_corridor_but_the_u_trap_needs_only_the_revisit_p
         "{with} with the rule, {without} without"
     );
     assert_eq!(count("u_trap", 3).0, count("u_trap", 0).0);
+}
+
+/// A trap inside a trap: the growth and the revisit penalty alone leave the robot in the
+/// inner trap; routing through the map once trapped (the default) gets it out, without a
+/// contact, and only after the escape rule was spent.
+#[test]
+fn the_nested_trap_needs_the_map() {
+    let mut w = load_world(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/nested_trap.toml"
+    ))
+    .unwrap();
+    assert_eq!(w.planner, dpna::world::PlannerParams::default());
+    let run = simulate(&w, PlannerKind::Dpna);
+    assert_eq!(run.status, RunStatus::Reached);
+    assert!(common::run_min_clearance(&run) >= 0.0);
+    let first = run
+        .displacements
+        .iter()
+        .position(|d| d.routed)
+        .expect("the leg routes");
+    assert!(first > 0, "the map is the last resort, not the first");
+    assert!(run.displacements[first..].iter().all(|d| d.routed));
+    assert!(
+        run.displacements[first].route.len() >= 2,
+        "the route out is recorded"
+    );
+    w.planner.escape = Escape::Grow;
+    w.planner.max_displacements = 400;
+    let stuck = simulate(&w, PlannerKind::Dpna);
+    assert_eq!(stuck.status, RunStatus::MaxDisplacements);
+    assert!(stuck.displacements.iter().all(|d| !d.routed));
+    // Where it stays: inside the outer trap (x between its arms' start and back wall).
+    let end = *stuck.waypoints.last().unwrap();
+    assert!(end.x > 30.0 && end.x < 75.0, "{end}");
 }

@@ -7,7 +7,6 @@ use super::{DpnaApp, FrameMode, Tool, actions};
 use crate::planner::PlannerKind;
 use crate::render::scene::{Layer, Layers};
 
-use crate::world::Sampler;
 use crate::world::params::{self, Field, Param, Parameters, Reader, Section};
 
 fn layer_label(l: Layer) -> &'static str {
@@ -24,6 +23,7 @@ fn layer_label(l: Layer) -> &'static str {
         Layer::Candidates => "Candidates (F)",
         Layer::Objective => "Local objective u_lo",
         Layer::History => "Earlier positions",
+        Layer::Memory => "Memory: map and route",
         Layer::Waypoints => "Waypoints u_R",
         Layer::Reference => "SMC reference",
         Layer::Trajectory => "Tracked trajectory",
@@ -285,6 +285,9 @@ fn terms_grid(ui: &mut egui::Ui, id: &str, p: glam::Vec2, t: &crate::planner::Te
             row("point", format!("({:.3}, {:.3})", p.x, p.y));
             row("F (eq. 9)", fmt_f(t.f));
             row("d^of, to goal (eq. 10)", format!("{:.3}", t.d_of));
+            if let Some(r) = t.route() {
+                row("d_route, through the map", format!("{r:.3}"));
+            }
             row("d^O, to u^O (eq. 11)", fmt_f(t.d_o));
             row("α/d^O", format!("{:.3}", t.repulsion));
             row("α·C (eq. 14)", format!("{:.3}", t.revisit));
@@ -341,18 +344,22 @@ fn param_row(ui: &mut egui::Ui, spec: &Param, params: &mut Parameters) -> bool {
             let r = ui.add(egui::DragValue::new(v));
             r.labelled_by(name).on_hover_text(&tip).changed()
         }
-        Field::Sampler(v) => {
-            let before = *v;
+        Field::Choice(mut c) => {
+            let before = c.index();
+            let mut index = before;
+            let names = c.names();
             egui::ComboBox::from_id_salt(spec.key)
-                .selected_text(v.name())
+                .selected_text(c.name())
                 .show_ui(ui, |ui| {
-                    for s in Sampler::ALL {
-                        ui.selectable_value(v, s, s.name());
+                    for (i, n) in names.iter().enumerate() {
+                        ui.selectable_value(&mut index, i, *n);
                     }
                 })
                 .response
-                .labelled_by(name);
-            *v != before
+                .labelled_by(name)
+                .on_hover_text(&tip);
+            c.set_index(index);
+            index != before
         }
     };
     ui.end_row();

@@ -86,13 +86,41 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
     out.push((
         "4. Evaluation (eq. 9-14)".to_owned(),
         format!(
-            "Each candidate gets F = d^of + α/d^O + α·C + B: the distance to the goal ({:.2}, {:.2}), \
+            "Each candidate gets F = {} + α/d^O + α·C + B: the distance to the goal ({:.2}, {:.2}){}, \
              a repulsion from the nearest obstacle point, C = T = {} near an earlier position \
              (else 1), and B = ∞ outside the DP or on an unsafe path. Here {} candidates have \
              B = ∞ and {} are revisits.{movers}",
-            d.goal.x, d.goal.y, p.revisit_penalty, infinite, revisits
+            if d.routed { "d_route" } else { "d^of" },
+            d.goal.x,
+            d.goal.y,
+            if d.routed { " through the map" } else { "" },
+            p.revisit_penalty,
+            infinite,
+            revisits
         ),
     ));
+    if d.routed {
+        out.push((
+            "Trapped: the route through the map (beyond the paper)".to_owned(),
+            format!(
+                "Earlier in this leg the escape rule was spent (r_d grown {} times) and still \
+                 every safe point was a revisit: the robot was in a trap whose way out leads \
+                 back through places it had visited, as in a trap inside a trap, where the \
+                 revisit penalty C = T only moves it around inside. Since then F's attraction \
+                 is d_route, the distance to the goal through a map of every obstacle point \
+                 sensed so far (cells blocked within R + s_m of one, unseen space free), and \
+                 the earlier positions count only from then on. d_route has no local minimum: \
+                 the chosen point lies on the way out (the orange route, memory layer){}.",
+                p.escape_growth,
+                if d.route.is_empty() {
+                    "; here the map has no way to the goal, so every point costs its d^of \
+                     plus the longest route"
+                } else {
+                    ""
+                }
+            ),
+        ));
+    }
     match d.chosen_candidate() {
         Some(c) => {
             let t = c.terms;
@@ -109,7 +137,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                      for the chosen point.",
                     c.point.x,
                     c.point.y,
-                    t.d_of,
+                    t.attraction(),
                     alpha,
                     d_o,
                     alpha,

@@ -209,6 +209,9 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
             ui.monospace(format!("u = ({:.2}, {:.2})", c.point.x, c.point.y));
             ui.monospace(format!("F      = {}", fmt_f(t.f)));
             ui.monospace(format!("d^of   = {:.3}", t.d_of));
+            if let Some(r) = t.route() {
+                ui.monospace(format!("d_route = {r:.3}"));
+            }
             ui.monospace(format!("α/d^O  = {:.3}", t.repulsion));
             ui.monospace(format!("α·C    = {:.3}", t.revisit));
             ui.monospace(format!("B      = {}", fmt_f(t.b)));

@@ -139,6 +139,7 @@ mod choice_tests {
                     moving_conflict: false,
                     mover_clearance: f32::INFINITY,
                     time_to_contact: f32::INFINITY,
+                    d_route: f32::INFINITY,
                 },
             })
             .collect()

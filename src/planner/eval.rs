@@ -14,6 +14,7 @@
 //! u_R, the length one may drive keeping the robot disc clear of every sensed surface. The
 //! evaluation-field shader reads the same table, so the field and the candidates agree.
 
+use super::memory::Route;
 use super::moving::MoverCheck;
 use crate::sensing::Scan;
 use crate::world::{PlannerParams, RobotParams};
@@ -51,6 +52,23 @@ pub struct Terms {
     pub mover_clearance: f32,
     /// How long that motion keeps clear of every mover, s (infinite: always).
     pub time_to_contact: f32,
+    /// d_route, the distance to the goal through the map of sensed obstacles, when the
+    /// displacement routes ([`super::memory`]): F's attraction instead of d^of. Infinite when
+    /// it does not (routed, it is always finite; an f32, not an Option: a candidate stays at 52 bytes,
+    /// [`crate::world::budget::CANDIDATE_BYTES`]); see [`Self::route`].
+    pub d_route: f32,
+}
+
+impl Terms {
+    /// d_route, when the displacement routes.
+    pub fn route(&self) -> Option<f32> {
+        self.d_route.is_finite().then_some(self.d_route)
+    }
+
+    /// F's attraction term: d_route when routing, else d^of.
+    pub fn attraction(&self) -> f32 {
+        self.route().unwrap_or(self.d_of)
+    }
 }
 
 /// For `bins` directions around u_R (bin b centred on world angle b*2pi/bins), the length one
@@ -100,6 +118,8 @@ pub struct Evaluator {
     /// The gap a candidate's motion must keep to every predicted mover: half the robot's
     /// radius (a mover is predicted, not seen, over the displacement).
     mover_margin: f32,
+    /// The map's distance to the goal, when the leg routes ([`super::memory`]).
+    route: Option<std::sync::Arc<Route>>,
 }
 
 impl Evaluator {
@@ -135,7 +155,24 @@ impl Evaluator {
             safety: build_safety_table(scan, robot.radius, params.margin(robot.radius), r_d),
             movers: None,
             mover_margin: MOVER_MARGIN * robot.radius,
+            route: None,
         }
+    }
+
+    /// The same F with d_route in place of d^of ([`super::memory::Route`]), and a revisit
+    /// costing r_d per visit instead of T: d_route has no local minimum to escape, so a visit
+    /// only has to outweigh a step along the route (T would throw the robot off it).
+    pub fn with_route(mut self, route: Option<std::sync::Arc<Route>>) -> Self {
+        if route.is_some() {
+            self.revisit_penalty = self.revisit_radius;
+        }
+        self.route = route;
+        self
+    }
+
+    /// The route in force, if the displacement routes.
+    pub fn route(&self) -> Option<&Route> {
+        self.route.as_deref()
     }
 
     /// The same F, with the space-time check of moving obstacles ([`MoverCheck`]) in B.
@@ -201,7 +238,14 @@ impl Evaluator {
                 .filter(|q| (p - **q).length_squared() < self.revisit_radius * self.revisit_radius)
                 .count()
         };
-        let sum = finite_part(d_of, d_o, self.alpha, visits, self.revisit_penalty);
+        let d_route = self.route.as_ref().map_or(f32::INFINITY, |r| r.distance(p));
+        let sum = finite_part(
+            if d_route.is_finite() { d_route } else { d_of },
+            d_o,
+            self.alpha,
+            visits,
+            self.revisit_penalty,
+        );
         let (outside_dp, unsafe_path) = b_tests(
             &self.dp_offsets,
             self.theta0,
@@ -238,6 +282,7 @@ impl Evaluator {
             moving_conflict,
             mover_clearance,
             time_to_contact,
+            d_route,
         }
     }
 }

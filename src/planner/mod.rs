@@ -9,6 +9,7 @@
 mod dpna;
 pub mod eval;
 mod ga;
+pub mod memory;
 pub mod moving;
 
 pub use eval::{Evaluator, SafetyTable, Terms};
@@ -115,6 +116,11 @@ pub struct Displacement {
     pub search_radius: f32,
     /// How many times the escape rule grew r_d and N in this displacement.
     pub escape_steps: u32,
+    /// When the leg routes through the map ([`memory`]): the route from u_R(m) to the goal
+    /// along d_route, as the planner saw it (empty otherwise, and when the map has no way).
+    pub route: Vec<Vec2>,
+    /// Whether F's attraction was d_route (the leg routes), not d^of.
+    pub routed: bool,
     /// u_R(l), l < m, of the current goal leg: the centres of the C penalty (eq. 14).
     pub earlier_positions: Vec<Vec2>,
     /// Every evaluated candidate (DPNA: the N samples, then the goal if within r_d;
@@ -179,6 +185,8 @@ pub struct PlanInput<'a> {
     /// How the robot will move to the chosen point (the same reference the simulation
     /// drives): what a candidate's motion is checked against the movers by.
     pub limits: ReferenceLimits,
+    /// The map's distance to the goal when the leg routes ([`memory`]; None: d^of).
+    pub route: Option<std::sync::Arc<memory::Route>>,
 }
 
 /// Plans one displacement with `kind`: evaluates candidates and picks u_lo(m).
@@ -217,7 +225,8 @@ pub fn plan(
             input.limits,
             robot.radius,
             r_d,
-        ));
+        ))
+        .with_route(input.route.clone());
         let (candidates, chosen, ga) = match kind {
             PlannerKind::Dpna => {
                 let (c, i) = dpna::choose(&evaluator, n, params, input.index);
@@ -246,6 +255,9 @@ pub fn plan(
         break (evaluator, candidates, chosen, ga, evasion);
     };
     let prediction_horizon = evaluator.movers().map_or(0.0, MoverCheck::horizon);
+    let route = evaluator
+        .route()
+        .map_or_else(Vec::new, |r| r.path_from(input.scan.origin));
     Displacement {
         index: input.index,
         time: input.time,
@@ -257,6 +269,8 @@ pub fn plan(
         obstacle_points,
         search_radius: r_d,
         escape_steps: steps,
+        route,
+        routed: input.route.is_some(),
         earlier_positions: input.earlier_positions.to_vec(),
         candidates,
         chosen,
@@ -382,6 +396,7 @@ mod tests {
             scan,
             movers,
             limits: LIMITS,
+            route: None,
         };
         plan(kind, input, params, &robot)
     }

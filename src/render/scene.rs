@@ -41,6 +41,9 @@ pub enum Layer {
     Objective,
     /// Earlier positions u_R(l) with their r_d circles (the C penalty).
     History,
+    /// What the robot remembers of the obstacles, and its route to the goal, while the leg
+    /// routes through the map ([`crate::planner::memory`]).
+    Memory,
     /// Waypoints u_R(0..M) as circles on the path (Figs. 6, 8).
     Waypoints,
     /// The SMC reference.
@@ -57,7 +60,7 @@ pub enum Layer {
 
 impl Layer {
     /// Every layer, in drawing order of the legend.
-    pub const ALL: [Layer; 18] = [
+    pub const ALL: [Layer; 19] = [
         Layer::Grid,
         Layer::Obstacles,
         Layer::Moving,
@@ -70,6 +73,7 @@ impl Layer {
         Layer::Candidates,
         Layer::Objective,
         Layer::History,
+        Layer::Memory,
         Layer::Waypoints,
         Layer::Reference,
         Layer::Trajectory,
@@ -93,6 +97,7 @@ impl Layer {
             Layer::Candidates => "candidates",
             Layer::Objective => "objective",
             Layer::History => "history",
+            Layer::Memory => "memory",
             Layer::Waypoints => "waypoints",
             Layer::Reference => "reference",
             Layer::Trajectory => "trajectory",
@@ -473,9 +478,10 @@ pub fn build_scene(
     bounds(&ctx, &mut dd);
     let world_layers: [(Layer, DrawLayer); 2] =
         [(Layer::Obstacles, obstacles), (Layer::Moving, moving)];
-    let displacement_layers: [(Layer, DrawDisplacementLayer); 9] = [
+    let displacement_layers: [(Layer, DrawDisplacementLayer); 10] = [
         (Layer::Moving, predicted_movers),
         (Layer::History, history),
+        (Layer::Memory, memory),
         (Layer::Field, field),
         (Layer::Rays, rays),
         (Layer::Dp, dp),
@@ -618,7 +624,32 @@ fn history(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
     }
 }
 
+/// While the leg routes: the cells where the robot sensed a static obstacle so far, and its
+/// route to the goal through them (d_route's steepest descent).
+fn memory(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    if !d.routed {
+        return;
+    }
+    let upto = (d.index + 1).min(ctx.run.displacements.len());
+    let cells = crate::planner::memory::ObstacleMap::sensed_cells(
+        &ctx.run.world,
+        &ctx.run.displacements[..upto],
+    );
+    let st = ctx.styles.memory;
+    for (corner, side) in cells {
+        dd.rect(corner, corner + Vec2::splat(side), st.fill, st.outline);
+    }
+    if d.route.len() >= 2 {
+        dd.polyline(&d.route, ctx.styles.route);
+    }
+}
+
+/// The field F(x, y) over the r_d disk. Not while the leg routes: the shader's F has the
+/// paper's attraction d^of, not d_route.
 fn field(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
+    if d.routed {
+        return;
+    }
     dd.field(field_layer(d, &ctx.run.world.planner, f_range(d)));
 }
 
@@ -852,9 +883,12 @@ fn title(ctx: &FrameCtx, dd: &mut DrawData) {
 fn legend(ctx: &FrameCtx, below_colorbar: bool, size: Vec2, dd: &mut DrawData) {
     let (l, k) = (&ctx.layout, ctx.layout.k);
     let has_moving = !ctx.run.world.moving_obstacles.is_empty();
-    let entries = ctx
-        .styles
-        .legend(ctx.layers, has_moving, ctx.run.contact.is_some());
+    let entries = ctx.styles.legend(
+        ctx.layers,
+        has_moving,
+        ctx.run.contact.is_some(),
+        ctx.run.displacements.iter().any(|d| d.routed),
+    );
     let top = if below_colorbar {
         l.plot_min.y + 254.0 * k
     } else {
@@ -997,10 +1031,19 @@ mod tests {
             position: start,
             with: crate::world::ContactWith::Bounds,
         });
+        // The memory layer draws only while a leg routes: the nested trap's run does.
+        let nested = crate::world::load_world(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/worlds/nested_trap.toml"
+        ))
+        .unwrap();
+        let nested = crate::sim::simulate(&nested, crate::planner::PlannerKind::Dpna);
         let size = Vec2::new(640.0, 360.0);
         let rows = Styles::at(layout(size, true).k).legend_rows();
         assert_eq!(
-            Styles::at(1.0).legend(Layers::all(), true, true).len(),
+            Styles::at(1.0)
+                .legend(Layers::all(), true, true, true)
+                .len(),
             rows.len(),
             "every row is listed when every layer is on"
         );
@@ -1012,11 +1055,16 @@ mod tests {
         } in rows
         {
             let layers = Layers::NONE.with(layer).with(Layer::Legend);
-            let legend = Styles::at(layout(size, true).k).legend(layers, true, true);
+            let legend = Styles::at(layout(size, true).k).legend(layers, true, true, true);
             assert!(legend.iter().any(|e| e.label == label), "{label} listed");
             // Some displacement's frame draws it (a revisit, a mover's conflict: not every one).
+            let run = if layer == Layer::Memory {
+                &nested
+            } else {
+                &run
+            };
             let drawn_somewhere = (0..run.displacements.len()).any(|m| {
-                let scene = build_scene(&run, Frame::Displacement(m), layers, size, None);
+                let scene = build_scene(run, Frame::Displacement(m), layers, size, None);
                 // The legend's own swatches are primitives too: look only before them.
                 let mut drawn = scene.data;
                 let legend_start = drawn

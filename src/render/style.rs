@@ -54,6 +54,8 @@ pub enum Shown {
     WithMovers,
     /// When the run collided.
     WithContact,
+    /// When the run routed through the map at some displacement.
+    WithRoute,
 }
 
 /// One row of the legend.
@@ -113,6 +115,10 @@ pub struct Styles {
     pub objective_line: Stroke,
     /// The r_d circle around an earlier position.
     pub history: Stroke,
+    /// A map cell where the robot sensed a static obstacle (the memory layer).
+    pub memory: FillStyle,
+    /// The route to the goal through the map.
+    pub route: Stroke,
     /// A waypoint u_R(m) (ring of radius `waypoint_radius`).
     pub waypoint: Stroke,
     /// Radius of a waypoint's ring, px.
@@ -210,6 +216,11 @@ impl Styles {
             },
             objective_line: Stroke::dashed(1.2 * k, MAGENTA, 3.0 * k, 3.0 * k),
             history: Stroke::dashed(1.0 * k, [0.45, 0.45, 0.45, 0.8], 5.0 * k, 4.0 * k),
+            memory: FillStyle {
+                fill: [0.95, 0.62, 0.15, 0.55],
+                outline: None,
+            },
+            route: Stroke::dashed(2.0 * k, [0.85, 0.45, 0.0, 1.0], 6.0 * k, 3.0 * k),
             waypoint: Stroke::solid(1.5 * k, INK),
             waypoint_radius: 4.5 * k,
             trajectory: Stroke::solid(1.8 * k, INK),
@@ -333,6 +344,18 @@ impl Styles {
                 Shown::Always,
             ),
             row(
+                Layer::Memory,
+                fill(self.memory),
+                "remembered obstacle points (map)",
+                Shown::WithRoute,
+            ),
+            row(
+                Layer::Memory,
+                Swatch::Line(self.route),
+                "route through the map (d_route)",
+                Shown::WithRoute,
+            ),
+            row(
                 Layer::Waypoints,
                 Swatch::Ring(self.waypoint),
                 "waypoints u_R(0..m)",
@@ -373,8 +396,15 @@ impl Styles {
     }
 
     /// The legend of a frame that shows `layers`: the rows about moving obstacles only when
-    /// the world has some, the contact's only when the run collided.
-    pub fn legend(&self, layers: Layers, has_moving: bool, has_contact: bool) -> Vec<LegendEntry> {
+    /// the world has some, the contact's only when the run collided, the map's only when the
+    /// run routed through it.
+    pub fn legend(
+        &self,
+        layers: Layers,
+        has_moving: bool,
+        has_contact: bool,
+        has_route: bool,
+    ) -> Vec<LegendEntry> {
         self.legend_rows()
             .into_iter()
             .filter(|r| {
@@ -383,6 +413,7 @@ impl Styles {
                         Shown::Always => true,
                         Shown::WithMovers => has_moving,
                         Shown::WithContact => has_contact,
+                        Shown::WithRoute => has_route,
                     }
             })
             .map(|r| LegendEntry {

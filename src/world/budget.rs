@@ -43,6 +43,9 @@ pub const MAX_TRACE_BYTES: u64 = 512 << 20;
 pub const SAMPLE_BYTES: u64 = 136;
 /// Bytes of one evaluated candidate (`planner::Candidate`; `tests/limits.rs` keeps it true).
 pub const CANDIDATE_BYTES: u64 = 52;
+/// Most points of the route through the map a displacement record keeps
+/// (`planner::memory::Route::path_from` thins longer ones).
+pub const MAX_ROUTE_POINTS: usize = 64;
 /// Bytes of one sensed moving obstacle in a record (`planner::SensedMover`, without a
 /// polygon's points; `tests/limits.rs` keeps it true).
 pub const MOVER_BYTES: u64 = 56;
@@ -117,6 +120,8 @@ impl RunBudget {
         let rays = p.rays() as u64;
         let record = DISPLACEMENT_BASE_BYTES
             + evaluations * CANDIDATE_BYTES
+            // The route through the map, while a leg routes.
+            + MAX_ROUTE_POINTS as u64 * 8
             // The GA's trace: one index per individual, one best F per generation.
             + ga * 4
             + (p.ga_generations as u64 + 1) * 4

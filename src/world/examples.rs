@@ -33,6 +33,7 @@ examples!(
     "overtake",
     "patrol_goal",
     "u_trap",
+    "nested_trap",
 );
 
 /// The paper's S1 (Fig. 9), the world both apps open first.

@@ -235,6 +235,35 @@ impl Sampler {
     }
 }
 
+/// What the planner does when the escape rule is spent (r_d grown `escape_growth` times or
+/// to r_pv) and every safe candidate is still a revisit: the robot is trapped
+/// ([`crate::planner::memory`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Escape {
+    /// From then on in the leg, F's attraction d^of is the distance to the goal through the
+    /// map of every obstacle point sensed so far (d_route), and the earlier positions are
+    /// forgotten: the robot drives out of nested traps.
+    #[default]
+    Map,
+    /// Only the growth of r_d and N (and the revisit penalty): the behaviour before the map,
+    /// which leaves a trap inside a trap unsolved. With `escape_growth = 0`, the paper's.
+    Grow,
+}
+
+impl Escape {
+    /// Both, in the order the panel lists them.
+    pub const ALL: [Escape; 2] = [Escape::Map, Escape::Grow];
+
+    /// The world file's name (`map`, `grow`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Escape::Map => "map",
+            Escape::Grow => "grow",
+        }
+    }
+}
+
 /// Planner parameters; names follow the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -272,6 +301,8 @@ pub struct PlannerParams {
     /// Escape rule: how many times r_d (and N) may grow by 1.5x within one displacement
     /// when every safe candidate is a revisit (C = T). 0 switches the rule off.
     pub escape_growth: u32,
+    /// What a trapped robot does once the escape rule is spent.
+    pub escape: Escape,
     /// DPNA-GA: population size J.
     pub ga_population: u32,
     /// DPNA-GA: generations H.
@@ -299,6 +330,7 @@ impl Default for PlannerParams {
             moving_safety: None,
             sampler: Sampler::Sunflower,
             escape_growth: 3,
+            escape: Escape::Map,
             ga_population: 10,
             ga_generations: 30,
             ga_crossover_rate: 0.8,

@@ -6,7 +6,7 @@
 //! a range or a help text is changed here and nowhere else.
 
 use super::budget::{MAX_CANDIDATES, MAX_COORD, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_RAYS};
-use super::{ControllerParams, PlannerParams, RobotParams, Sampler};
+use super::{ControllerParams, Escape, PlannerParams, RobotParams, Sampler};
 use std::fmt::Write as _;
 
 /// The robot, planner and controller values of a world, together: what [`PARAMS`] reads and
@@ -63,8 +63,57 @@ pub enum Field<'a> {
     Count(&'a mut u32),
     /// The random seed.
     Seed(&'a mut u64),
+    /// One of a few named values (the sampler, the escape).
+    Choice(Choice<'a>),
+}
+
+/// A parameter that is one of a few named values, borrowed.
+#[derive(Debug, PartialEq)]
+pub enum Choice<'a> {
     /// The candidate sampler.
     Sampler(&'a mut Sampler),
+    /// What a trapped robot does.
+    Escape(&'a mut Escape),
+}
+
+impl Choice<'_> {
+    /// Every value's world-file name, in the panel's order.
+    pub fn names(&self) -> Vec<&'static str> {
+        match self {
+            Choice::Sampler(_) => Sampler::ALL.iter().map(|s| s.name()).collect(),
+            Choice::Escape(_) => Escape::ALL.iter().map(|e| e.name()).collect(),
+        }
+    }
+
+    /// The index of the value held, in [`Self::names`].
+    pub fn index(&self) -> usize {
+        match self {
+            Choice::Sampler(v) => Sampler::ALL.iter().position(|s| s == *v),
+            Choice::Escape(v) => Escape::ALL.iter().position(|e| e == *v),
+        }
+        .unwrap_or(0)
+    }
+
+    /// The name of the value held.
+    pub fn name(&self) -> &'static str {
+        self.names()[self.index()]
+    }
+
+    /// Sets the value by its index in [`Self::names`] (out of range: unchanged).
+    pub fn set_index(&mut self, i: usize) {
+        match self {
+            Choice::Sampler(v) => {
+                if let Some(s) = Sampler::ALL.get(i) {
+                    **v = *s;
+                }
+            }
+            Choice::Escape(v) => {
+                if let Some(e) = Escape::ALL.get(i) {
+                    **v = *e;
+                }
+            }
+        }
+    }
 }
 
 /// The values a parameter accepts: `min < v` (or `min <= v`) and `v <= max`.
@@ -193,7 +242,7 @@ pub struct Param {
 }
 
 impl Param {
-    /// Its value in `p`, as a number (None: an absent optional; the sampler is 0 or 1).
+    /// Its value in `p`, as a number (None: an absent optional; a choice is its index).
     pub fn value(&self, p: &Parameters) -> Option<f64> {
         let mut copy = *p;
         match (self.field)(&mut copy) {
@@ -201,10 +250,7 @@ impl Param {
             Field::OptionalReal(v) => v.map(f64::from),
             Field::Count(v) => Some(*v as f64),
             Field::Seed(v) => Some(*v as f64),
-            Field::Sampler(s) => Some(match s {
-                Sampler::Sunflower => 0.0,
-                Sampler::Uniform => 1.0,
-            }),
+            Field::Choice(c) => Some(c.index() as f64),
         }
     }
 
@@ -286,9 +332,12 @@ macro_rules! param {
             coupling: param!(@coupling $($c)?),
             absent: param!(@text $($absent)?),
             source: param!(@text $($source)?),
-            field: |p| Field::$kind(&mut param!(@table p, $section).$key),
+            field: |p| param!(@field $kind, &mut param!(@table p, $section).$key),
         }
     };
+    (@field Sampler, $v:expr) => { Field::Choice(Choice::Sampler($v)) };
+    (@field Escape, $v:expr) => { Field::Choice(Choice::Escape($v)) };
+    (@field $kind:ident, $v:expr) => { Field::$kind($v) };
     (@coupling) => { None };
     (@coupling $c:expr) => { Some($c) };
     (@text) => { "" };
@@ -367,6 +416,8 @@ pub const PARAMS: &[Param] = &[
         "How the N candidates are placed in the r_d disk: \"sunflower\" (even spiral) or \"uniform\" (seeded random)."),
     param!(Planner.escape_growth: Count, "e", "escape growth", "", Range::within(0.0, MAX_ESCAPE_GROWTH as f64), 1.0, All,
         "How many times r_d and N may grow by 1.5× in one displacement when every safe candidate is a revisit; 0 = off."),
+    param!(Planner.escape: Escape, "escape", "escape when trapped", "", Range::within(0.0, 1.0), 1.0, All,
+        "When the escape rule is spent and every safe candidate is still a revisit: \"map\" routes the rest of the leg by the distance to the goal through every obstacle point sensed so far (d_route replaces d_of in F, earlier positions forgotten); \"grow\" only grows r_d (the behaviour before, which nested traps defeat)."),
     param!(Planner.ga_population: Count, "J", "population", "", Range::within(2.0, 10_000.0), 1.0, Ga,
         "DPNA-GA population size."),
     param!(Planner.ga_generations: Count, "H", "generations", "", Range::within(1.0, 100_000.0), 1.0, Ga,
@@ -418,7 +469,7 @@ pub fn section_toml(p: &Parameters, section: Section) -> String {
             Field::OptionalReal(Some(v)) => toml_number(*v),
             Field::Count(v) => v.to_string(),
             Field::Seed(v) => v.to_string(),
-            Field::Sampler(v) => format!("\"{}\"", v.name()),
+            Field::Choice(c) => format!("\"{}\"", c.name()),
         };
         let _ = writeln!(s, "{} = {value}", spec.key);
     }
@@ -434,10 +485,7 @@ pub fn markdown_table() -> String {
     for p in PARAMS {
         let mut copy = defaults;
         let (accepted, default) = match ((p.field)(&mut copy), p.coupling) {
-            (Field::Sampler(v), _) => {
-                let names: Vec<&str> = Sampler::ALL.iter().map(|s| s.name()).collect();
-                (names.join(", "), v.name().to_owned())
-            }
+            (Field::Choice(c), _) => (c.names().join(", "), c.name().to_owned()),
             (Field::OptionalReal(None), _) => (p.range.interval(), p.absent.to_owned()),
             (_, Some(c)) => (
                 (c.accepted)(p.range),
@@ -506,11 +554,11 @@ mod tests {
                     Field::OptionalReal(x) => *x = Some(v as f32),
                     Field::Count(x) => *x = v as u32,
                     Field::Seed(x) => *x = v as u64,
-                    Field::Sampler(_) => {}
+                    Field::Choice(_) => {}
                 }
                 p
             };
-            if spec.key == "sampler" || spec.key == "seed" {
+            if matches!(spec.key, "sampler" | "escape" | "seed") {
                 continue;
             }
             let r = spec.range_in(&defaults);

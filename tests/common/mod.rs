@@ -131,3 +131,26 @@ pub fn run_min_clearance(run: &dpna::sim::Run) -> f64 {
         .map(|s| clearance(&run.world, s.pose.x, s.pose.y, s.t))
         .fold(f64::INFINITY, f64::min)
 }
+
+/// The proptest configuration of the simulation properties: `cases` cases from a fixed seed,
+/// so CI is reproducible (a run that passes passes again). `DPNA_PROPTEST_SEED=<n>` runs
+/// seed n, `DPNA_PROPTEST_SEED=random` a fresh one (to explore; a failure prints its case,
+/// which goes into a named test or the regressions file).
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    let seed = match std::env::var("DPNA_PROPTEST_SEED").as_deref() {
+        Err(_) => 0,
+        Ok("random") => {
+            use std::hash::{BuildHasher, RandomState};
+            RandomState::new().hash_one(std::process::id())
+        }
+        Ok(v) => v
+            .parse()
+            .expect("DPNA_PROPTEST_SEED must be unset, \"random\" or an integer"),
+    };
+    eprintln!("DPNA_PROPTEST_SEED={seed}");
+    proptest::test_runner::Config {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        ..proptest::test_runner::Config::default()
+    }
+}

@@ -1,0 +1,502 @@
+//! What the robot remembers of the obstacles it has sensed, and the route it takes out of a
+//! trap (beyond the paper; DESIGN.md section 4, ARCHITECTURE.md "Traps").
+//!
+//! The paper's memory is the list of earlier positions u_R(l): C = T near them (eq. 14). That
+//! gets the robot out of one trap (the penalised inside makes the way back the cheapest), but
+//! not out of a trap inside a trap: the way out of the inner one leads back through the outer
+//! one, whose every place was visited on the way in, so every safe choice is a revisit and the
+//! robot fills the inner trap with visits instead (see [`Escape`]).
+//!
+//! [`ObstacleMap`] keeps every static obstacle point the scans have hit, on a grid over the
+//! world: a cell is blocked when its centre lies within R + s_m of a sensed point (the same
+//! clearance B asks of a candidate's segment). Nothing unseen is blocked: the map is
+//! optimistic. [`Route`] is the map's distance to the goal through free cells (Dijkstra,
+//! 8-connected), d_route; when the robot is trapped ([`Escape::Map`]), F's attraction d^of is
+//! replaced by d_route, which has no local minimum: the robot drives out the way it came and
+//! around the traps, and every new scan refines the map.
+
+use super::SensedMover;
+use crate::sensing::Scan;
+use crate::world::Escape;
+use crate::world::budget::MAX_ROUTE_POINTS;
+use glam::Vec2;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Most cells of a map: the cell grows beyond R/3 in worlds larger than this many cells
+/// (1.3 MB of map and distances at most; a route then costs about what one round of
+/// [`crate::world::budget::MAX_EVALUATIONS`] evaluations does).
+pub const MAX_CELLS: usize = 1 << 18;
+
+/// What the robot remembers of the sensed obstacles: a grid of blocked cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleMap {
+    /// Lower-left corner of cell (0, 0).
+    origin: Vec2,
+    /// Side of a cell, world units.
+    cell: f32,
+    nx: usize,
+    ny: usize,
+    /// Cells whose centre lies within `clearance` of a sensed static point.
+    blocked: Vec<bool>,
+    /// R + s_m: how far from a sensed point the robot's centre must stay.
+    clearance: f32,
+}
+
+impl ObstacleMap {
+    /// An empty map of the box `lo`..`hi` for a robot of radius `radius` keeping `clearance`
+    /// (R + s_m) to every surface: cells of R/3, larger when the box would need more than
+    /// [`MAX_CELLS`].
+    pub fn new(lo: Vec2, hi: Vec2, radius: f32, clearance: f32) -> Self {
+        let size = (hi - lo).max(Vec2::splat(radius));
+        let mut cell = (radius / 3.0).max(f32::MIN_POSITIVE);
+        let area_cells = (size.x as f64 / cell as f64) * (size.y as f64 / cell as f64);
+        if !area_cells.is_finite() || area_cells > MAX_CELLS as f64 {
+            cell = ((size.x as f64 * size.y as f64 / MAX_CELLS as f64).sqrt() as f32) * 1.01;
+        }
+        let nx = ((size.x / cell).ceil() as usize).clamp(1, MAX_CELLS);
+        let ny = ((size.y / cell).ceil() as usize).clamp(1, MAX_CELLS / nx);
+        Self {
+            origin: lo,
+            cell,
+            nx,
+            ny,
+            blocked: vec![false; nx * ny],
+            clearance,
+        }
+    }
+
+    /// An empty map of `world`'s extent, padded by the sensor range (the robot may drive
+    /// and sense beyond its obstacles when the world has no bounds), for its robot.
+    pub fn for_world(world: &crate::world::World) -> Self {
+        let (lo, hi) = world.extent();
+        let pad = Vec2::splat(world.planner.max_range.min((hi - lo).max_element()));
+        let r = world.robot.radius;
+        Self::new(lo - pad, hi + pad, r, r + world.planner.margin(r))
+    }
+
+    /// The map after the scans of `displacements` (what the robot remembered at the last).
+    pub fn after(world: &crate::world::World, displacements: &[super::Displacement]) -> Self {
+        let mut map = Self::for_world(world);
+        for d in displacements {
+            map.add_scan(&d.scan, &d.movers);
+        }
+        map
+    }
+
+    /// The cells holding a static obstacle point sensed in `displacements` (not inflated):
+    /// what the robot remembers, as (lower-left corner, side) for the memory layer, each
+    /// cell once.
+    pub fn sensed_cells(
+        world: &crate::world::World,
+        displacements: &[super::Displacement],
+    ) -> Vec<(Vec2, f32)> {
+        let map = Self::for_world(world);
+        let mut hit = vec![false; map.nx * map.ny];
+        let mut cells = Vec::new();
+        for d in displacements {
+            let on_mover = |p: Vec2| {
+                d.movers
+                    .iter()
+                    .any(|m| m.shape.distance_to_point(p) <= 1e-3 * d.scan.max_range)
+            };
+            for k in (0..d.scan.len()).filter(|k| d.scan.is_hit(*k)) {
+                let p = d.scan.dp_point(k);
+                if let Some((x, y)) = map.cell_of(p)
+                    && !hit[y * map.nx + x]
+                    && !on_mover(p)
+                {
+                    hit[y * map.nx + x] = true;
+                    let corner = map.origin + Vec2::new(x as f32, y as f32) * map.cell;
+                    cells.push((corner, map.cell));
+                }
+            }
+        }
+        cells
+    }
+
+    /// Side of a cell, world units.
+    pub fn cell_size(&self) -> f32 {
+        self.cell
+    }
+
+    /// Remembers the obstacle points `scan` hit, except those on a moving obstacle (they
+    /// will not be there later).
+    pub fn add_scan(&mut self, scan: &Scan, movers: &[SensedMover]) {
+        let on_mover = |p: Vec2| {
+            movers
+                .iter()
+                .any(|m| m.shape.distance_to_point(p) <= 1e-3 * scan.max_range)
+        };
+        for k in 0..scan.len() {
+            if scan.is_hit(k) {
+                let p = scan.dp_point(k);
+                if !on_mover(p) {
+                    self.mark(p);
+                }
+            }
+        }
+    }
+
+    /// Blocks every cell whose centre lies within the clearance of `p`.
+    fn mark(&mut self, p: Vec2) {
+        let r = self.clearance;
+        let Some((x0, y0)) = self.cell_of_clamped(p - Vec2::splat(r)) else {
+            return;
+        };
+        let Some((x1, y1)) = self.cell_of_clamped(p + Vec2::splat(r)) else {
+            return;
+        };
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if (self.center(x, y) - p).length_squared() <= r * r {
+                    self.blocked[y * self.nx + x] = true;
+                }
+            }
+        }
+    }
+
+    /// The cell containing `p`, clamped to the grid; None when `p` is not finite.
+    fn cell_of_clamped(&self, p: Vec2) -> Option<(usize, usize)> {
+        let q = (p - self.origin) / self.cell;
+        q.is_finite().then(|| {
+            (
+                (q.x.floor().max(0.0) as usize).min(self.nx - 1),
+                (q.y.floor().max(0.0) as usize).min(self.ny - 1),
+            )
+        })
+    }
+
+    /// The cell containing `p`, None outside the grid.
+    fn cell_of(&self, p: Vec2) -> Option<(usize, usize)> {
+        let q = (p - self.origin) / self.cell;
+        (q.x >= 0.0 && q.y >= 0.0 && q.x < self.nx as f32 && q.y < self.ny as f32)
+            .then_some((q.x as usize, q.y as usize))
+    }
+
+    fn center(&self, x: usize, y: usize) -> Vec2 {
+        self.origin + (Vec2::new(x as f32, y as f32) + 0.5) * self.cell
+    }
+
+    /// Whether the cell containing `p` is blocked (outside the grid counts as blocked).
+    pub fn is_blocked(&self, p: Vec2) -> bool {
+        self.cell_of(p)
+            .is_none_or(|(x, y)| self.blocked[y * self.nx + x])
+    }
+
+    /// The blocked cells, as (lower-left corner, side): what the memory layer draws.
+    pub fn blocked_cells(&self) -> impl Iterator<Item = (Vec2, f32)> + '_ {
+        let half = Vec2::splat(self.cell * 0.5);
+        self.blocked
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| **b)
+            .map(move |(i, _)| (self.center(i % self.nx, i / self.nx) - half, self.cell))
+    }
+
+    /// d_route to `goal` from every cell: Dijkstra over free cells, 8-connected, from the
+    /// goal's cell (free even when blocked: the goal is where the run must end).
+    pub fn route(&self, goal: Vec2) -> Route {
+        let mut dist = vec![f32::INFINITY; self.nx * self.ny];
+        let mut heap = BinaryHeap::new();
+        if let Some((gx, gy)) = self.cell_of(goal) {
+            let i = gy * self.nx + gx;
+            dist[i] = (self.center(gx, gy) - goal).length();
+            heap.push(Open(dist[i], i));
+        }
+        let diagonal = self.cell * std::f32::consts::SQRT_2;
+        while let Some(Open(d, i)) = heap.pop() {
+            if d > dist[i] {
+                continue;
+            }
+            let (x, y) = ((i % self.nx) as isize, (i / self.nx) as isize);
+            for (dx, dy) in NEIGHBOURS {
+                let (u, v) = (x + dx, y + dy);
+                if u < 0 || v < 0 || u >= self.nx as isize || v >= self.ny as isize {
+                    continue;
+                }
+                let j = v as usize * self.nx + u as usize;
+                if self.blocked[j] {
+                    continue;
+                }
+                // A diagonal step may not cut a blocked corner.
+                if dx != 0
+                    && dy != 0
+                    && (self.blocked[y as usize * self.nx + u as usize]
+                        || self.blocked[v as usize * self.nx + x as usize])
+                {
+                    continue;
+                }
+                let step = if dx != 0 && dy != 0 {
+                    diagonal
+                } else {
+                    self.cell
+                };
+                if d + step < dist[j] {
+                    dist[j] = d + step;
+                    heap.push(Open(dist[j], j));
+                }
+            }
+        }
+        let longest = dist
+            .iter()
+            .copied()
+            .filter(|d| d.is_finite())
+            .fold(0.0, f32::max);
+        Route {
+            origin: self.origin,
+            cell: self.cell,
+            nx: self.nx,
+            ny: self.ny,
+            dist,
+            goal,
+            longest,
+        }
+    }
+}
+
+/// The eight neighbours of a cell.
+const NEIGHBOURS: [(isize, isize); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
+
+/// A cell on Dijkstra's frontier, smallest distance first.
+struct Open(f32, usize);
+
+impl PartialEq for Open {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Open {}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+    }
+}
+
+/// The map's distance to the goal, d_route, from every cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    origin: Vec2,
+    cell: f32,
+    nx: usize,
+    ny: usize,
+    dist: Vec<f32>,
+    goal: Vec2,
+    /// The largest finite distance: a point the map cannot route from costs more.
+    longest: f32,
+}
+
+impl Route {
+    /// d_route at `p`: the smallest (distance of a free cell around p's cell + the straight
+    /// line from p to that cell's centre). A point no free cell near it routes from (inside
+    /// a blocked region, or where the map has no way to the goal) costs the longest route
+    /// plus its straight distance, d^of: worse than any routed point, still finite.
+    pub fn distance(&self, p: Vec2) -> f32 {
+        let q = (p - self.origin) / self.cell;
+        let mut best = f32::INFINITY;
+        if q.is_finite() {
+            let (cx, cy) = (q.x.floor() as isize, q.y.floor() as isize);
+            for y in cy - 1..=cy + 1 {
+                for x in cx - 1..=cx + 1 {
+                    if x < 0 || y < 0 || x >= self.nx as isize || y >= self.ny as isize {
+                        continue;
+                    }
+                    let d = self.dist[y as usize * self.nx + x as usize];
+                    if d.is_finite() {
+                        let c = self.origin + (Vec2::new(x as f32, y as f32) + 0.5) * self.cell;
+                        best = best.min(d + (p - c).length());
+                    }
+                }
+            }
+        }
+        if best.is_finite() {
+            best
+        } else {
+            self.longest + self.cell + (p - self.goal).length()
+        }
+    }
+
+    /// Whether the map has a way from `p` to the goal.
+    pub fn reaches(&self, p: Vec2) -> bool {
+        self.distance(p) <= self.longest + self.cell * 2.0
+    }
+
+    /// The route from `p` to the goal as a polyline of cell centres, steepest descent of
+    /// d_route (empty when the map has no way from `p`), thinned to at most
+    /// [`MAX_ROUTE_POINTS`] points.
+    pub fn path_from(&self, p: Vec2) -> Vec<Vec2> {
+        let q = (p - self.origin) / self.cell;
+        if !q.is_finite() || !self.reaches(p) {
+            return Vec::new();
+        }
+        let clamp = |v: f32, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        let (mut x, mut y) = (clamp(q.x, self.nx), clamp(q.y, self.ny));
+        // Start from the best free cell around p.
+        let mut best = (f32::INFINITY, x, y);
+        for (dx, dy) in NEIGHBOURS.iter().chain(&[(0, 0)]) {
+            let (u, v) = (x as isize + dx, y as isize + dy);
+            if u >= 0 && v >= 0 && (u as usize) < self.nx && (v as usize) < self.ny {
+                let d = self.dist[v as usize * self.nx + u as usize];
+                if d < best.0 {
+                    best = (d, u as usize, v as usize);
+                }
+            }
+        }
+        (x, y) = (best.1, best.2);
+        let mut path = vec![p];
+        let cap = self.nx + self.ny + self.dist.len().min(100_000);
+        while path.len() < cap {
+            let here = self.dist[y * self.nx + x];
+            path.push(self.origin + (Vec2::new(x as f32, y as f32) + 0.5) * self.cell);
+            let mut next = (here, x, y);
+            for (dx, dy) in NEIGHBOURS {
+                let (u, v) = (x as isize + dx, y as isize + dy);
+                if u >= 0 && v >= 0 && (u as usize) < self.nx && (v as usize) < self.ny {
+                    let d = self.dist[v as usize * self.nx + u as usize];
+                    if d < next.0 {
+                        next = (d, u as usize, v as usize);
+                    }
+                }
+            }
+            if next.0 >= here {
+                break;
+            }
+            (x, y) = (next.1, next.2);
+        }
+        path.push(self.goal);
+        // Only where it turns: a steepest descent on a grid runs in straight stretches.
+        let mut corners = vec![path[0]];
+        for w in path.windows(3) {
+            let (a, b) = (w[1] - w[0], w[2] - w[1]);
+            if a.perp_dot(b).abs() > 1e-3 * a.length() * b.length() {
+                corners.push(w[1]);
+            }
+        }
+        corners.push(*path.last().unwrap_or(&self.goal));
+        path = corners;
+        if path.len() > MAX_ROUTE_POINTS {
+            let every = path.len().div_ceil(MAX_ROUTE_POINTS - 1);
+            let last = path.len() - 1;
+            path = path
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| i % every == 0 || *i == last)
+                .map(|(_, p)| *p)
+                .collect();
+        }
+        path
+    }
+}
+
+/// Whether a displacement that chose `revisited` after growing r_d `escape_steps` times (of
+/// at most `escape_growth`), to `search_radius` (of at most `r_pv`), leaves the robot trapped:
+/// the escape rule is spent and still every safe choice is a revisit. Under [`Escape::Map`]
+/// the leg then routes through the map.
+pub fn trapped(
+    escape: Escape,
+    revisited: bool,
+    escape_steps: u32,
+    escape_growth: u32,
+    search_radius: f32,
+    r_pv: f32,
+) -> bool {
+    escape == Escape::Map && revisited && (escape_steps >= escape_growth || search_radius >= r_pv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walled() -> ObstacleMap {
+        // A 30 x 30 box, R = 1.5 (cells of 0.5), a wall x = 15, y in [0, 24] sensed densely.
+        let mut m = ObstacleMap::new(Vec2::ZERO, Vec2::splat(30.0), 1.5, 1.6);
+        for i in 0..=240 {
+            m.mark(Vec2::new(15.0, i as f32 * 0.1));
+        }
+        m
+    }
+
+    #[test]
+    fn route_goes_around_what_was_sensed() {
+        let m = walled();
+        assert!(m.is_blocked(Vec2::new(15.0, 10.0)));
+        // Cells of 0.5: the one around x = 16.2 has its centre 1.25 from the wall, within
+        // R + s_m = 1.6; the one around x = 17 has it 2.25 away.
+        assert!(m.is_blocked(Vec2::new(16.2, 10.0)), "within R + s_m");
+        assert!(!m.is_blocked(Vec2::new(17.0, 10.0)));
+        let goal = Vec2::new(25.0, 5.0);
+        let r = m.route(goal);
+        let from = Vec2::new(5.0, 5.0);
+        // Around the wall's end at y = 24 (+ 1.6): at least the two straight legs.
+        let around =
+            (Vec2::new(15.0, 25.6) - from).length() + (goal - Vec2::new(15.0, 25.6)).length();
+        let d = r.distance(from);
+        // At most the 8-connected grid's bias (octile distance: up to 8 % on each leg here)
+        // and the cells it snaps to at the start, the corner and the end.
+        assert!(d > around * 0.99 && d < around * 1.15, "{d} vs {around}");
+        // Where nothing was sensed, the route is the straight line (within the grid's bias).
+        let near = Vec2::new(22.0, 8.0);
+        assert!((r.distance(near) - (goal - near).length()).abs() < 0.5);
+        let path = r.path_from(from);
+        assert_eq!(path.first(), Some(&from));
+        assert_eq!(path.last(), Some(&goal));
+        assert!(path.iter().all(|p| !m.is_blocked(*p) || *p == from));
+        assert!(path.iter().any(|p| p.y > 24.0), "over the wall's end");
+        // d_route falls along the path.
+        let ds: Vec<f32> = path[1..path.len() - 1]
+            .iter()
+            .map(|p| r.distance(*p))
+            .collect();
+        assert!(ds.windows(2).all(|w| w[1] < w[0]), "{ds:?}");
+    }
+
+    #[test]
+    fn a_closed_map_costs_more_than_any_route_but_stays_finite() {
+        let mut m = ObstacleMap::new(Vec2::ZERO, Vec2::splat(30.0), 1.5, 1.6);
+        for i in 0..=300 {
+            m.mark(Vec2::new(15.0, i as f32 * 0.1));
+        }
+        let goal = Vec2::new(25.0, 5.0);
+        let r = m.route(goal);
+        let cut_off = Vec2::new(5.0, 5.0);
+        assert!(!r.reaches(cut_off));
+        assert!(r.path_from(cut_off).is_empty());
+        let d = r.distance(cut_off);
+        assert!(d.is_finite() && d > r.distance(Vec2::new(29.0, 29.0)));
+        // Nearer the goal in a straight line still costs less among the unreachable.
+        assert!(r.distance(Vec2::new(10.0, 5.0)) < d);
+    }
+
+    #[test]
+    fn maps_stay_within_their_cell_budget() {
+        let m = ObstacleMap::new(Vec2::ZERO, Vec2::splat(1.0e6), 0.01, 0.02);
+        assert!(m.nx * m.ny <= MAX_CELLS, "{} x {}", m.nx, m.ny);
+        assert!(m.cell >= 1.0e6 / 530.0);
+        let tiny = ObstacleMap::new(Vec2::ZERO, Vec2::ZERO, 1.0, 1.0);
+        assert!(tiny.nx >= 1 && tiny.ny >= 1);
+    }
+
+    #[test]
+    fn trapped_only_when_the_escape_rule_is_spent() {
+        let t = |e, rev, steps, rd| trapped(e, rev, steps, 3, rd, 9.0);
+        assert!(t(Escape::Map, true, 3, 9.0));
+        assert!(t(Escape::Map, true, 1, 9.0), "r_d reached r_pv");
+        assert!(!t(Escape::Map, true, 2, 6.0), "growth left");
+        assert!(!t(Escape::Map, false, 3, 9.0), "a new place was chosen");
+        assert!(!t(Escape::Grow, true, 3, 9.0), "the earlier rule alone");
+    }
+}
