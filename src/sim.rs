@@ -137,10 +137,14 @@ pub struct Simulation {
     pose: Pose,
     goal_index: usize,
     leg_positions: Vec<Vec2>,
-    /// Every static obstacle point sensed so far ([`planner::memory`]).
-    memory: ObstacleMap,
+    /// Every static obstacle point sensed so far ([`planner::memory`]), while the leg routes:
+    /// made from the displacements' scans when the robot is found trapped (nothing pays for
+    /// it before), then kept up scan by scan.
+    memory: Option<ObstacleMap>,
     /// The leg routes through `memory`: the robot was trapped ([`crate::world::Escape::Map`]).
     routing: bool,
+    /// The last route and its goal, while the map has not changed since.
+    route: Option<(Vec2, std::sync::Arc<planner::memory::Route>)>,
     /// A moving obstacle was sensed in this leg: its revisits may be a mover's blockade, not
     /// a trap, so the leg does not route.
     leg_saw_mover: bool,
@@ -205,11 +209,12 @@ impl Simulation {
             wheel_base: world.robot.wheel_base as f64,
             max_wheel_speed: world.robot.max_wheel_speed as f64,
         };
-        // What the robot remembers from the displacements kept; a leg that was routing goes on.
-        let memory = ObstacleMap::after(&world, &displacements);
+        // A leg that was routing goes on, with what the robot remembers from the
+        // displacements kept.
         let routing = displacements
             .last()
             .is_some_and(|d| d.routed && d.goal_index == goal_index);
+        let memory = routing.then(|| ObstacleMap::after(&world, &displacements));
         let leg_saw_mover = displacements
             .iter()
             .any(|d| d.goal_index == goal_index && !d.movers.is_empty());
@@ -218,6 +223,7 @@ impl Simulation {
             steps_cap: RunBudget::of(&world).steps_per_displacement,
             memory,
             routing,
+            route: None,
             leg_saw_mover,
             world,
             kind,
@@ -260,6 +266,8 @@ impl Simulation {
             self.goal_index += 1;
             self.leg_positions.clear();
             self.routing = false;
+            self.memory = None;
+            self.route = None;
             self.leg_saw_mover = false;
         }
         if self.displacements.len() >= p.max_displacements as usize {
@@ -272,9 +280,21 @@ impl Simulation {
         let dt = self.world.controller.dt as f64;
         let movers = self.sensors.movers(here, t, dt, p.max_range);
         let scan = self.sensors.scan(here, heading, t, p.rays(), p.max_range);
-        self.memory.add_scan(&scan, &movers);
+        // The map's upkeep and the route are the planner's work: they count in its time.
+        let started = web_time::Instant::now();
+        if let Some(memory) = self.memory.as_mut()
+            && memory.add_scan(&scan, &movers)
+        {
+            self.route = None;
+        }
         self.leg_saw_mover |= !movers.is_empty();
         let goal = self.world.goals[self.goal_index];
+        let near = (here, p.virtual_radius());
+        let route = match &self.memory {
+            Some(memory) if self.routing => Some(route_to(&mut self.route, memory, goal, near)),
+            _ => None,
+        };
+        let mut memory_s = started.elapsed().as_secs_f64();
         let input = PlanInput {
             index: self.displacements.len(),
             time: t,
@@ -285,9 +305,7 @@ impl Simulation {
             scan,
             movers: &movers,
             limits: reference_limits(&self.world),
-            route: self
-                .routing
-                .then(|| std::sync::Arc::new(self.memory.route(goal))),
+            route,
         };
         let mut d = planner::plan(self.kind, input.clone(), p, &self.world.robot);
         // Trapped: the escape rule is spent and every safe choice is a revisit, and nothing
@@ -306,14 +324,26 @@ impl Simulation {
             )
         {
             self.routing = true;
+            let started = web_time::Instant::now();
+            // Everything sensed so far (other legs' scans too: obstacles stay), and this scan.
+            let mut memory = ObstacleMap::after(&self.world, &self.displacements);
+            memory.add_scan(&input.scan, &movers);
+            self.route = None;
+            let route = route_to(&mut self.route, &memory, goal, near);
+            self.memory = Some(memory);
+            memory_s += started.elapsed().as_secs_f64();
             let routed = PlanInput {
                 earlier_positions: &[],
-                route: Some(std::sync::Arc::new(self.memory.route(goal))),
+                route: Some(route),
                 ..input
             };
+            // The plan that found the trap was work done too.
+            let first_s = d.planning_time_s;
             d = planner::plan(self.kind, routed, p, &self.world.robot);
+            d.planning_time_s += first_s;
             self.leg_positions.clear();
         }
+        d.planning_time_s += memory_s;
         let Some(target) = d.local_objective() else {
             if self.world.moving_obstacles.is_empty() {
                 self.displacements.push(d);
@@ -534,6 +564,25 @@ pub fn reference_limits(world: &World) -> ReferenceLimits {
         cruise: v,
         accel: 2.0 * v,
         turn_rate: budget::turn_rate(world),
+    }
+}
+
+/// `memory`'s route to `goal` for a robot at `near.0` with candidates within `near.1`: the
+/// one in `cache` while the map and the goal are unchanged (the map clears it when a cell
+/// becomes blocked) and it was settled far enough, else a new one, kept there.
+fn route_to(
+    cache: &mut Option<(Vec2, std::sync::Arc<planner::memory::Route>)>,
+    memory: &ObstacleMap,
+    goal: Vec2,
+    near: (Vec2, f32),
+) -> std::sync::Arc<planner::memory::Route> {
+    match cache {
+        Some((g, r)) if *g == goal && r.covers(near.0, near.1) => std::sync::Arc::clone(r),
+        _ => {
+            let r = std::sync::Arc::new(memory.route_near(goal, Some(near)));
+            *cache = Some((goal, std::sync::Arc::clone(&r)));
+            r
+        }
     }
 }
 

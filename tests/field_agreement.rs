@@ -165,6 +165,11 @@ fn planner_cpu_mirror_and_gpu_field_agree_at_every_candidate_of_every_shipped_wo
         for kind in [PlannerKind::Dpna, PlannerKind::DpnaGa] {
             let run = dpna::sim::simulate(&world, kind);
             for d in &run.displacements {
+                // A routed displacement's F has d_route, which the shader does not know: the
+                // scene leaves its field out (the memory layer explains it).
+                if d.routed {
+                    continue;
+                }
                 let layer = field_layer(d, &world.planner, f_range(d));
                 let points: Vec<Vec2> = d.candidates.iter().map(|c| c.point).collect();
                 let gpu = probe.run(device, queue, &layer, &points);

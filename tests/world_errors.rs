@@ -534,7 +534,18 @@ fn goal_where_mover_parks() {
 fn every_parameter_out_of_its_table_range_is_refused_at_its_key() {
     use dpna::world::params::PARAMS;
     for spec in PARAMS {
-        if matches!(spec.key, "sampler" | "seed") {
+        if spec.key == "seed" {
+            continue;
+        }
+        // A choice: a name it does not have is refused at its key, the names listed.
+        if matches!(spec.key, "sampler" | "escape") {
+            let text = format!(
+                "name = \"t\"\nstart = {{ position = [0.0, 0.0] }}\ngoal = [5.0, 0.0]\n\n[planner]\n# one key\n{} = \"teleport\"\n",
+                spec.key
+            );
+            let e = dpna::world::parse_world(&text, "t.toml").expect_err(spec.key);
+            assert_eq!(e.line, Some(7), "{}: {e}", spec.key);
+            assert!(e.message.contains("teleport"), "{}: {e}", spec.key);
             continue;
         }
         let bad = spec.range.max * 2.0 + 1.0;

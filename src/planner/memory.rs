@@ -121,50 +121,59 @@ impl ObstacleMap {
     }
 
     /// Remembers the obstacle points `scan` hit, except those on a moving obstacle (they
-    /// will not be there later).
-    pub fn add_scan(&mut self, scan: &Scan, movers: &[SensedMover]) {
+    /// will not be there later). Whether a cell became blocked (else a route stays valid).
+    pub fn add_scan(&mut self, scan: &Scan, movers: &[SensedMover]) -> bool {
         let on_mover = |p: Vec2| {
             movers
                 .iter()
                 .any(|m| m.shape.distance_to_point(p) <= 1e-3 * scan.max_range)
         };
-        for k in 0..scan.len() {
-            if scan.is_hit(k) {
-                let p = scan.dp_point(k);
-                if !on_mover(p) {
-                    self.mark(p);
-                }
+        // Neighbouring rays often hit within a fraction of a cell of each other: such a point
+        // adds nothing a cell's resolution can show.
+        let close = (self.cell * 0.25).powi(2);
+        let mut last: Option<Vec2> = None;
+        let mut changed = false;
+        for (k, p) in scan.dp_points().into_iter().enumerate() {
+            if !scan.is_hit(k) || last.is_some_and(|q| (q - p).length_squared() < close) {
+                continue;
+            }
+            if !on_mover(p) {
+                changed |= self.mark(p);
+                last = Some(p);
             }
         }
+        changed
     }
 
-    /// Blocks every cell whose centre lies within the clearance of `p`.
-    fn mark(&mut self, p: Vec2) {
+    /// Blocks every cell whose centre lies within the clearance of `p`; whether one was free.
+    fn mark(&mut self, p: Vec2) -> bool {
         let r = self.clearance;
-        let Some((x0, y0)) = self.cell_of_clamped(p - Vec2::splat(r)) else {
-            return;
-        };
-        let Some((x1, y1)) = self.cell_of_clamped(p + Vec2::splat(r)) else {
-            return;
-        };
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                if (self.center(x, y) - p).length_squared() <= r * r {
-                    self.blocked[y * self.nx + x] = true;
-                }
+        if !p.is_finite() {
+            return false;
+        }
+        // Row by row: the cells whose centres lie within r, from the circle's chord.
+        let q = (p - self.origin) / self.cell - 0.5;
+        let rc = r / self.cell;
+        let (y0, y1) = ((q.y - rc).ceil().max(0.0), (q.y + rc).floor());
+        if y1 < y0 || y0 >= self.ny as f32 {
+            return false;
+        }
+        let mut changed = false;
+        for y in y0 as usize..=(y1 as usize).min(self.ny - 1) {
+            let dy = y as f32 - q.y;
+            let half = (rc * rc - dy * dy).max(0.0).sqrt();
+            let (x0, x1) = ((q.x - half).ceil().max(0.0), (q.x + half).floor());
+            if x1 < x0 || x0 >= self.nx as f32 {
+                continue;
+            }
+            let row = y * self.nx;
+            for cell in &mut self.blocked[row + x0 as usize..=row + (x1 as usize).min(self.nx - 1)]
+            {
+                changed |= !*cell;
+                *cell = true;
             }
         }
-    }
-
-    /// The cell containing `p`, clamped to the grid; None when `p` is not finite.
-    fn cell_of_clamped(&self, p: Vec2) -> Option<(usize, usize)> {
-        let q = (p - self.origin) / self.cell;
-        q.is_finite().then(|| {
-            (
-                (q.x.floor().max(0.0) as usize).min(self.nx - 1),
-                (q.y.floor().max(0.0) as usize).min(self.ny - 1),
-            )
-        })
+        changed
     }
 
     /// The cell containing `p`, None outside the grid.
@@ -197,6 +206,19 @@ impl ObstacleMap {
     /// d_route to `goal` from every cell: Dijkstra over free cells, 8-connected, from the
     /// goal's cell (free even when blocked: the goal is where the run must end).
     pub fn route(&self, goal: Vec2) -> Route {
+        self.route_near(goal, None)
+    }
+
+    /// [`Self::route`], settled only as far as a robot at `from.0` needs it: every cell
+    /// whose d_route is at most that of `from.0`'s cell plus `from.1` (the farthest a
+    /// candidate lies: r_pv) and three cell diagonals; the rest reads as unknown. A trap's route
+    /// rarely needs the whole map, and Dijkstra stops there.
+    pub fn route_near(&self, goal: Vec2, from: Option<(Vec2, f32)>) -> Route {
+        let from_cell = from.and_then(|(p, _)| self.cell_of(p));
+        // One diagonal more than `covers` asks: the first cell settled near `from.0` may be
+        // a neighbour of its cell.
+        let reach = from.map_or(0.0, |(_, r)| r) + 3.0 * self.cell * std::f32::consts::SQRT_2;
+        let mut stop = f32::INFINITY;
         let mut dist = vec![f32::INFINITY; self.nx * self.ny];
         let mut heap = BinaryHeap::new();
         if let Some((gx, gy)) = self.cell_of(goal) {
@@ -209,7 +231,17 @@ impl ObstacleMap {
             if d > dist[i] {
                 continue;
             }
+            if d > stop {
+                break;
+            }
             let (x, y) = ((i % self.nx) as isize, (i / self.nx) as isize);
+            if stop.is_infinite()
+                && from_cell.is_some_and(|(fx, fy)| {
+                    (fx as isize - x).abs() <= 1 && (fy as isize - y).abs() <= 1
+                })
+            {
+                stop = d + reach;
+            }
             for (dx, dy) in NEIGHBOURS {
                 let (u, v) = (x + dx, y + dy);
                 if u < 0 || v < 0 || u >= self.nx as isize || v >= self.ny as isize {
@@ -238,6 +270,12 @@ impl ObstacleMap {
                 }
             }
         }
+        // Cells not settled (beyond `stop`) are unknown: their distances are only bounds.
+        for d in &mut dist {
+            if *d > stop {
+                *d = f32::INFINITY;
+            }
+        }
         let longest = dist
             .iter()
             .copied()
@@ -251,6 +289,7 @@ impl ObstacleMap {
             dist,
             goal,
             longest,
+            settled_to: stop,
         }
     }
 }
@@ -298,6 +337,9 @@ pub struct Route {
     goal: Vec2,
     /// The largest finite distance: a point the map cannot route from costs more.
     longest: f32,
+    /// Every cell with d_route up to this was settled ([`ObstacleMap::route_near`]; infinite:
+    /// the whole map).
+    settled_to: f32,
 }
 
 impl Route {
@@ -328,6 +370,23 @@ impl Route {
         } else {
             self.longest + self.cell + (p - self.goal).length()
         }
+    }
+
+    /// Whether this route serves a robot at `p` whose candidates lie within `reach`: it was
+    /// settled beyond every cell they could need.
+    pub fn covers(&self, p: Vec2, reach: f32) -> bool {
+        if self.settled_to.is_infinite() {
+            return true;
+        }
+        let q = (p - self.origin) / self.cell;
+        if !q.is_finite() || q.x < 0.0 || q.y < 0.0 {
+            return false;
+        }
+        let (x, y) = (q.x as usize, q.y as usize);
+        x < self.nx
+            && y < self.ny
+            && self.dist[y * self.nx + x] + reach + 2.0 * self.cell * std::f32::consts::SQRT_2
+                <= self.settled_to
     }
 
     /// Whether the map has a way from `p` to the goal.
@@ -462,6 +521,27 @@ mod tests {
             .map(|p| r.distance(*p))
             .collect();
         assert!(ds.windows(2).all(|w| w[1] < w[0]), "{ds:?}");
+    }
+
+    #[test]
+    fn a_route_settled_near_the_robot_agrees_with_the_whole_one_there() {
+        let m = walled();
+        let goal = Vec2::new(25.0, 5.0);
+        let whole = m.route(goal);
+        let robot = Vec2::new(20.0, 20.0);
+        let near = m.route_near(goal, Some((robot, 4.0)));
+        assert!(near.covers(robot, 4.0) && whole.covers(robot, 4.0));
+        for i in 0..=40 {
+            let a = i as f32 * std::f32::consts::TAU / 40.0;
+            let p = robot + Vec2::new(a.cos(), a.sin()) * 4.0 * (i % 4 + 1) as f32 / 4.0;
+            assert_eq!(near.distance(p), whole.distance(p), "{p}");
+        }
+        assert_eq!(near.path_from(robot), whole.path_from(robot));
+        // Behind the wall, far from the robot, it was not settled: it costs more than any
+        // point the robot's candidates may be at.
+        let far = Vec2::new(5.0, 5.0);
+        assert!(!near.covers(far, 4.0));
+        assert!(near.distance(far) > near.distance(robot) + 4.0);
     }
 
     #[test]

@@ -132,7 +132,8 @@ pub struct Displacement {
     pub safety: SafetyTable,
     /// The GA's generations (DPNA-GA only).
     pub ga: Option<GaTrace>,
-    /// Planner wall-clock time for this displacement, s.
+    /// Planner wall-clock time for this displacement, s (in a simulation, with the map's
+    /// upkeep and route, [`memory`], and a first plan that found the robot trapped).
     pub planning_time_s: f64,
     /// The moving obstacles sensed at the scan (where they were, how fast they went).
     pub movers: Vec<SensedMover>,
