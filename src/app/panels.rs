@@ -211,7 +211,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
         match col {
             0 => i as f32,
             1 => t.f,
-            2 => t.d_of,
+            2 => t.attraction(),
             3 => t.repulsion,
             4 => t.revisit,
             _ => t.b,
@@ -229,7 +229,12 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
         .striped(false)
         .min_col_width(40.0)
         .show(ui, |ui| {
-            for (i, h) in ["#", "F", "d^of", "α/d^O", "α·C", "B"].iter().enumerate() {
+            // F's attraction: d_route while the leg routes through the map.
+            let attraction = if d.routed { "d_route" } else { "d^of" };
+            for (i, h) in ["#", "F", attraction, "α/d^O", "α·C", "B"]
+                .iter()
+                .enumerate()
+            {
                 let arrow = if col == i {
                     if asc { " ^" } else { " v" }
                 } else {
@@ -259,7 +264,7 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
                     select = Some(i);
                 }
                 ui.monospace(fmt_f(t.f));
-                ui.monospace(format!("{:.3}", t.d_of));
+                ui.monospace(format!("{:.3}", t.attraction()));
                 ui.monospace(format!("{:.3}", t.repulsion));
                 ui.monospace(format!("{:.3}", t.revisit));
                 ui.monospace(fmt_f(t.b));

@@ -87,14 +87,18 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
         "4. Evaluation (eq. 9-14)".to_owned(),
         format!(
             "Each candidate gets F = {} + α/d^O + α·C + B: the distance to the goal ({:.2}, {:.2}){}, \
-             a repulsion from the nearest obstacle point, C = T = {} near an earlier position \
+             a repulsion from the nearest obstacle point, C = {} per earlier position within r_d \
              (else 1), and B = ∞ outside the DP or on an unsafe path. Here {} candidates have \
              B = ∞ and {} are revisits.{movers}",
             if d.routed { "d_route" } else { "d^of" },
             d.goal.x,
             d.goal.y,
             if d.routed { " through the map" } else { "" },
-            p.revisit_penalty,
+            if d.routed {
+                format!("r_d = {} (while routing, not T)", p.search_radius)
+            } else {
+                format!("T = {}", p.revisit_penalty)
+            },
             infinite,
             revisits
         ),
@@ -109,7 +113,8 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                  revisit penalty C = T only moves it around inside. Since then F's attraction \
                  is d_route, the distance to the goal through a map of every obstacle point \
                  sensed so far (cells blocked within R + s_m of one, unseen space free), and \
-                 the earlier positions count only from then on. d_route has no local minimum: \
+                 the earlier positions count only from then on, each visit costing r_d instead \
+                 of T (enough to move on, not enough to leave the route). d_route has no local minimum: \
                  the chosen point lies on the way out (the orange route, memory layer){}.",
                 p.escape_growth,
                 if d.route.is_empty() {
