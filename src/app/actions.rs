@@ -285,11 +285,12 @@ pub fn spec_of(action: Action) -> &'static ActionSpec {
         .expect("every action has a row in ACTIONS")
 }
 
-/// A key as the F1 list and the menus write it.
+/// A key as the F1 list and the menus write it (arrow keys in words: egui's default fonts
+/// draw no arrow glyphs).
 fn key_text(k: Key) -> &'static str {
     match k {
-        Key::ArrowLeft => "←",
-        Key::ArrowRight => "→",
+        Key::ArrowLeft => "Left",
+        Key::ArrowRight => "Right",
         Key::Questionmark => "?",
         Key::Backspace => "Backspace",
         k => k.name(),

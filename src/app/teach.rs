@@ -17,7 +17,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
     let alpha = if l > 0 { 1.0 } else { 0.0 };
     let mut out = vec![
         (
-            "1. Scan (eq. 1-3)".to_owned(),
+            "1. Scan and delimiting polygon (eq. 3-4)".to_owned(),
             format!(
                 "The robot stands at u_R = ({:.2}, {:.2}) and turns its n = {} sensors q = {} times: \
                  K = n·q = {} rays of range d_max = {:.2}. Their end points s_k = min(d_k, d_max) \
@@ -26,7 +26,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
             ),
         ),
         (
-            "2. Virtual polygon and obstacle points (eq. 4-6)".to_owned(),
+            "2. Virtual polygon and obstacle points (eq. 5-6)".to_owned(),
             format!(
                 "r_pv = d_max·(1 − ε) = {:.2}·(1 − {:.2}) = {:.2}. Rays shorter than r_pv hit \
                  something: their end points are the L = {} obstacle points u^O, so α = {}.",
@@ -129,34 +129,62 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
     match d.chosen_candidate() {
         Some(c) => {
             let t = c.terms;
-            let cval = if alpha > 0.0 { t.revisit / alpha } else { 1.0 };
             let d_o = if t.d_o.is_finite() {
                 format!("{:.2}", t.d_o)
             } else {
                 "∞".into()
             };
+            // C as the rule has it: 1, or the penalty times the visits.
+            let per_visit = if d.routed { "r_d" } else { "T" };
+            let c_text = if t.visits > 0 {
+                format!("{per_visit}·{}", t.visits)
+            } else {
+                "1".to_owned()
+            };
+            let equation = format!(
+                "F = {:.2} + {}/{} + {}·{} + {} = {}",
+                t.attraction(),
+                alpha,
+                d_o,
+                alpha,
+                c_text,
+                if t.b == 0.0 {
+                    "0".to_owned()
+                } else {
+                    fmt_f(t.b)
+                },
+                fmt_f(t.f)
+            );
+            // Who chose: the goal override, an evasion from a mover, or argmin F (in the
+            // grown disk when the escape rule grew it).
+            let who = if c.point == d.goal && t.f.is_finite() {
+                "u_lo = the goal: it lies within r_d and is safe, so it is taken whatever the \
+                 other candidates' F (the goal override, beyond the paper)"
+                    .to_owned()
+            } else {
+                match d.evasion {
+                    crate::planner::Evasion::Evaded => {
+                        "u_lo = the candidate that keeps clearest of the moving obstacles (an \
+                         evasion, not argmin F)"
+                            .to_owned()
+                    }
+                    crate::planner::Evasion::NothingSafe => {
+                        "u_lo = the candidate whose predicted contact comes latest (nothing is \
+                         safe: a flight, not argmin F)"
+                            .to_owned()
+                    }
+                    crate::planner::Evasion::None if d.escape_steps > 0 => format!(
+                        "u_lo = argmin F over the disk the escape rule grew to r_d = {:.2}",
+                        d.search_radius
+                    ),
+                    crate::planner::Evasion::None => "u_lo = argmin F".to_owned(),
+                }
+            };
             out.push((
                 "5. Choice (eq. 9)".to_owned(),
                 format!(
-                    "u_lo = argmin F = ({:.2}, {:.2}): F = {:.2} + {}/{} + {}·{} + {} = {} \
-                     for the chosen point.",
-                    c.point.x,
-                    c.point.y,
-                    t.attraction(),
-                    alpha,
-                    d_o,
-                    alpha,
-                    if cval == 1.0 {
-                        "1".to_owned()
-                    } else {
-                        format!("{cval:.0}")
-                    },
-                    if t.b == 0.0 {
-                        "0".to_owned()
-                    } else {
-                        fmt_f(t.b)
-                    },
-                    fmt_f(t.f)
+                    "{who} = ({:.2}, {:.2}): {equation} for the chosen point.",
+                    c.point.x, c.point.y
                 ),
             ));
             out.push((
@@ -202,5 +230,66 @@ pub(super) fn teach(app: &DpnaApp, ui: &mut egui::Ui) {
         ui.label(text);
     }
     ui.add_space(8.0);
-    ui.small("Step with ← / →; F1 lists every key.");
+    // Words, not arrow glyphs: egui's default fonts have none.
+    ui.small("Step with the Left and Right arrow keys; F1 lists every key.");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(name: &str) -> crate::sim::Run {
+        let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let w = crate::world::load_world(path).unwrap();
+        crate::sim::simulate(&w, crate::planner::PlannerKind::Dpna)
+    }
+
+    #[test]
+    fn the_tab_names_the_papers_equations_and_who_chose() {
+        let run = run("s1");
+        let first = explain(&run.world, &run.displacements[0]);
+        assert!(first[0].0.contains("eq. 3-4"), "{}", first[0].0);
+        assert!(first[1].0.contains("eq. 5-6"), "{}", first[1].0);
+        let choice = |d: &Displacement| {
+            explain(&run.world, d)
+                .into_iter()
+                .find(|(t, _)| t.starts_with("5. Choice"))
+                .unwrap()
+                .1
+        };
+        assert!(choice(&run.displacements[0]).starts_with("u_lo = argmin F ="));
+        let last = run.displacements.last().unwrap();
+        assert_eq!(
+            last.local_objective(),
+            Some(last.goal),
+            "S1 ends on the goal"
+        );
+        assert!(
+            choice(last).contains("the goal override"),
+            "{}",
+            choice(last)
+        );
+    }
+
+    #[test]
+    fn a_revisit_shows_c_as_the_penalty_times_the_visits() {
+        // Without the map the nested trap fills with revisits: C = T·visits.
+        let path = format!("{}/worlds/nested_trap.toml", env!("CARGO_MANIFEST_DIR"));
+        let mut w = crate::world::load_world(path).unwrap();
+        w.planner.escape = crate::world::Escape::Grow;
+        w.planner.max_displacements = 80;
+        let run = crate::sim::simulate(&w, crate::planner::PlannerKind::Dpna);
+        let d = run
+            .displacements
+            .iter()
+            .find(|d| d.chosen_candidate().is_some_and(|c| c.terms.visits > 1))
+            .expect("the nested trap revisits");
+        let visits = d.chosen_candidate().unwrap().terms.visits;
+        let text = explain(&run.world, d)
+            .into_iter()
+            .find(|(t, _)| t.starts_with("5. Choice"))
+            .unwrap()
+            .1;
+        assert!(text.contains(&format!("T·{visits}")), "{text}");
+    }
 }

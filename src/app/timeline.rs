@@ -124,7 +124,7 @@ pub(super) fn timeline_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
                 }
                 if ui
                     .button("< Prev")
-                    .on_hover_text("Previous displacement (←)")
+                    .on_hover_text("Previous displacement (Left arrow)")
                     .clicked()
                 {
                     app.go_to_displacement(app.timeline.displacement.saturating_sub(1));
@@ -143,7 +143,7 @@ pub(super) fn timeline_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
                 }
                 if ui
                     .button("Next >")
-                    .on_hover_text("Next displacement (→)")
+                    .on_hover_text("Next displacement (Right arrow)")
                     .clicked()
                 {
                     app.go_to_displacement(app.timeline.displacement + 1);
