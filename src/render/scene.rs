@@ -870,8 +870,10 @@ fn title(ctx: &FrameCtx, dd: &mut DrawData) {
             run.planner.name()
         ),
     };
+    // Near the top edge: the y axis's title sits above the plot's corner below it, and a
+    // title wider than the plot would run into it lower down.
     dd.label(
-        LabelPos::Screen(Vec2::new((l.plot_min.x + l.plot_max.x) * 0.5, 12.0 * l.k)),
+        LabelPos::Screen(Vec2::new((l.plot_min.x + l.plot_max.x) * 0.5, 4.0 * l.k)),
         &text,
         l.font * 1.2,
         INK,
