@@ -8,7 +8,8 @@ WebGPU and with `?backend=gl` (WebGL2), each in a fresh browser profile:
 
 - the page loads without console errors and reports the expected backend;
 - the canvas is not blank (hundreds of colours in the browser's screenshot);
-- ArrowRight steps: the tab title's m advances and the picture changes;
+- ArrowRight steps: the tab title's m advances and the picture changes, and the page opened
+  again without a link comes back at that displacement (the browser's storage);
 - a share link of a world that is not built in (made here, independently of the app's
   code: raw DEFLATE + base64url) opens that world at its displacement (title and picture);
 - File > Export view as PNG (both backends) and run as GIF (WebGPU) render on the page's
@@ -264,6 +265,14 @@ def check_backend(b, base, query, expect_backend, shots, label):
     if changed < 100:
         raise Failure(f"{label}: ArrowRight changed {changed} pixels")
     print(f"  {label}: ArrowRight -> {stepped}, {changed} pixels changed")
+
+    # The world and the displacement persist in the browser's storage (saved every 3 s):
+    # the page opened again without a link comes back at m = 1.
+    time.sleep(3.5)
+    b.navigate(base + query + sep + "t=again")
+    again = b.wait("the persisted displacement",
+                   lambda: (t := title_m(b.title())) and t[0] == "S1" and t[1] == 1 and t)
+    print(f"  {label}: opened again without a link -> {again}")
 
     b.navigate(base + query + sep + "t=link#" + link_fragment(LINK_WORLD, 2))
     linked = b.wait("the linked world",

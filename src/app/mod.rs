@@ -165,6 +165,9 @@ pub struct Persisted {
     pub last_world: Option<String>,
     /// Whether that world had changes not saved (downloaded).
     pub last_world_dirty: bool,
+    /// In a browser: the displacement shown, reopened with that world (a link's own `m`
+    /// wins).
+    pub last_displacement: Option<usize>,
 }
 
 impl Default for Persisted {
@@ -179,6 +182,7 @@ impl Default for Persisted {
             tool: Tool::Select,
             last_world: None,
             last_world_dirty: false,
+            last_displacement: None,
         }
     }
 }
@@ -399,6 +403,7 @@ impl DpnaApp {
             tool: self.tool,
             last_world: cfg!(target_arch = "wasm32").then(|| world_to_toml(&self.world)),
             last_world_dirty: self.dirty,
+            last_displacement: cfg!(target_arch = "wasm32").then_some(self.timeline.displacement),
         }
     }
 

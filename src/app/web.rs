@@ -256,6 +256,7 @@ fn create(
         .and_then(|p| p.last_world.as_ref())
         .and_then(|t| parse_world(t, "the last world").ok());
     let dirty = persisted.as_ref().is_some_and(|p| p.last_world_dirty);
+    let reopened = restored.is_some();
     let mut app = match restored {
         Some(w) => {
             let mut app = DpnaApp::new(w, None, None);
@@ -266,6 +267,10 @@ fn create(
     };
     if let Some(p) = &persisted {
         app.restore(p);
+        // The last world comes back where it was left (its run is planned by now).
+        if reopened && let Some(m) = p.last_displacement {
+            app.go_to_displacement(m);
+        }
     }
     app.web = WebState {
         backend,
