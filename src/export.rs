@@ -258,14 +258,7 @@ pub fn export(
         }
         let t = web_time::Instant::now();
         let scene = build_scene(run, frame, layers, size, Some(camera));
-        let submitted = renderer.submit_with(
-            &scene.data,
-            &scene.camera,
-            &[],
-            opts.width,
-            opts.height,
-            &mut |p| scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY),
-        );
+        let submitted = renderer.submit_scene(&scene, opts.width, opts.height);
         render_s += t.elapsed().as_secs_f64();
         let previous = pending.take();
         match submitted {
@@ -471,12 +464,7 @@ impl SteppedExport {
                 &built
             }
         };
-        self.pending =
-            Some(
-                renderer.submit_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
-                    scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY)
-                })?,
-            );
+        self.pending = Some(renderer.submit_scene(scene, w, h)?);
         self.next += 1;
         Ok(ExportStep::Working { done, total })
     }

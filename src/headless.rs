@@ -289,6 +289,30 @@ impl HeadlessRenderer {
         self.read(frame)
     }
 
+    /// Renders `scene` (built for a `width` x `height` frame) with its overlay: the frame
+    /// `dpna render`, File > Export and the snapshot tests make.
+    pub fn render_scene(
+        &mut self,
+        scene: &crate::render::scene::Scene,
+        width: u32,
+        height: u32,
+    ) -> Result<image::RgbaImage, HeadlessError> {
+        let frame = self.submit_scene(scene, width, height)?;
+        self.read(frame)
+    }
+
+    /// [`Self::render_scene`] without waiting for it ([`Self::submit_with`]).
+    pub fn submit_scene(
+        &mut self,
+        scene: &crate::render::scene::Scene,
+        width: u32,
+        height: u32,
+    ) -> Result<PendingFrame, HeadlessError> {
+        self.submit_with(&scene.data, &scene.camera, &[], width, height, &mut |p| {
+            scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY)
+        })
+    }
+
     /// Records and submits one frame (as [`Self::render_with`]) without waiting for it: the
     /// device renders it while the caller prepares the next one. Get the pixels with
     /// [`Self::read`].

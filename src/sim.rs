@@ -137,14 +137,9 @@ pub struct Simulation {
     pose: Pose,
     goal_index: usize,
     leg_positions: Vec<Vec2>,
-    /// Every static obstacle point sensed so far ([`planner::memory`]), while the leg routes:
-    /// made from the displacements' scans when the robot is found trapped (nothing pays for
-    /// it before), then kept up scan by scan.
-    memory: Option<ObstacleMap>,
-    /// The leg routes through `memory`: the robot was trapped ([`crate::world::Escape::Map`]).
-    routing: bool,
-    /// The last route and its goal, while the map has not changed since.
-    route: Option<(Vec2, std::sync::Arc<planner::memory::Route>)>,
+    /// While the leg routes (the robot was trapped, [`crate::world::Escape::Map`]): what it
+    /// remembers of the obstacles and its last route.
+    routing: Option<Routing>,
     /// A moving obstacle was sensed in this leg: its revisits may be a mover's blockade, not
     /// a trap, so the leg does not route.
     leg_saw_mover: bool,
@@ -213,17 +208,15 @@ impl Simulation {
         // displacements kept.
         let routing = displacements
             .last()
-            .is_some_and(|d| d.routed && d.goal_index == goal_index);
-        let memory = routing.then(|| ObstacleMap::after(&world, &displacements));
+            .is_some_and(|d| d.routed && d.goal_index == goal_index)
+            .then(|| Routing::new(ObstacleMap::after(&world, &displacements)));
         let leg_saw_mover = displacements
             .iter()
             .any(|d| d.goal_index == goal_index && !d.movers.is_empty());
         Self {
             sensors: SensorWorld::new(&world),
             steps_cap: RunBudget::of(&world).steps_per_displacement,
-            memory,
             routing,
-            route: None,
             leg_saw_mover,
             world,
             kind,
@@ -265,9 +258,7 @@ impl Simulation {
             }
             self.goal_index += 1;
             self.leg_positions.clear();
-            self.routing = false;
-            self.memory = None;
-            self.route = None;
+            self.routing = None;
             self.leg_saw_mover = false;
         }
         if self.displacements.len() >= p.max_displacements as usize {
@@ -282,18 +273,13 @@ impl Simulation {
         let scan = self.sensors.scan(here, heading, t, p.rays(), p.max_range);
         // The map's upkeep and the route are the planner's work: they count in its time.
         let started = web_time::Instant::now();
-        if let Some(memory) = self.memory.as_mut()
-            && memory.add_scan(&scan, &movers)
-        {
-            self.route = None;
-        }
         self.leg_saw_mover |= !movers.is_empty();
         let goal = self.world.goals[self.goal_index];
         let near = (here, p.virtual_radius());
-        let route = match &self.memory {
-            Some(memory) if self.routing => Some(route_to(&mut self.route, memory, goal, near)),
-            _ => None,
-        };
+        let route = self.routing.as_mut().map(|r| {
+            r.add_scan(&scan, &movers);
+            r.route(goal, near)
+        });
         let mut memory_s = started.elapsed().as_secs_f64();
         let input = PlanInput {
             index: self.displacements.len(),
@@ -312,7 +298,7 @@ impl Simulation {
         // moving was sensed in the leg (a mover's blockade passes; the revisits it caused are
         // no trap). The rest of the leg routes through the map, and this displacement is
         // planned again so.
-        if !self.routing
+        if self.routing.is_none()
             && !self.leg_saw_mover
             && planner::memory::trapped(
                 p.escape,
@@ -323,14 +309,12 @@ impl Simulation {
                 p.virtual_radius(),
             )
         {
-            self.routing = true;
             let started = web_time::Instant::now();
             // Everything sensed so far (other legs' scans too: obstacles stay), and this scan.
-            let mut memory = ObstacleMap::after(&self.world, &self.displacements);
-            memory.add_scan(&input.scan, &movers);
-            self.route = None;
-            let route = route_to(&mut self.route, &memory, goal, near);
-            self.memory = Some(memory);
+            let mut routing = Routing::new(ObstacleMap::after(&self.world, &self.displacements));
+            routing.add_scan(&input.scan, &movers);
+            let route = routing.route(goal, near);
+            self.routing = Some(routing);
             memory_s += started.elapsed().as_secs_f64();
             let routed = PlanInput {
                 earlier_positions: &[],
@@ -567,21 +551,35 @@ pub fn reference_limits(world: &World) -> ReferenceLimits {
     }
 }
 
-/// `memory`'s route to `goal` for a robot at `near.0` with candidates within `near.1`: the
-/// one in `cache` while the map and the goal are unchanged (the map clears it when a cell
-/// becomes blocked) and it was settled far enough, else a new one, kept there.
-fn route_to(
-    cache: &mut Option<(Vec2, std::sync::Arc<planner::memory::Route>)>,
-    memory: &ObstacleMap,
-    goal: Vec2,
-    near: (Vec2, f32),
-) -> std::sync::Arc<planner::memory::Route> {
-    match cache {
-        Some((g, r)) if *g == goal && r.covers(near.0, near.1) => std::sync::Arc::clone(r),
-        _ => {
-            let r = std::sync::Arc::new(memory.route_near(goal, Some(near)));
-            *cache = Some((goal, std::sync::Arc::clone(&r)));
-            r
+/// A routing leg's state: the robot's map of the obstacles and the last route through it.
+struct Routing {
+    map: ObstacleMap,
+    /// The last route, while no cell became blocked since (a leg's goal does not change).
+    route: Option<std::sync::Arc<planner::memory::Route>>,
+}
+
+impl Routing {
+    fn new(map: ObstacleMap) -> Self {
+        Self { map, route: None }
+    }
+
+    /// Remembers `scan`'s static hits; a newly blocked cell makes the last route stale.
+    fn add_scan(&mut self, scan: &crate::sensing::Scan, movers: &[SensedMover]) {
+        if self.map.add_scan(scan, movers) {
+            self.route = None;
+        }
+    }
+
+    /// The route to `goal` for a robot at `near.0` with candidates within `near.1`: the last
+    /// one while it is valid and was settled far enough, else a new one, kept.
+    fn route(&mut self, goal: Vec2, near: (Vec2, f32)) -> std::sync::Arc<planner::memory::Route> {
+        match &self.route {
+            Some(r) if r.covers(near.0, near.1) => std::sync::Arc::clone(r),
+            _ => {
+                let r = std::sync::Arc::new(self.map.route_near(goal, Some(near)));
+                self.route = Some(std::sync::Arc::clone(&r));
+                r
+            }
         }
     }
 }

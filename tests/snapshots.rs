@@ -89,10 +89,7 @@ fn render(
     layers: Layers,
 ) -> image::RgbaImage {
     let scene = build_scene(run, frame, layers, Vec2::new(W as f32, H as f32), None);
-    h.render_with(&scene.data, &scene.camera, &[], W, H, &mut |p| {
-        scene.paint_overlay(p, dpna::render::overlay::PxToPoints::IDENTITY)
-    })
-    .unwrap()
+    h.render_scene(&scene, W, H).unwrap()
 }
 
 #[test]

@@ -226,9 +226,7 @@ pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
                 let mut renderer =
                     crate::headless::HeadlessRenderer::new().map_err(|e| e.to_string())?;
                 let img = renderer
-                    .render_with(&scene.data, &scene.camera, &[], w, h, &mut |p| {
-                        scene.paint_overlay(p, crate::render::overlay::PxToPoints::IDENTITY)
-                    })
+                    .render_scene(&scene, w, h)
                     .map_err(|e| e.to_string())?;
                 let bytes = crate::headless::encode_png(&img).map_err(|e| e.to_string())?;
                 crate::atomic_file::write(&path, &bytes)

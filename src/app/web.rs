@@ -53,7 +53,7 @@ pub struct WebState {
 /// export), and the export it is stepping through, a frame per page frame.
 #[derive(Default)]
 struct Exports {
-    /// The page's device, queue and adapter (eframe's).
+    /// The page's device, queue and adapter (eframe's), until the renderer is made of them.
     gpu: Option<(wgpu::Device, wgpu::Queue, wgpu::AdapterInfo)>,
     renderer: Option<HeadlessRenderer>,
     running: Option<RunningExport>,
@@ -115,14 +115,17 @@ fn step_export(app: &mut DpnaApp) {
         exports.running = None;
         return;
     }
-    let Some((device, queue, info)) = exports.gpu.clone() else {
+    // The first export makes the renderer from the page's device (not at start-up).
+    if exports.renderer.is_none()
+        && let Some((device, queue, info)) = exports.gpu.take()
+    {
+        exports.renderer = Some(HeadlessRenderer::on_device(device, queue, info));
+    }
+    let Some(renderer) = exports.renderer.as_mut() else {
         let _ = x.done.send(Err("the page has no graphics device".into()));
         exports.running = None;
         return;
     };
-    let renderer = exports
-        .renderer
-        .get_or_insert_with(|| HeadlessRenderer::on_device(device, queue, info));
     let outcome = match x.task.step(renderer) {
         Ok(ExportStep::Working { done, total }) => {
             x.progress.done.store(done, Relaxed);

@@ -95,16 +95,9 @@ impl ObstacleMap {
         let mut hit = vec![false; map.nx * map.ny];
         let mut cells = Vec::new();
         for d in displacements {
-            let on_mover = |p: Vec2| {
-                d.movers
-                    .iter()
-                    .any(|m| m.shape.distance_to_point(p) <= 1e-3 * d.scan.max_range)
-            };
-            for k in (0..d.scan.len()).filter(|k| d.scan.is_hit(*k)) {
-                let p = d.scan.dp_point(k);
+            for p in static_hits(&d.scan, &d.movers) {
                 if let Some((x, y)) = map.cell_of(p)
                     && !hit[y * map.nx + x]
-                    && !on_mover(p)
                 {
                     hit[y * map.nx + x] = true;
                     let corner = map.origin + Vec2::new(x as f32, y as f32) * map.cell;
@@ -115,32 +108,20 @@ impl ObstacleMap {
         cells
     }
 
-    /// Side of a cell, world units.
-    pub fn cell_size(&self) -> f32 {
-        self.cell
-    }
-
     /// Remembers the obstacle points `scan` hit, except those on a moving obstacle (they
     /// will not be there later). Whether a cell became blocked (else a route stays valid).
     pub fn add_scan(&mut self, scan: &Scan, movers: &[SensedMover]) -> bool {
-        let on_mover = |p: Vec2| {
-            movers
-                .iter()
-                .any(|m| m.shape.distance_to_point(p) <= 1e-3 * scan.max_range)
-        };
         // Neighbouring rays often hit within a fraction of a cell of each other: such a point
         // adds nothing a cell's resolution can show.
         let close = (self.cell * 0.25).powi(2);
         let mut last: Option<Vec2> = None;
         let mut changed = false;
-        for (k, p) in scan.dp_points().into_iter().enumerate() {
-            if !scan.is_hit(k) || last.is_some_and(|q| (q - p).length_squared() < close) {
+        for p in static_hits(scan, movers) {
+            if last.is_some_and(|q| (q - p).length_squared() < close) {
                 continue;
             }
-            if !on_mover(p) {
-                changed |= self.mark(p);
-                last = Some(p);
-            }
+            changed |= self.mark(p);
+            last = Some(p);
         }
         changed
     }
@@ -292,6 +273,21 @@ impl ObstacleMap {
             settled_to: stop,
         }
     }
+}
+
+/// The points `scan` hit that are not on a moving obstacle sensed with it (what a map keeps:
+/// a mover will not be there later), in ray order.
+fn static_hits<'a>(scan: &'a Scan, movers: &'a [SensedMover]) -> impl Iterator<Item = Vec2> + 'a {
+    scan.dp_points()
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| scan.is_hit(*k))
+        .map(|(_, p)| p)
+        .filter(move |p| {
+            !movers
+                .iter()
+                .any(|m| m.shape.distance_to_point(*p) <= 1e-3 * scan.max_range)
+        })
 }
 
 /// The eight neighbours of a cell.
