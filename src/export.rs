@@ -305,6 +305,43 @@ pub fn export(
     })
 }
 
+/// Writes every frame of `opts` as an SVG file, `frame_0000.svg`, ... in `opts.out_dir`: the
+/// same frames, layers and camera as [`export`]'s PNGs, as vector files
+/// ([`crate::render::svg`]). Needs no GPU. `progress(done, total)` is called after each.
+pub fn export_svg(
+    run: &Run,
+    opts: &ExportOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<usize, ExportError> {
+    let Some(dir) = &opts.out_dir else {
+        return Ok(0);
+    };
+    check_outputs(opts)?;
+    let layers = opts.layers.unwrap_or(match opts.mode {
+        FrameMode::Displacements => Layers::displacement_default(),
+        FrameMode::Time => Layers::motion_default(),
+    });
+    let frames = frames_of(run, opts.mode, opts.fps);
+    let size = Vec2::new(opts.width as f32, opts.height as f32);
+    let camera = fit_camera(run, layers, size);
+    let total = frames.len();
+    for (i, frame) in frames.into_iter().enumerate() {
+        if opts
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            return Err(ExportError::Cancelled);
+        }
+        let scene = build_scene(run, frame, layers, size, Some(camera));
+        let svg = crate::render::svg::scene_to_svg(&scene, opts.width, opts.height);
+        let path = frame_path(dir, i).with_extension("svg");
+        crate::atomic_file::write(&path, svg.as_bytes()).map_err(io_err(&path))?;
+        progress(i + 1, total);
+    }
+    Ok(total)
+}
+
 /// An export advanced one frame at a time by its caller, with no threads and no waiting: what
 /// a browser page runs, since it can neither block nor start threads (the page's File >
 /// Export). The frames, camera, scenes and encoders are [`export`]'s (and File > Export

@@ -10,8 +10,11 @@ pub mod app;
 pub mod atomic_file;
 pub mod bench;
 pub mod control;
+pub mod curves;
 #[cfg(feature = "render")]
 pub mod export;
+#[cfg(feature = "figure")]
+pub mod figure;
 pub mod geom;
 #[cfg(feature = "render")]
 pub mod headless;

@@ -132,6 +132,22 @@ pub fn base64url_encode(bytes: &[u8]) -> String {
     out
 }
 
+/// Standard base64 (RFC 4648 section 4) with padding, as `data:` URLs take it.
+pub fn base64_encode(bytes: &[u8]) -> String {
+    let mut out: String = base64url_encode(bytes)
+        .chars()
+        .map(|c| match c {
+            '-' => '+',
+            '_' => '/',
+            c => c,
+        })
+        .collect();
+    while !out.len().is_multiple_of(4) {
+        out.push('=');
+    }
+    out
+}
+
 /// Reads base64url without padding (trailing `=` is accepted too, as some tools add it).
 pub fn base64url_decode(text: &str) -> Result<Vec<u8>, LinkError> {
     let text = text.trim_end_matches('=').as_bytes();
@@ -186,6 +202,14 @@ mod tests {
         assert_eq!(base64url_encode(&[0xfb, 0xff]), "-_8");
         assert_eq!(base64url_decode("-_8").unwrap(), vec![0xfb, 0xff]);
         assert_eq!(base64url_decode("Zm9vYg==").unwrap(), b"foob");
+    }
+
+    #[test]
+    fn base64_pads_and_uses_the_standard_alphabet() {
+        assert_eq!(base64_encode(b"f"), "Zg==");
+        assert_eq!(base64_encode(b"fo"), "Zm8=");
+        assert_eq!(base64_encode(b"foo"), "Zm9v");
+        assert_eq!(base64_encode(&[0xfb, 0xff]), "+/8=");
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use dpna::figure::FigureFormat;
 use dpna::planner::PlannerKind;
 use dpna::render::scene::FrameMode;
 use dpna::world::{WorldError, load_world};
@@ -74,6 +75,31 @@ enum Command {
         /// Comma-separated layers (`all`, `-name` removes one); default depends on --frames.
         #[arg(long, value_parser = parse_layers)]
         layers: Option<dpna::render::scene::Layers>,
+        /// dpna or dpna-ga.
+        #[arg(long, default_value = "dpna", value_parser = parse_planner)]
+        planner: PlannerKind,
+        /// png (rendered on the GPU, or on the CPU's lavapipe) or svg (vector files, the same
+        /// scenes; no GPU needed, no GIF).
+        #[arg(long, value_enum, default_value_t = FigureFormat::Png)]
+        format: FigureFormat,
+    },
+    /// Write the paper's figure types for a world: the path with its displacements (Figs.
+    /// 8-11), moving-obstacle frames (Fig. 12), the reference against the tracked path (Fig.
+    /// 14) and plots against time: tracking errors (Fig. 15), sliding surfaces s1 and s2, the
+    /// Lyapunov function V = y_e^2/2 (eq. 19), speeds and wheel speeds, headings and
+    /// coordinates (Fig. 13).
+    Figure {
+        /// World file.
+        world: PathBuf,
+        /// Directory for path.png, errors.png, ... (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// png or svg.
+        #[arg(long, value_enum, default_value_t = FigureFormat::Png)]
+        format: FigureFormat,
+        /// Figure size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
         /// dpna or dpna-ga.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
@@ -169,7 +195,14 @@ fn uses_gpu(command: &Option<Command>) -> bool {
     matches!(
         command,
         None | Some(Command::Gui { .. })
-            | Some(Command::Render { .. })
+            | Some(Command::Render {
+                format: FigureFormat::Png,
+                ..
+            })
+            | Some(Command::Figure {
+                format: FigureFormat::Png,
+                ..
+            })
             | Some(Command::Bench { render: true, .. })
             | Some(Command::Bench { plot: Some(_), .. })
     )
@@ -300,7 +333,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             gif,
             layers,
             planner,
+            format,
         }) => {
+            if format == FigureFormat::Svg && gif.is_some() {
+                return Err(BadInput(
+                    "--gif needs --format png (a GIF is made of rendered frames)".into(),
+                )
+                .into());
+            }
             let w = load_world(&world)?;
             let opts = dpna::export::ExportOptions {
                 width: size.0,
@@ -315,6 +355,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             // Outputs first: a path that cannot be written is bad input, found before the run.
             dpna::export::check_outputs(&opts).map_err(|e| BadInput(e.to_string()))?;
             let run = dpna::sim::simulate(&w, planner);
+            if format == FigureFormat::Svg {
+                let n = dpna::export::export_svg(&run, &opts, &mut |_, _| {})?;
+                eprintln!("wrote {n} SVG frames to {}", out.display());
+                return Ok(ExitCode::SUCCESS);
+            }
             let mut renderer = dpna::headless::HeadlessRenderer::new()?;
             let bar = indicatif::ProgressBar::new(0);
             bar.set_style(
@@ -339,6 +384,34 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 stats.encode_s * 1e3 / stats.frames.max(1) as f64,
                 adapter.name,
                 adapter.backend,
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Figure {
+            world,
+            out,
+            format,
+            size,
+            planner,
+        }) => {
+            let w = load_world(&world)?;
+            check_figure_dir(&out).map_err(|e| BadInput(e.to_string()))?;
+            let run = dpna::sim::simulate(&w, planner);
+            let mut renderer = match format {
+                FigureFormat::Png => Some(dpna::headless::HeadlessRenderer::new()?),
+                FigureFormat::Svg => None,
+            };
+            let written = dpna::figure::write_figures(&run, &out, format, size, renderer.as_mut())?;
+            for path in &written {
+                println!("{}", path.display());
+            }
+            eprintln!(
+                "wrote {} figures of {} ({}, {} displacements) to {}",
+                written.len(),
+                run.world.name,
+                run.status.name(),
+                run.displacement_count(),
+                out.display()
             );
             Ok(ExitCode::SUCCESS)
         }
@@ -468,6 +541,20 @@ fn bench_render(
         print!("{table}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The figure directory: created if missing, and a file can be written in it.
+fn check_figure_dir(dir: &Path) -> Result<(), dpna::export::ExportError> {
+    dpna::export::check_outputs(&dpna::export::ExportOptions {
+        width: 16,
+        height: 16,
+        mode: dpna::render::scene::FrameMode::Displacements,
+        fps: 1.0,
+        layers: None,
+        out_dir: Some(dir.to_path_buf()),
+        gif: None,
+        cancel: None,
+    })
 }
 
 fn default_worlds() -> Result<Vec<PathBuf>> {

@@ -7,7 +7,9 @@
 //! While driving, a moving obstacle closing in nearer than the safety distance stops the robot
 //! and a new displacement is planned from where it is.
 
-use crate::control::{ControlOutput, Pose, ReferenceLimits, SlidingModeController, rk4_step};
+use crate::control::{
+    ControlOutput, Pose, ReferenceLimits, SlidingModeController, TrackingError, rk4_step,
+};
 use crate::planner::memory::ObstacleMap;
 use crate::planner::{self, Displacement, Evasion, MotionEnd, PlanInput, PlannerKind, SensedMover};
 use crate::sensing::SensorWorld;
@@ -148,6 +150,9 @@ pub struct Simulation {
     trajectory: Vec<TrackSample>,
     status: Option<RunStatus>,
     contact: Option<Contact>,
+    /// Where the next reference starts when that is not the robot's pose: the world's start,
+    /// for the first displacement of a world with an initial tracking error.
+    reference_start: Option<Pose>,
 }
 
 fn vec(p: Pose) -> Vec2 {
@@ -157,19 +162,30 @@ fn vec(p: Pose) -> Vec2 {
 impl Simulation {
     /// A simulation of `world` with planner `kind`, the robot at its start pose at t = 0.
     pub fn new(world: World, kind: PlannerKind) -> Self {
-        let pose = Pose {
+        // The first reference starts at the world's start; the robot there, or displaced by
+        // the initial tracking error ([controller] initial_x_e, ...).
+        let reference = Pose {
             x: world.start.position.x as f64,
             y: world.start.position.y as f64,
             alpha: (world.start.heading_deg as f64).to_radians(),
         };
+        let (at, alpha) = world.robot_start();
+        let pose = Pose {
+            x: at.x as f64,
+            y: at.y as f64,
+            alpha: alpha as f64,
+        };
         let start = TrackSample {
             t: 0.0,
             pose,
-            reference: pose,
-            control: ControlOutput::default(),
+            reference,
+            control: ControlOutput {
+                error: TrackingError::between(pose, reference),
+                ..ControlOutput::default()
+            },
             displacement: 0,
         };
-        Self::resume(
+        let mut sim = Self::resume(
             world,
             kind,
             0,
@@ -179,7 +195,9 @@ impl Simulation {
             Vec::new(),
             vec![vec(pose)],
             vec![start],
-        )
+        );
+        sim.reference_start = (pose != reference).then_some(reference);
+        sim
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -230,6 +248,7 @@ impl Simulation {
             trajectory,
             status: None,
             contact: None,
+            reference_start: None,
         }
     }
 
@@ -400,9 +419,10 @@ impl Simulation {
         let w = &self.world;
         let dt = w.controller.dt as f64;
         let xi = w.planner.tolerance as f64;
+        let from = self.reference_start.take().unwrap_or(self.pose);
         let reference = reference_limits(&self.world).reference(
-            (self.pose.x, self.pose.y),
-            self.pose.alpha,
+            (from.x, from.y),
+            from.alpha,
             (target.x as f64, target.y as f64),
         );
         let settle = budget::settle_time(reference.duration());
@@ -632,7 +652,7 @@ pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
         .collect();
     let dt = world.controller.dt as f64;
     let step = (now.t / dt).round() as u64;
-    Simulation::resume(
+    let mut sim = Simulation::resume(
         world,
         run.planner,
         step,
@@ -642,5 +662,10 @@ pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
         displacements,
         waypoints,
         trajectory,
-    )
+    );
+    // Replanned before the first motion: the first reference still starts at the world's start.
+    if i == 0 && now.pose != now.reference {
+        sim.reference_start = Some(now.reference);
+    }
+    sim
 }

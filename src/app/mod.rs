@@ -159,6 +159,8 @@ pub struct Persisted {
     pub tab: SideTab,
     /// Whether the plots panel is shown.
     pub show_plots: bool,
+    /// The plots it shows ([`crate::curves::TimePlot::id`]s).
+    pub plots_shown: Vec<String>,
     /// Tool in use.
     pub tool: Tool,
     /// In a browser, which has no files: the world on screen, as TOML.
@@ -179,6 +181,7 @@ impl Default for Persisted {
             speed: 1.0,
             tab: SideTab::Inspector,
             show_plots: true,
+            plots_shown: plots::default_shown(),
             tool: Tool::Select,
             last_world: None,
             last_world_dirty: false,
@@ -256,6 +259,8 @@ pub struct DpnaApp {
     pub tab: SideTab,
     /// Plots panel shown.
     pub show_plots: bool,
+    /// The plots it shows ([`crate::curves::TimePlot::id`]s, in the panel's order).
+    pub plots_shown: Vec<String>,
     /// Shortcut overlay shown.
     pub show_help: bool,
     /// Candidate table sort column and direction (ascending).
@@ -326,6 +331,7 @@ impl DpnaApp {
             field_drawn: true,
             tab: SideTab::Inspector,
             show_plots: true,
+            plots_shown: plots::default_shown(),
             show_help: false,
             sort: (0, true),
             pending: None,
@@ -388,6 +394,7 @@ impl DpnaApp {
         self.timeline.speed = p.speed.clamp(0.1, 20.0);
         self.tab = p.tab;
         self.show_plots = p.show_plots;
+        self.plots_shown = p.plots_shown.clone();
         self.tool = p.tool;
     }
 
@@ -400,6 +407,7 @@ impl DpnaApp {
             speed: self.timeline.speed,
             tab: self.tab,
             show_plots: self.show_plots,
+            plots_shown: self.plots_shown.clone(),
             tool: self.tool,
             last_world: cfg!(target_arch = "wasm32").then(|| world_to_toml(&self.world)),
             last_world_dirty: self.dirty,

@@ -66,6 +66,19 @@ impl TrackingError {
             alpha: wrap_pi(r.alpha - p.alpha),
         }
     }
+
+    /// Eq. 16 for robot pose `p` and a reference standing at `r`.
+    pub fn between(p: Pose, r: Pose) -> Self {
+        Self::new(
+            p,
+            &ReferenceState {
+                x: r.x,
+                y: r.y,
+                alpha: r.alpha,
+                ..ReferenceState::default()
+            },
+        )
+    }
 }
 
 /// What the controller commands at one step.

@@ -21,6 +21,7 @@ pub mod overlay;
 pub mod renderer;
 pub mod scene;
 pub mod style;
+pub mod svg;
 pub mod tess;
 
 pub use camera::Camera2D;

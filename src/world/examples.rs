@@ -22,6 +22,7 @@ macro_rules! examples {
 examples!(
     "s1",
     "s1_dynamic",
+    "s1_initial_error",
     "s2a",
     "s2b",
     "s3",

@@ -380,6 +380,15 @@ pub struct ControllerParams {
     /// form; a world in mm needs about 400 (the lateral gain v_r^2 / kappa must stay well
     /// below 1/dt, or the discrete loop chatters).
     pub lateral_scale: f32,
+    /// x_e(0): how far the reference's start lies ahead of the robot at t = 0, units (eq. 16;
+    /// 0, the default, starts the robot on its reference). With [`Self::initial_y_e`] and
+    /// [`Self::initial_alpha_e_deg`] it shows the errors converging from a non-zero start, as
+    /// in the paper's Fig. 15.
+    pub initial_x_e: f32,
+    /// y_e(0): how far the reference's start lies to the robot's left at t = 0, units.
+    pub initial_y_e: f32,
+    /// alpha_e(0): the reference's heading less the robot's at t = 0, degrees.
+    pub initial_alpha_e_deg: f32,
 }
 
 impl Default for ControllerParams {
@@ -392,6 +401,9 @@ impl Default for ControllerParams {
             reference_speed: 5.0,
             dt: 0.01,
             lateral_scale: 1.0,
+            initial_x_e: 0.0,
+            initial_y_e: 0.0,
+            initial_alpha_e_deg: 0.0,
         }
     }
 }
@@ -476,6 +488,22 @@ impl World {
             planner: self.planner,
             controller: self.controller,
         }
+    }
+
+    /// Where the robot stands at t = 0 and its heading alpha(0), rad: the start u_R(0) less the
+    /// initial tracking error of `[controller]`. Eq. 16 solved for the robot's pose: alpha =
+    /// alpha_r - alpha_e, and (x_e, y_e) is the reference's start in the robot's frame. With no
+    /// initial error, the start itself.
+    pub fn robot_start(&self) -> (Vec2, f32) {
+        Self::robot_start_of(self.start, &self.controller)
+    }
+
+    /// [`Self::robot_start`] for a start and controller values (validation has no world yet).
+    pub fn robot_start_of(start: Start, c: &ControllerParams) -> (Vec2, f32) {
+        let alpha = (start.heading_deg - c.initial_alpha_e_deg).to_radians();
+        let (s, co) = alpha.sin_cos();
+        let ahead = Vec2::new(co, s) * c.initial_x_e + Vec2::new(-s, co) * c.initial_y_e;
+        (start.position - ahead, alpha)
     }
 
     /// Replaces the robot, planner and controller values.

@@ -375,6 +375,22 @@ const SEARCH_IN_VIRTUAL: Coupling = Coupling {
     accepted: |_| "(0, r_pv]".to_owned(),
 };
 
+/// An initial tracking error within the sensor range d_max: the robot starts where it senses
+/// its reference's start.
+const WITHIN_SENSOR_RANGE: Coupling = Coupling {
+    range: |p| {
+        let d = p.planner.max_range as f64;
+        Range::within(-d, d)
+    },
+    message: |p, v| {
+        format!(
+            "an initial tracking error of {} is farther than the sensor range d_max = {}",
+            v as f32, p.planner.max_range
+        )
+    },
+    accepted: |_| "[-d_max, d_max]".to_owned(),
+};
+
 /// Every parameter, in the order the world file and the panel list them.
 pub const PARAMS: &[Param] = &[
     param!(Robot.radius: Real, "R", "radius", "units", Range::above(0.0, MAX_COORD), 0.01, All,
@@ -440,6 +456,14 @@ pub const PARAMS: &[Param] = &[
         "s2 = α_e + atan(v_r·y_e/κ): how hard a lateral error turns the robot. 1 is the paper's printed form; v_r²/κ must stay well below 1/dt (about 400 for a world in mm)."),
     param!(Controller.dt: Real, "dt", "control step", "s", Range::above(0.0, 1.0), 0.001, All,
         "Control and integration step."),
+    param!(Controller.initial_x_e: Real, "x_e(0)", "initial error x_e", "units", Range::within(-MAX_COORD, MAX_COORD), 0.01, All,
+        "Initial tracking error along the robot's heading (eq. 16): the robot starts this far behind the reference's start, so the errors converge from it as in Fig. 15; 0 starts on the reference.",
+        coupling = WITHIN_SENSOR_RANGE),
+    param!(Controller.initial_y_e: Real, "y_e(0)", "initial error y_e", "units", Range::within(-MAX_COORD, MAX_COORD), 0.01, All,
+        "Initial tracking error to the robot's left (eq. 16): the robot starts this far to the right of the reference's start.",
+        coupling = WITHIN_SENSOR_RANGE),
+    param!(Controller.initial_alpha_e_deg: Real, "α_e(0)", "initial error α_e", "°", Range::within(-90.0, 90.0), 1.0, All,
+        "Initial heading error (eq. 16): the reference's start heading less the robot's, degrees."),
 ];
 
 /// The parameters of one table, in order.

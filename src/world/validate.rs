@@ -141,6 +141,19 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
         loc,
     };
     places.check(start.position, "start", &start_span, true)?;
+    let shifted = World::robot_start_of(start, &controller).0;
+    if shifted != start.position {
+        let span = raw
+            .controller
+            .as_ref()
+            .map_or(start_span.clone(), |t| t.span());
+        places.check(
+            shifted,
+            "the robot's start (start less [controller] initial_x_e, initial_y_e)",
+            &span,
+            true,
+        )?;
+    }
     for (g, span) in &goals {
         places.check(*g, "goal", span, false)?;
     }
