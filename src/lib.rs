@@ -27,4 +27,6 @@ pub mod report;
 pub mod rng;
 pub mod sensing;
 pub mod sim;
+#[cfg(feature = "render")]
+pub mod snapshot;
 pub mod world;

@@ -104,6 +104,41 @@ enum Command {
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
     },
+    /// Snapshot-test rendered frames: render each world's frames and compare them with the
+    /// reference PNGs in --refs (WORLDSTEM_0000.png, ...). Prints a line per frame; on a
+    /// mismatch writes NAME-actual.png and NAME-diff.png beside the reference and exits 1.
+    Snapshot {
+        /// World files.
+        #[arg(required = true)]
+        worlds: Vec<PathBuf>,
+        /// Directory of the reference PNGs.
+        #[arg(long, value_name = "DIR")]
+        refs: PathBuf,
+        /// Write the references (those missing or outside the tolerance) instead of failing.
+        #[arg(long)]
+        update: bool,
+        /// Frame size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "640x360", value_parser = parse_size)]
+        size: (u32, u32),
+        /// One frame per displacement, or the motion over time.
+        #[arg(long, value_enum, default_value_t = FrameMode::Displacements)]
+        frames: FrameMode,
+        /// Frames per second for --frames time.
+        #[arg(long, default_value_t = 2.0, value_parser = parse_fps)]
+        fps: f64,
+        /// Comma-separated layers (`all`, `-name` removes one); default depends on --frames.
+        #[arg(long, value_parser = parse_layers)]
+        layers: Option<dpna::render::scene::Layers>,
+        /// dpna or dpna-ga.
+        #[arg(long, default_value = "dpna", value_parser = parse_planner)]
+        planner: PlannerKind,
+        /// A pixel changes when a channel differs by more than this (0-255).
+        #[arg(long, default_value_t = dpna::snapshot::Tolerance::default().noise)]
+        noise: u8,
+        /// A frame matches while at most this many pixels change.
+        #[arg(long, default_value_t = dpna::snapshot::Tolerance::default().max_changed)]
+        max_changed: usize,
+    },
     /// Print a share link for a world file: the web page's URL, then `#world=` and the file
     /// compressed (raw DEFLATE, base64url), then `&m=N` with --m.
     Link {
@@ -203,6 +238,7 @@ fn uses_gpu(command: &Option<Command>) -> bool {
                 format: FigureFormat::Png,
                 ..
             })
+            | Some(Command::Snapshot { .. })
             | Some(Command::Bench { render: true, .. })
             | Some(Command::Bench { plot: Some(_), .. })
     )
@@ -415,6 +451,26 @@ fn run(cli: Cli) -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
+        Some(Command::Snapshot {
+            worlds,
+            refs,
+            update,
+            size,
+            frames,
+            fps,
+            layers,
+            planner,
+            noise,
+            max_changed,
+        }) => snapshot(
+            &worlds,
+            &refs,
+            update,
+            size,
+            (frames, fps, layers),
+            planner,
+            dpna::snapshot::Tolerance { noise, max_changed },
+        ),
         Some(Command::Link { world, m, base }) => {
             // The file as written (comments kept), once it is known to load.
             let text = dpna::world::read_world_text(&world)?;
@@ -541,6 +597,67 @@ fn bench_render(
         print!("{table}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `dpna snapshot`: every frame of every world against its reference; exit 1 on any failure.
+fn snapshot(
+    worlds: &[PathBuf],
+    refs: &Path,
+    update: bool,
+    size: (u32, u32),
+    (mode, fps, layers): (FrameMode, f64, Option<dpna::render::scene::Layers>),
+    planner: PlannerKind,
+    tolerance: dpna::snapshot::Tolerance,
+) -> Result<ExitCode> {
+    use dpna::snapshot::{check_against, describe, render_frame};
+    // Every world first: a bad file is bad input before anything is rendered.
+    let mut loaded = Vec::new();
+    for path in worlds {
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "world".to_owned());
+        loaded.push((stem, load_world(path)?));
+    }
+    if update {
+        std::fs::create_dir_all(refs)
+            .map_err(|e| BadInput(format!("cannot create {}: {e}", refs.display())))?;
+    } else if !refs.is_dir() {
+        return Err(BadInput(format!(
+            "no reference directory {} (--update makes it and writes the references)",
+            refs.display()
+        ))
+        .into());
+    }
+    let layers = layers.unwrap_or(match mode {
+        FrameMode::Displacements => dpna::render::scene::Layers::displacement_default(),
+        FrameMode::Time => dpna::render::scene::Layers::motion_default(),
+    });
+    let mut renderer = dpna::headless::HeadlessRenderer::new()?;
+    let (mut failed, mut total) = (0, 0);
+    for (stem, world) in &loaded {
+        let run = dpna::sim::simulate(world, planner);
+        for (i, frame) in dpna::export::frames_of(&run, mode, fps)
+            .into_iter()
+            .enumerate()
+        {
+            let img = render_frame(&mut renderer, &run, frame, layers, size)?;
+            let reference = refs.join(format!("{stem}_{i:04}.png"));
+            let verdict = check_against(&img, &reference, update, &tolerance)?;
+            println!("{}", describe(&verdict, &reference, size, &tolerance));
+            failed += usize::from(verdict.failed());
+            total += 1;
+        }
+    }
+    eprintln!(
+        "{total} frames, {failed} failed{}",
+        if update { " (references updated)" } else { "" }
+    );
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 /// The figure directory: created if missing, and a file can be written in it.

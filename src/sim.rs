@@ -173,7 +173,7 @@ impl Simulation {
         let pose = Pose {
             x: at.x as f64,
             y: at.y as f64,
-            alpha: alpha as f64,
+            alpha,
         };
         let start = TrackSample {
             t: 0.0,

@@ -200,3 +200,141 @@ fn an_error_names_the_line_and_column_readme_shows() {
         "error: tests/invalid_worlds/goal_in_obstacle.toml:3:8: goal [20, 20] is inside or touching obstacle #1 (robot radius 2.75 counted)\n"
     );
 }
+
+#[test]
+fn snapshot_exits_0_on_a_match_1_on_a_mismatch_and_2_on_bad_input() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli-snapshot");
+    let _ = std::fs::remove_dir_all(&dir);
+    let refs = dir.join("refs");
+    let refs_arg = refs.to_str().unwrap();
+    let small = ["--size", "160x90"];
+    let out = dpna(&["snapshot", S1, "--refs", refs_arg]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "no reference directory is bad input"
+    );
+    let out = dpna(
+        &[
+            &["snapshot", S1, "--refs", refs_arg, "--update"][..],
+            &small,
+        ]
+        .concat(),
+    );
+    assert_eq!(out.status.code(), Some(0));
+    let m = load_world(S1)
+        .map(|w| dpna::sim::simulate(&w, PlannerKind::Dpna))
+        .unwrap();
+    let frames = m.displacements.len();
+    let count = |suffix: &str| {
+        std::fs::read_dir(&refs)
+            .unwrap()
+            .filter(|e| {
+                let name = e.as_ref().unwrap().file_name();
+                name.to_string_lossy().ends_with(suffix)
+            })
+            .count()
+    };
+    assert_eq!(count(".png"), frames, "one reference per displacement");
+    let out = dpna(&[&["snapshot", S1, "--refs", refs_arg][..], &small].concat());
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("ok ")).count(),
+        frames
+    );
+
+    // Another layer set is another picture: every frame fails, with its actual and diff.
+    let args = [
+        &["snapshot", S1, "--refs", refs_arg, "--layers", "obstacles"][..],
+        &small,
+    ]
+    .concat();
+    let out = dpna(&args);
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        stdout
+            .lines()
+            .filter(|l| l.starts_with("MISMATCH "))
+            .count(),
+        frames,
+        "{stdout}"
+    );
+    assert_eq!((count("-actual.png"), count("-diff.png")), (frames, frames));
+    // A match again cleans them up; a bad world is bad input.
+    assert_eq!(
+        dpna(&[&["snapshot", S1, "--refs", refs_arg][..], &small].concat())
+            .status
+            .code(),
+        Some(0)
+    );
+    assert_eq!(count("-actual.png") + count("-diff.png"), 0);
+    let out = dpna(&["snapshot", "no/such/world.toml", "--refs", refs_arg]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn figure_writes_every_figure_type_and_svg_needs_no_gpu() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli-figure");
+    let _ = std::fs::remove_dir_all(&dir);
+    let world = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1_initial_error.toml");
+    let out = dpna(&[
+        "figure",
+        world,
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "svg",
+        "--size",
+        "320x180",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let listed: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(str::to_owned)
+        .collect();
+    for name in [
+        "path",
+        "tracking",
+        "errors",
+        "surfaces",
+        "lyapunov",
+        "speeds",
+        "heading",
+        "coordinates",
+    ] {
+        let path = dir.join(format!("{name}.svg"));
+        assert!(
+            listed.contains(&path.display().to_string()),
+            "{name} not listed"
+        );
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.contains("</svg>"),
+            "{name}"
+        );
+    }
+    // An unknown format is a usage error.
+    let out = dpna(&[
+        "figure",
+        world,
+        "--out",
+        dir.to_str().unwrap(),
+        "--format",
+        "pdf",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

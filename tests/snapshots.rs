@@ -1,39 +1,34 @@
 #![cfg(feature = "render")]
 //! Snapshot tests of headless frames rendered on the CPU adapter (lavapipe): S1 at its first
-//! and last displacement, S1 dynamic mid-run with the moving obstacle, and one evaluation-field
-//! frame. References live in tests/snapshots/; `UPDATE_SNAPSHOTS=1 cargo test` rewrites them.
-//! A mismatch writes NAME.new.png and NAME.diff.png beside the reference.
+//! and last displacement, S1 dynamic mid-run with the moving obstacle, one evaluation-field
+//! frame, and one figure of each kind `dpna figure` makes (a scene, a moving-obstacle frame,
+//! the x-y tracking plot, a time plot). References live in tests/snapshots/;
+//! `UPDATE_SNAPSHOTS=1 cargo test` rewrites them. The check is `dpna::snapshot`'s (the one
+//! `dpna snapshot` runs): a mismatch writes NAME-actual.png and NAME-diff.png beside the
+//! reference.
 
+use dpna::figure::{FigureFormat, figures_of, render_figure};
 use dpna::headless::HeadlessRenderer;
 use dpna::planner::PlannerKind;
 use dpna::render::scene::{Frame, Layer, Layers, build_scene};
+use dpna::snapshot::{Tolerance, Verdict, check_against, describe};
 use glam::Vec2;
 use std::path::PathBuf;
 
 const W: u32 = 640;
 const H: u32 = 360;
 
-/// What counts as the same picture. Measured on this project's machines (lavapipe, Mesa 22.3,
-/// two runs and two renderers): frames are identical bit for bit; against references rendered
-/// on an earlier build of the same stack, at most 2/255 in any channel on about 350 pixels
-/// (anti-aliased edges). So a channel may differ by up to `NOISE` anywhere, and at most
-/// `MAX_CHANGED` pixels may differ by more: the objective's star (about 150 pixels), a marker
-/// or one digit of the header (about 40) is more than that.
-const NOISE: u8 = 3;
-const MAX_CHANGED: usize = 20;
-
-/// Pixels of `a` and `b` whose largest channel difference exceeds `NOISE`.
-fn changed_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> Vec<(u32, u32)> {
-    a.enumerate_pixels()
-        .zip(b.pixels())
-        .filter(|((_, _, p), q)| {
-            p.0.iter()
-                .zip(q.0.iter())
-                .any(|(x, y)| x.abs_diff(*y) > NOISE)
-        })
-        .map(|((x, y, _), _)| (x, y))
-        .collect()
-}
+/// What counts as the same picture here, stricter than `dpna snapshot`'s default since the
+/// references were made on the same stack. Measured on this project's machines (lavapipe,
+/// Mesa 22.3, two runs and two renderers): frames are identical bit for bit; against
+/// references rendered on an earlier build of the same stack, at most 2/255 in any channel on
+/// about 350 pixels (anti-aliased edges). So a channel may differ by up to 3 anywhere, and at
+/// most 20 pixels may differ by more: the objective's star (about 150 pixels), a marker or one
+/// digit of the header (about 40) is more than that.
+const TOLERANCE: Tolerance = Tolerance {
+    noise: 3,
+    max_changed: 20,
+};
 
 fn run(name: &str) -> dpna::sim::Run {
     let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
@@ -41,45 +36,16 @@ fn run(name: &str) -> dpna::sim::Run {
 }
 
 fn check(name: &str, img: &image::RgbaImage) {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
-    let reference = dir.join(format!("{name}.png"));
+    let reference = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/snapshots")
+        .join(format!("{name}.png"));
     let update = std::env::var_os("UPDATE_SNAPSHOTS").is_some_and(|v| v != "0");
-    let old = image::open(&reference).ok().map(|i| i.to_rgba8());
-    if update {
-        if old.as_ref() != Some(img) {
-            img.save(&reference).unwrap();
-            eprintln!("updated {}", reference.display());
-        }
-        return;
+    let verdict = check_against(img, &reference, update, &TOLERANCE).unwrap();
+    let line = describe(&verdict, &reference, img.dimensions(), &TOLERANCE);
+    if verdict == Verdict::Updated {
+        eprintln!("{line}");
     }
-    let new = dir.join(format!("{name}.new.png"));
-    let Some(old) = old else {
-        img.save(&new).unwrap();
-        panic!(
-            "no reference {}; wrote {} (run with UPDATE_SNAPSHOTS=1 to accept)",
-            reference.display(),
-            new.display()
-        );
-    };
-    assert_eq!(old.dimensions(), img.dimensions(), "{name}: size changed");
-    let changed = changed_pixels(&old, img);
-    if changed.len() <= MAX_CHANGED {
-        return;
-    }
-    img.save(&new).unwrap();
-    let mut diff = image::RgbaImage::from_fn(W, H, |x, y| {
-        let a = old.get_pixel(x, y);
-        image::Rgba([a.0[0] / 3 + 170, a.0[1] / 3 + 170, a.0[2] / 3 + 170, 255])
-    });
-    for &(x, y) in &changed {
-        diff.put_pixel(x, y, image::Rgba([255, 0, 0, 255]));
-    }
-    diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
-    panic!(
-        "{name}: {} pixels differ by more than {NOISE}/255 from {} (limit {MAX_CHANGED}); see {name}.new.png and {name}.diff.png, or UPDATE_SNAPSHOTS=1",
-        changed.len(),
-        reference.display()
-    );
+    assert!(!verdict.failed(), "{line} (UPDATE_SNAPSHOTS=1 accepts it)");
 }
 
 fn render(
@@ -133,6 +99,29 @@ fn headless_frames_match_their_snapshots() {
             Layers::motion_default(),
         ),
     );
+}
+
+/// One figure of each kind `dpna figure` makes, at 480x270: the path scene and a moving-obstacle
+/// frame (the renderer), the reference against the tracked path and the tracking errors
+/// (plotters, with the initial error of Fig. 15).
+#[test]
+fn figures_of_each_kind_match_their_snapshots() {
+    let mut h = HeadlessRenderer::new_cpu().expect("adapter");
+    let size = (480, 270);
+    for (world, names) in [
+        ("s1_initial_error", &["path", "tracking", "errors"][..]),
+        ("s1_dynamic", &["moving_2"][..]),
+    ] {
+        let r = run(world);
+        for spec in figures_of(&r)
+            .iter()
+            .filter(|f| names.contains(&f.name.as_str()))
+        {
+            let png = render_figure(&r, spec, FigureFormat::Png, size, Some(&mut h)).unwrap();
+            let img = image::load_from_memory(&png).unwrap().to_rgba8();
+            check(&format!("figure_{world}_{}", spec.name), &img);
+        }
+    }
 }
 
 /// Two renderers draw the same frame bit for bit, and the DP layer's blue is where the DP

@@ -564,3 +564,22 @@ fn every_parameter_out_of_its_table_range_is_refused_at_its_key() {
         assert!(e.message.contains(spec.key), "{}: {e}", spec.key);
     }
 }
+
+#[test]
+fn initial_error_beyond_range() {
+    check(
+        "initial_error_beyond_range",
+        Some(6),
+        "an initial tracking error of 50 is farther than the sensor range d_max = 10",
+    );
+}
+
+/// The robot starts 3 units ahead of the start (x_e = -3, heading 0): inside the obstacle.
+#[test]
+fn initial_error_into_obstacle() {
+    check(
+        "initial_error_into_obstacle",
+        Some(5),
+        "the robot's start (start less [controller] initial_x_e, initial_y_e) [8, 5] is inside or touching obstacle #1",
+    );
+}

@@ -97,13 +97,29 @@ fn dpna_reaches_every_world_without_collision() {
     reaches_without_collision(PlannerKind::Dpna, None);
 }
 
-/// Wheel-speed sign changes of V_R in each displacement of `run`, the largest.
+/// Whether `w` starts off its reference (and corrects that in its first displacement).
+fn corrects_first(w: &World) -> bool {
+    let c = &w.controller;
+    c.initial_x_e != 0.0 || c.initial_y_e != 0.0 || c.initial_alpha_e_deg != 0.0
+}
+
+/// Wheel-speed sign changes of V_R in each displacement of `run`, the largest. A world with
+/// an initial tracking error ([controller] initial_x_e, ...) corrects it in its first
+/// displacement, a swing of the wheels each way (5 sign changes in s1_initial_error, where
+/// chattering makes hundreds): that displacement is left out here, and
+/// `the_initial_tracking_error_starts_as_written_and_converges` checks its convergence.
 fn most_flips_in_one_displacement(run: &dpna::sim::Run) -> usize {
+    let c = &run.world.controller;
+    let corrects_first =
+        c.initial_x_e != 0.0 || c.initial_y_e != 0.0 || c.initial_alpha_e_deg != 0.0;
     let mut flips = vec![0usize; run.displacements.len() + 1];
     for p in run.trajectory.windows(2) {
         if p[0].control.v_right.signum() != p[1].control.v_right.signum() {
             flips[p[1].displacement as usize] += 1;
         }
+    }
+    if corrects_first {
+        flips[0] = 0;
     }
     flips.into_iter().max().unwrap_or(0)
 }
@@ -127,8 +143,14 @@ fn the_controller_does_not_chatter_in_any_world() {
             "{path}: {:?}",
             w.controller.loop_warnings()
         );
-        let rms_alpha =
-            (t.iter().map(|s| s.control.error.alpha.powi(2)).sum::<f64>() / t.len() as f64).sqrt();
+        // Past the correction of an initial error (checked on its own).
+        let skip = corrects_first(&w);
+        let tracked: Vec<f64> = t
+            .iter()
+            .filter(|s| !(skip && s.displacement == 0))
+            .map(|s| s.control.error.alpha)
+            .collect();
+        let rms_alpha = (tracked.iter().map(|a| a * a).sum::<f64>() / tracked.len() as f64).sqrt();
         assert!(rms_alpha < 0.02, "{path}: rms alpha_e {rms_alpha} rad");
     }
 }
@@ -402,4 +424,49 @@ fn the_nested_trap_needs_the_map() {
     // Where it stays: inside the outer trap (x between its arms' start and back wall).
     let end = *stuck.waypoints.last().unwrap();
     assert!(end.x > 30.0 && end.x < 75.0, "{end}");
+}
+
+/// Fig. 15(a): the robot starts off its reference by [controller] initial_x_e = 1, initial_y_e
+/// = 1, initial_alpha_e_deg = 30, and the sliding mode controller brings the three errors to
+/// zero within the first displacement; a replan before the first motion keeps the error.
+#[test]
+fn the_initial_tracking_error_starts_as_written_and_converges() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1_initial_error.toml");
+    let world = dpna::world::load_world(path).unwrap();
+    let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+    assert_eq!(run.status, dpna::sim::RunStatus::Reached);
+    let e0 = run.trajectory[0].control.error;
+    assert!(
+        (e0.x - 1.0).abs() < 1e-5 && (e0.y - 1.0).abs() < 1e-5,
+        "{e0:?}"
+    );
+    assert!((e0.alpha - 30f64.to_radians()).abs() < 1e-6, "{e0:?}");
+    // The reference starts at the world's start; the robot does not.
+    let s0 = run.trajectory[0];
+    assert_eq!((s0.reference.x as f32, s0.reference.y as f32), (5.0, 5.0));
+    assert!((s0.pose.x - 5.0).abs() > 0.5);
+    let first_end = run.displacements[0].motion_end;
+    assert_eq!(first_end, dpna::planner::MotionEnd::Arrived);
+    let last_of_first = run
+        .trajectory
+        .iter()
+        .rfind(|s| s.displacement == 0)
+        .unwrap()
+        .control
+        .error;
+    let size = |e: dpna::control::TrackingError| e.x.abs().max(e.y.abs()).max(e.alpha.abs());
+    assert!(size(last_of_first) < 0.02, "{last_of_first:?}");
+    // Without the keys, the same world starts on its reference.
+    let mut plain = world.clone();
+    plain.controller.initial_x_e = 0.0;
+    plain.controller.initial_y_e = 0.0;
+    plain.controller.initial_alpha_e_deg = 0.0;
+    let e = dpna::sim::simulate(&plain, PlannerKind::Dpna).trajectory[0]
+        .control
+        .error;
+    assert_eq!(size(e), 0.0);
+    // Replanned at t = 0 (a goal moved before the robot did): the error is still there.
+    let again = dpna::sim::replan_from(&run, 0.0, vec![]).run();
+    let e = again.trajectory[1].control.error;
+    assert!(size(e) > 0.5, "{e:?}");
 }

@@ -494,15 +494,17 @@ impl World {
     /// initial tracking error of `[controller]`. Eq. 16 solved for the robot's pose: alpha =
     /// alpha_r - alpha_e, and (x_e, y_e) is the reference's start in the robot's frame. With no
     /// initial error, the start itself.
-    pub fn robot_start(&self) -> (Vec2, f32) {
+    pub fn robot_start(&self) -> (Vec2, f64) {
         Self::robot_start_of(self.start, &self.controller)
     }
 
     /// [`Self::robot_start`] for a start and controller values (validation has no world yet).
-    pub fn robot_start_of(start: Start, c: &ControllerParams) -> (Vec2, f32) {
-        let alpha = (start.heading_deg - c.initial_alpha_e_deg).to_radians();
+    /// In f64, as the simulation's pose: with no initial error, exactly the start's.
+    pub fn robot_start_of(start: Start, c: &ControllerParams) -> (Vec2, f64) {
+        let alpha = (start.heading_deg as f64 - c.initial_alpha_e_deg as f64).to_radians();
         let (s, co) = alpha.sin_cos();
-        let ahead = Vec2::new(co, s) * c.initial_x_e + Vec2::new(-s, co) * c.initial_y_e;
+        let (x_e, y_e) = (c.initial_x_e as f64, c.initial_y_e as f64);
+        let ahead = Vec2::new((co * x_e - s * y_e) as f32, (s * x_e + co * y_e) as f32);
         (start.position - ahead, alpha)
     }
 
