@@ -50,7 +50,8 @@ struct FieldUniform {
     grid_dims: vec2<u32>,    // cells along x and y
     grid_origin: vec2<f32>,  // world position of the grid's lower-left corner
     grid_cell: vec2<f32>,    // cell size, world
-    _pad: vec2<u32>,
+    printed: u32,            // 1: F as printed (eq. 9's alpha*B*C, B the DP test alone)
+    _pad: u32,
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
@@ -195,10 +196,13 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
         safe = rho <= free_len[u32(b)];
     }
 
+    // The printed reading: alpha*B*C = 0 wherever B = 0, and B is the DP test alone
+    // (`planner::eval::finite_part` and `blocked`).
+    let printed = field.printed == 1u;
     var v: FieldValue;
-    v.f_finite = d_of + field.alpha / d_o + field.alpha * c;
-    v.f_plain = d_of + field.alpha / d_o + field.alpha;
-    v.blocked = !(inside & safe);
+    v.f_finite = d_of + field.alpha / d_o + select(field.alpha * c, 0.0, printed);
+    v.f_plain = d_of + field.alpha / d_o + select(field.alpha, 0.0, printed);
+    v.blocked = !(inside & (safe | printed));
     v.revisited = revisited;
     return v;
 }

@@ -319,6 +319,7 @@ impl Simulation {
         // planned again so.
         if self.routing.is_none()
             && !self.leg_saw_mover
+            && p.reading == crate::world::Reading::Sum
             && planner::memory::trapped(
                 p.escape,
                 d.chosen_candidate().is_some_and(|c| c.terms.revisited),

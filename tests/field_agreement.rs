@@ -179,7 +179,9 @@ fn planner_cpu_mirror_and_gpu_field_agree_at_every_candidate_of_every_shipped_wo
                     let cpu = evaluate(&layer.params, &layer.inputs, c.point);
                     // The field draws B's static part (DP, body safety); a predicted moving
                     // obstacle's B is the planner's alone (drawn as the candidate's marker).
-                    let planner_blocked = t.outside_dp || t.unsafe_path;
+                    // (the printed reading's B is the DP test alone)
+                    let body = world.planner.reading == dpna::world::Reading::Sum;
+                    let planner_blocked = t.outside_dp || (body && t.unsafe_path);
                     assert_eq!(
                         t.b.is_infinite(),
                         planner_blocked || t.moving_conflict,

@@ -47,6 +47,7 @@ fn scene() -> (DrawData, Camera2D) {
             f_range: [0.0, 10.0],
             iso_spacing: 0.0,
             opacity: 1.0,
+            reading: dpna::world::Reading::Sum,
         },
         inputs: FieldInputs {
             obstacles: vec![],
@@ -153,6 +154,7 @@ fn field_shader_matches_cpu_mirror() {
         f_range: [4.0, 14.0],
         iso_spacing: 0.0,
         opacity: 1.0,
+        reading: dpna::world::Reading::Sum,
     };
     let inputs = FieldInputs {
         obstacles: vec![Vec2::new(1.0, 2.5), Vec2::new(-3.0, -3.0)],

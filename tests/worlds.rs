@@ -6,7 +6,7 @@ mod common;
 
 use dpna::planner::{Evasion, PlannerKind};
 use dpna::sim::{RunStatus, simulate};
-use dpna::world::{Escape, World, load_world, parse_world, world_to_toml};
+use dpna::world::{Escape, Reading, World, load_world, parse_world, world_to_toml};
 
 fn worlds() -> Vec<(String, World)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
@@ -67,6 +67,10 @@ fn reaches_without_collision(kind: PlannerKind, only: Option<&[&str]>) {
             .to_string_lossy()
             .to_string();
         if only.is_some_and(|names| !names.contains(&stem.as_str())) {
+            continue;
+        }
+        // A world of the printed reading shows where it fails (its own test below).
+        if w.planner.reading == Reading::Paper {
             continue;
         }
         let run = simulate(&w, kind);
@@ -339,7 +343,10 @@ fn every_choice_is_the_goal_in_reach_or_the_argmin_of_f() {
                         }
                         best
                     };
+                // The printed reading has no goal override.
+                let printed = w.planner.reading == Reading::Paper;
                 let expected = match d.evasion {
+                    Evasion::None if printed => argmin,
                     Evasion::None => goal.or(argmin),
                     Evasion::Evaded => by(&|t| t.f.is_finite(), &|t| (t.mover_clearance, 0.0)),
                     Evasion::NothingSafe => by(&|t| !t.outside_dp && !t.unsafe_path, &|t| {
@@ -469,4 +476,65 @@ fn the_initial_tracking_error_starts_as_written_and_converges() {
     let again = dpna::sim::replan_from(&run, 0.0, vec![]).run();
     let e = again.trajectory[1].control.error;
     assert!(size(e) > 0.5, "{e:?}");
+}
+
+/// The printed reading (eq. 9's alpha*B*C) against this project's sum, on the U trap with a
+/// small body (worlds/u_trap_printed.toml): inside the DP alpha*B*C = 0, so the revisit
+/// penalty never acts and the robot stays in the trap for all its displacements, without a
+/// contact; the same world read as the sum is reached. The Teach tab's comparison names the
+/// hidden revisit, and the F it compares with is the planner's own, for both readings.
+#[test]
+fn the_printed_reading_stays_in_the_u_trap_where_the_sum_gets_out() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/u_trap_printed.toml");
+    let printed = load_world(path).unwrap();
+    assert_eq!(printed.planner.reading, Reading::Paper);
+    let mut sum = printed.clone();
+    sum.planner.reading = Reading::Sum;
+    let stuck = simulate(&printed, PlannerKind::Dpna);
+    let out = simulate(&sum, PlannerKind::Dpna);
+    assert_eq!(stuck.status, RunStatus::MaxDisplacements);
+    assert!(
+        common::run_min_clearance(&stuck) >= 0.0,
+        "the small body touches nothing"
+    );
+    assert_eq!(out.status, RunStatus::Reached);
+    // In the trap: the last positions are between the arms, short of the back wall.
+    let last = *stuck.waypoints.last().unwrap();
+    assert!(
+        last.x > 20.0 && last.x < 38.0 && last.y > 14.0 && last.y < 36.0,
+        "{last}"
+    );
+    // No escape rule, no map in the printed run.
+    assert!(
+        stuck
+            .displacements
+            .iter()
+            .all(|d| d.escape_steps == 0 && !d.routed)
+    );
+    for (run, reading) in [(&stuck, Reading::Paper), (&out, Reading::Sum)] {
+        for d in run.displacements.iter().filter(|d| !d.routed) {
+            for c in &d.candidates {
+                let f = dpna::planner::eval::f_under(
+                    &c.terms,
+                    reading,
+                    run.world.planner.revisit_penalty,
+                );
+                assert!(
+                    f == c.terms.f || (f - c.terms.f).abs() <= 1e-4 * f.abs(),
+                    "{reading:?} m = {}: f_under {f} vs planner {}",
+                    d.index,
+                    c.terms.f
+                );
+            }
+        }
+    }
+    let reasons: Vec<_> = stuck
+        .displacements
+        .iter()
+        .map(|d| dpna::planner::other_reading(d, &printed.planner).1)
+        .collect();
+    assert!(
+        reasons.contains(&dpna::planner::ReadingDifference::RevisitHidden),
+        "{reasons:?}"
+    );
 }

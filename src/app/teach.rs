@@ -83,9 +83,21 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
             }
         )
     };
+    let printed = p.reading == crate::world::Reading::Paper;
     out.push((
         "4. Evaluation (eq. 9-14)".to_owned(),
-        format!(
+        if printed {
+            format!(
+                "Each candidate gets F = d^of + α/d^O + α·B·C, eq. 9 as printed (reading = \
+                 \"paper\"): the distance to the goal ({:.2}, {:.2}), a repulsion from the \
+                 nearest obstacle point, and α·B·C with B = 0 inside the DP and ∞ outside (eq. \
+                 13, no body check) and C = 1 or T = {} (eq. 14). Inside the DP α·B·C = 0, so C \
+                 has no effect: a revisit costs nothing. Here {} candidates have B = ∞ and {} \
+                 are revisits.{movers}",
+                d.goal.x, d.goal.y, p.revisit_penalty, infinite, revisits
+            )
+        } else {
+            format!(
             "Each candidate gets F = {} + α/d^O + α·C + B: the distance to the goal ({:.2}, {:.2}){}, \
              a repulsion from the nearest obstacle point, C = {} per earlier position within r_d \
              (else 1), and B = ∞ outside the DP or on an unsafe path. Here {} candidates have \
@@ -101,7 +113,8 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
             },
             infinite,
             revisits
-        ),
+        )
+        },
     ));
     if d.routed {
         out.push((
@@ -136,25 +149,45 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
             };
             // C as the rule has it: 1, or the penalty times the visits.
             let per_visit = if d.routed { "r_d" } else { "T" };
-            let c_text = if t.visits > 0 {
+            let c_text = if printed {
+                if t.visits > 0 {
+                    format!("T = {}", p.revisit_penalty)
+                } else {
+                    "1".to_owned()
+                }
+            } else if t.visits > 0 {
                 format!("{per_visit}·{}", t.visits)
             } else {
                 "1".to_owned()
             };
-            let equation = format!(
-                "F = {:.2} + {}/{} + {}·{} + {} = {}",
-                t.attraction(),
-                alpha,
-                d_o,
-                alpha,
-                c_text,
-                if t.b == 0.0 {
-                    "0".to_owned()
-                } else {
-                    fmt_f(t.b)
-                },
-                fmt_f(t.f)
-            );
+            let b_text = if t.b == 0.0 {
+                "0".to_owned()
+            } else {
+                fmt_f(t.b)
+            };
+            let equation = if printed {
+                format!(
+                    "F = {:.2} + {}/{} + {}·{}·{} = {}",
+                    t.d_of,
+                    alpha,
+                    d_o,
+                    alpha,
+                    b_text,
+                    c_text,
+                    fmt_f(t.f)
+                )
+            } else {
+                format!(
+                    "F = {:.2} + {}/{} + {}·{} + {} = {}",
+                    t.attraction(),
+                    alpha,
+                    d_o,
+                    alpha,
+                    c_text,
+                    b_text,
+                    fmt_f(t.f)
+                )
+            };
             // Who chose: the goal override, an evasion from a mover, or argmin F (in the
             // grown disk when the escape rule grew it).
             let who = if c.point == d.goal && t.f.is_finite() {
@@ -188,6 +221,10 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                 ),
             ));
             out.push((
+                "The other reading of F".to_owned(),
+                other_reading_text(world, d),
+            ));
+            out.push((
                 "6. Motion (eq. 16-23)".to_owned(),
                 format!(
                     "A reference runs from u_R to u_lo at v_r = {:.2}; the sliding mode controller \
@@ -215,6 +252,79 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
         )),
     }
     out
+}
+
+/// What the other reading of F ([`crate::world::Reading`]) would choose at `d`, and the rule
+/// that makes the difference.
+pub fn other_reading_text(world: &World, d: &Displacement) -> String {
+    use crate::planner::ReadingDifference as Why;
+    let p = &world.planner;
+    let (pick, why) = crate::planner::other_reading(d, p);
+    let at = |i: Option<usize>| match i {
+        Some(i) => {
+            let c = &d.candidates[i];
+            format!("({:.2}, {:.2})", c.point.x, c.point.y)
+        }
+        None => "nothing (no finite F)".to_owned(),
+    };
+    let printed = p.reading == crate::world::Reading::Paper;
+    let (this, other) = if printed {
+        (
+            "the printed reading (paper)",
+            "this project's sum (reading = \"sum\")",
+        )
+    } else {
+        ("this project's sum", "F as printed (reading = \"paper\")")
+    };
+    let choice = at(pick);
+    match why {
+        Why::Same => format!(
+            "{other} chooses the same point here{}.",
+            if printed {
+                ""
+            } else {
+                ": its α·B·C is 0 inside the DP, so C has no effect, but no revisit is at stake"
+            }
+        ),
+        Why::Routed => "This displacement routes through the map (beyond the paper): the printed \
+             F has no map, no d_route and no escape rule to compare with."
+            .to_owned(),
+        Why::Evasion => format!(
+            "An evasion from a moving obstacle chose, not argmin F; {other} would take {choice}."
+        ),
+        Why::EscapeRule => format!(
+            "The escape rule grew r_d (beyond the paper; the printed reading has none); over \
+             the same grown disk {other} would take {choice}."
+        ),
+        Why::BodyCheck if printed => format!(
+            "The printed B is the DP test alone: the point chosen lies inside the DP, but the \
+             robot's body would touch a sensed surface on the straight way there. {other} \
+             blocks it (B = ∞) and takes {choice}."
+        ),
+        Why::BodyCheck => format!(
+            "{other} would take {choice}: inside the DP, so its B = 0, but the body would touch \
+             a sensed surface on the way; {this}'s B checks the body and blocks it."
+        ),
+        Why::RevisitHidden if printed => format!(
+            "The printed α·B·C is 0 inside the DP, so C has no effect here: the point chosen \
+             lies within r_d of an earlier position and costs nothing for it. {other} adds \
+             α·C = T per visit and takes {choice}."
+        ),
+        Why::RevisitHidden => format!(
+            "The printed α·B·C is 0 inside the DP, so C has no effect here: {other} would take \
+             {choice}, within r_d of an earlier position, where {this} adds α·C = T per visit."
+        ),
+        Why::GoalOverride => format!(
+            "The goal override (beyond the paper) decides: {} the goal when it is in reach and \
+             safe, whatever F; {other} takes {choice}.",
+            if printed {
+                "this project's sum takes"
+            } else {
+                "this run takes"
+            }
+        ),
+        Why::Other => format!("{other} ranks the candidates otherwise and takes {choice}."),
+    }
 }
 
 /// Right panel, Teach tab.
@@ -269,6 +379,34 @@ mod tests {
             "{}",
             choice(last)
         );
+    }
+
+    #[test]
+    fn the_printed_reading_writes_eq_9_as_printed_and_names_the_hidden_revisit() {
+        let printed = run("u_trap_printed");
+        let texts: Vec<Vec<(String, String)>> = printed
+            .displacements
+            .iter()
+            .map(|d| explain(&printed.world, d))
+            .collect();
+        let evaluation = &texts[0][3].1;
+        assert!(
+            evaluation.contains("α·B·C, eq. 9 as printed"),
+            "{evaluation}"
+        );
+        let choice = &texts[0][4].1;
+        assert!(choice.contains("·0·1 = "), "B·C in the equation: {choice}");
+        let hidden = texts.iter().flatten().any(|(title, text)| {
+            title == "The other reading of F"
+                && text.starts_with("The printed α·B·C is 0 inside the DP, so C has no effect here")
+        });
+        assert!(hidden, "no displacement names the hidden revisit");
+        // The sum's run says what the printed F would do instead, in the same words.
+        let sum = run("u_trap");
+        let any = sum.displacements.iter().any(|d| {
+            other_reading_text(&sum.world, d).contains("F as printed (reading = \"paper\")")
+        });
+        assert!(any);
     }
 
     #[test]

@@ -79,11 +79,16 @@ pub fn choose(
 
 /// Index of the smallest finite F (ties: lowest index).
 pub fn best_index(candidates: &[Candidate]) -> Option<usize> {
+    best_by(candidates, |c| c.terms.f)
+}
+
+/// Index of the smallest finite `f(candidate)` (ties: lowest index).
+pub fn best_by(candidates: &[Candidate], f: impl Fn(&Candidate) -> f32) -> Option<usize> {
     let mut best: Option<(usize, f32)> = None;
     for (i, c) in candidates.iter().enumerate() {
-        let f = c.terms.f;
-        if f.is_finite() && best.is_none_or(|(_, bf)| f < bf) {
-            best = Some((i, f));
+        let v = f(c);
+        if v.is_finite() && best.is_none_or(|(_, bv)| v < bv) {
+            best = Some((i, v));
         }
     }
     best.map(|(i, _)| i)

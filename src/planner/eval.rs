@@ -17,7 +17,7 @@
 use super::memory::Route;
 use super::moving::MoverCheck;
 use crate::sensing::Scan;
-use crate::world::{PlannerParams, RobotParams};
+use crate::world::{PlannerParams, Reading, RobotParams};
 use glam::Vec2;
 use serde::Serialize;
 
@@ -120,6 +120,8 @@ pub struct Evaluator {
     mover_margin: f32,
     /// The map's distance to the goal, when the leg routes ([`super::memory`]).
     route: Option<std::sync::Arc<Route>>,
+    /// How F is read ([`Reading`]).
+    reading: Reading,
 }
 
 impl Evaluator {
@@ -156,6 +158,7 @@ impl Evaluator {
             movers: None,
             mover_margin: MOVER_MARGIN * robot.radius,
             route: None,
+            reading: params.reading,
         }
     }
 
@@ -245,6 +248,7 @@ impl Evaluator {
             self.alpha,
             visits,
             self.revisit_penalty,
+            self.reading,
         );
         let (outside_dp, unsafe_path) = b_tests(
             &self.dp_offsets,
@@ -263,7 +267,7 @@ impl Evaluator {
             _ => (f32::INFINITY, f32::INFINITY),
         };
         let moving_conflict = mover_clearance < self.mover_margin;
-        let b = if outside_dp || unsafe_path || moving_conflict {
+        let b = if blocked(self.reading, outside_dp, unsafe_path, moving_conflict) {
             f32::INFINITY
         } else {
             0.0
@@ -292,12 +296,41 @@ impl Evaluator {
 /// as `D_O_FLOOR` (a test compares them).
 pub const D_O_FLOOR: f32 = 1e-4;
 
+/// Whether B = inf under `reading`: outside the DP (eq. 13), or on a motion that meets a
+/// predicted moving obstacle; and, in this project's reading only, where the body would touch
+/// a sensed surface on the straight way there (the printed B is the DP test alone).
+pub fn blocked(reading: Reading, outside_dp: bool, unsafe_path: bool, moving: bool) -> bool {
+    outside_dp || moving || (reading == Reading::Sum && unsafe_path)
+}
+
+/// F at a point from its terms, under `reading`, with revisit penalty T: the planner's own
+/// value when `reading` is the run's, and what the other reading would make of the same
+/// candidate (the Teach tab's comparison). Not for a routed displacement (its attraction and
+/// penalty are the map's).
+pub fn f_under(t: &Terms, reading: Reading, revisit_penalty: f32) -> f32 {
+    let alpha = if t.d_o.is_finite() { 1.0 } else { 0.0 };
+    let sum = finite_part(
+        t.d_of,
+        t.d_o,
+        alpha,
+        t.visits as usize,
+        revisit_penalty,
+        reading,
+    );
+    if blocked(reading, t.outside_dp, t.unsafe_path, t.moving_conflict) {
+        f32::INFINITY
+    } else {
+        sum.value
+    }
+}
+
 /// The finite part of F at one point (eq. 9 without B), term by term.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FinitePart {
     /// alpha / d^O (0 when alpha = 0).
     pub repulsion: f32,
-    /// alpha C, with C = T visits when visits > 0, else 1 (eq. 14).
+    /// alpha C, with C = T visits when visits > 0, else 1 (eq. 14); in the printed reading
+    /// alpha B C, which is 0 wherever F is finite (B = 0).
     pub revisit: f32,
     /// d^of + alpha/d^O + alpha C.
     pub value: f32,
@@ -305,7 +338,7 @@ pub struct FinitePart {
 
 /// The one scalar F of the CPU (eq. 9-12, 14): from the goal distance `d_of`, the nearest
 /// obstacle-point distance `d_o` (infinite when L = 0), alpha, the number of earlier positions
-/// within the revisit radius and T. [`Evaluator`] and the field's CPU mirror
+/// within the revisit radius, T, and the reading. [`Evaluator`] and the field's CPU mirror
 /// (`render::field::evaluate`) both call it; `shaders/field.wgsl` writes the same sum.
 pub fn finite_part(
     d_of: f32,
@@ -313,18 +346,25 @@ pub fn finite_part(
     alpha: f32,
     visits: usize,
     revisit_penalty: f32,
+    reading: Reading,
 ) -> FinitePart {
     let repulsion = if alpha > 0.0 {
         alpha / d_o.max(D_O_FLOOR)
     } else {
         0.0
     };
-    let c = if visits > 0 {
-        revisit_penalty * visits as f32
-    } else {
-        1.0
+    let revisit = match reading {
+        Reading::Sum => {
+            let c = if visits > 0 {
+                revisit_penalty * visits as f32
+            } else {
+                1.0
+            };
+            alpha * c
+        }
+        // alpha B C with B = 0: F's finite part has no revisit term.
+        Reading::Paper => 0.0,
     };
-    let revisit = alpha * c;
     FinitePart {
         repulsion,
         revisit,

@@ -238,16 +238,19 @@ pub fn plan(
                 (c, i, Some(trace))
             }
         };
-        // Goal in reach: when the goal is a candidate with finite F, it is the local objective.
+        // Goal in reach: when the goal is a candidate with finite F, it is the local objective
+        // (not in the printed reading, where argmin F decides).
+        let printed = params.reading == crate::world::Reading::Paper;
         let goal_pick = candidates
             .iter()
-            .position(|c| c.point == input.goal && c.terms.f.is_finite());
+            .position(|c| !printed && c.point == input.goal && c.terms.f.is_finite());
         let chosen = goal_pick.or(chosen);
         let (chosen, evasion) = evade(&evaluator, &candidates, chosen, input.goal, robot);
         let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
         // Nothing safe within r_d from a mover coming: look farther too.
         let cornered = evasion == Evasion::NothingSafe;
-        if (all_revisits || cornered) && steps < params.escape_growth && r_d < r_pv {
+        // The escape rule is ours: the printed reading has none.
+        if !printed && (all_revisits || cornered) && steps < params.escape_growth && r_d < r_pv {
             steps += 1;
             r_d = (r_d * 1.5).min(r_pv);
             n = n * 3 / 2;
@@ -336,6 +339,78 @@ fn evade(
         (t.time_to_contact, t.mover_clearance)
     });
     (fleeing.or(chosen), Evasion::NothingSafe)
+}
+
+/// Why the other reading of F ([`crate::world::Reading`]) chooses differently at a
+/// displacement, the first rule that explains it; what the Teach tab says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReadingDifference {
+    /// Both readings choose the same candidate.
+    Same,
+    /// The displacement routes through the map (the sum's): the printed F has no map.
+    Routed,
+    /// The goal override chose (sum), or would choose (the printed run's alternative).
+    GoalOverride,
+    /// An evasion from a moving obstacle chose, not argmin F.
+    Evasion,
+    /// The escape rule grew r_d (sum only).
+    EscapeRule,
+    /// The printed reading's choice is on a path where the body would touch a sensed
+    /// surface: the printed B is the DP test alone.
+    BodyCheck,
+    /// The printed reading's choice is a revisit: alpha B C = 0 inside the DP, so C has no
+    /// effect.
+    RevisitHidden,
+    /// The two rank the candidates otherwise.
+    Other,
+}
+
+/// What the other reading of F would choose at `d` (planned with `params`): the candidate's
+/// index (over the same candidates; none when nothing is finite) and the first rule that
+/// explains the difference. Uses [`eval::f_under`], the planner's own F.
+pub fn other_reading(
+    d: &Displacement,
+    params: &PlannerParams,
+) -> (Option<usize>, ReadingDifference) {
+    use crate::world::Reading;
+    let other = match params.reading {
+        Reading::Sum => Reading::Paper,
+        Reading::Paper => Reading::Sum,
+    };
+    let t = params.revisit_penalty;
+    let f = |c: &Candidate| eval::f_under(&c.terms, other, t);
+    let goal_pick = d
+        .candidates
+        .iter()
+        .position(|c| c.point == d.goal && f(c).is_finite());
+    let pick = match other {
+        Reading::Sum => goal_pick.or_else(|| dpna::best_by(&d.candidates, f)),
+        Reading::Paper => dpna::best_by(&d.candidates, f),
+    };
+    let cand = |i: Option<usize>| i.map(|i| &d.candidates[i]);
+    // Terms of the printed reading's choice (the run's own when it is the printed one).
+    let printed_pick = match other {
+        Reading::Paper => cand(pick),
+        Reading::Sum => d.chosen_candidate(),
+    };
+    let reason = if d.routed {
+        ReadingDifference::Routed
+    } else if pick == d.chosen {
+        ReadingDifference::Same
+    } else if d.evasion != Evasion::None {
+        ReadingDifference::Evasion
+    } else if d.escape_steps > 0 {
+        ReadingDifference::EscapeRule
+    } else if printed_pick.is_some_and(|c| c.terms.unsafe_path) {
+        ReadingDifference::BodyCheck
+    } else if printed_pick.is_some_and(|c| c.terms.revisited) {
+        ReadingDifference::RevisitHidden
+    } else if goal_pick.is_some() && (pick == goal_pick || d.chosen == goal_pick) {
+        ReadingDifference::GoalOverride
+    } else {
+        ReadingDifference::Other
+    };
+    (pick, reason)
 }
 
 #[cfg(test)]

@@ -44,6 +44,8 @@ pub struct FieldParams {
     pub iso_spacing: f32,
     /// Opacity of the layer, `0..=1`.
     pub opacity: f32,
+    /// How F is read (the printed reading has no revisit term and no body check).
+    pub reading: crate::world::Reading,
 }
 
 /// Array inputs of the field. Empty arrays are allowed (a dummy element is bound).
@@ -131,6 +133,7 @@ pub fn evaluate(params: &FieldParams, inputs: &FieldInputs, p: Vec2) -> FieldVal
         params.alpha,
         visits,
         params.revisit_penalty,
+        params.reading,
     );
     let (outside, unsafe_path) = b_tests(
         &crate::sensing::dp_offsets(&inputs.ranges, params.theta0),
@@ -142,7 +145,7 @@ pub fn evaluate(params: &FieldParams, inputs: &FieldInputs, p: Vec2) -> FieldVal
     );
     FieldValue {
         f_finite: sum.value,
-        blocked: outside || unsafe_path,
+        blocked: crate::planner::eval::blocked(params.reading, outside, unsafe_path, false),
         revisited: visits > 0,
     }
 }
@@ -317,8 +320,10 @@ pub struct FieldUniform {
     pub grid_origin: [f32; 2],
     /// [`FieldGrid::cell`].
     pub grid_cell: [f32; 2],
+    /// 1: F as printed ([`crate::world::Reading::Paper`]).
+    pub printed: u32,
     /// Padding to 16 bytes.
-    pub pad: [u32; 2],
+    pub pad: u32,
 }
 
 impl FieldUniform {
@@ -347,7 +352,8 @@ impl FieldUniform {
             grid_dims: grid.dims,
             grid_origin: grid.origin.to_array(),
             grid_cell: grid.cell.to_array(),
-            pad: [0; 2],
+            printed: u32::from(p.reading == crate::world::Reading::Paper),
+            pad: 0,
         }
     }
 }
@@ -398,6 +404,7 @@ mod tests {
             f_range: [0.0, 20.0],
             iso_spacing: 1.0,
             opacity: 0.8,
+            reading: crate::world::Reading::Sum,
         };
         let inputs = FieldInputs {
             obstacles: vec![Vec2::new(0.0, 5.0)],
@@ -431,6 +438,7 @@ mod tests {
             f_range: [0.0, 20.0],
             iso_spacing: 1.0,
             opacity: 0.8,
+            reading: crate::world::Reading::Sum,
         };
         let obstacles: Vec<Vec2> = (0..300)
             .map(|_| Vec2::new(u(-4.0, 6.0), u(-7.0, 3.0)))

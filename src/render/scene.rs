@@ -359,6 +359,7 @@ pub fn field_layer(d: &Displacement, planner: &PlannerParams, f_range: [f32; 2])
             f_range,
             iso_spacing: nice_step(f_range[1] - f_range[0], 8.0),
             opacity: 0.8,
+            reading: planner.reading,
         },
         inputs: FieldInputs {
             obstacles: d.obstacle_points.clone(),
@@ -723,7 +724,11 @@ fn colorbar(ctx: &FrameCtx, d: &Displacement) -> Option<ColorBar> {
             Vec2::new(l.column_x + 14.0 * k, l.plot_min.y + 230.0 * k),
         ],
         range: f_range(d),
-        title: "F = d_of + a/d_O + a*C + B".into(),
+        title: match ctx.run.world.planner.reading {
+            crate::world::Reading::Sum => "F = d_of + a/d_O + a*C + B",
+            crate::world::Reading::Paper => "F = d_of + a/d_O + a*B*C (as printed)",
+        }
+        .into(),
     })
 }
 

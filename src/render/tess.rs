@@ -775,6 +775,7 @@ mod tests {
                 f_range: [0.0, 1.0],
                 iso_spacing: 0.0,
                 opacity: 1.0,
+                reading: crate::world::Reading::Sum,
             },
             inputs: FieldInputs::default(),
             region: FieldRegion::Disk,

@@ -34,6 +34,7 @@ examples!(
     "overtake",
     "patrol_goal",
     "u_trap",
+    "u_trap_printed",
     "nested_trap",
 );
 

@@ -264,6 +264,37 @@ impl Escape {
     }
 }
 
+/// How the evaluation function F (eq. 9-14) is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reading {
+    /// This project's reading (DESIGN.md section 4): the terms added, F = d^of + alpha/d^O +
+    /// alpha C + B, with C = T per earlier position within r_d, B also infinite where the
+    /// body would touch a sensed surface, the goal chosen when it is in reach, and the escape
+    /// rule and the map when the robot is trapped.
+    #[default]
+    Sum,
+    /// F exactly as printed: eq. 9's product, F = d^of + alpha/d^O + alpha B C, with B in
+    /// {0, inf} by eq. 13 (the DP only: no body check) and C in {1, T} by eq. 14. Inside the
+    /// DP, B = 0, so alpha B C = 0 and C has no effect; outside it F is infinite. No goal
+    /// override, no escape rule, no map. Moving obstacles are predicted as in `sum` (the paper
+    /// has no rule for them beyond the scan).
+    Paper,
+}
+
+impl Reading {
+    /// Both, in the order the panel lists them.
+    pub const ALL: [Reading; 2] = [Reading::Sum, Reading::Paper];
+
+    /// The world file's name (`sum`, `paper`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Reading::Sum => "sum",
+            Reading::Paper => "paper",
+        }
+    }
+}
+
 /// Planner parameters; names follow the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -303,6 +334,8 @@ pub struct PlannerParams {
     pub escape_growth: u32,
     /// What a trapped robot does once the escape rule is spent.
     pub escape: Escape,
+    /// How F is read: this project's sum, or the printed product.
+    pub reading: Reading,
     /// DPNA-GA: population size J.
     pub ga_population: u32,
     /// DPNA-GA: generations H.
@@ -331,6 +364,7 @@ impl Default for PlannerParams {
             sampler: Sampler::Sunflower,
             escape_growth: 3,
             escape: Escape::Map,
+            reading: Reading::Sum,
             ga_population: 10,
             ga_generations: 30,
             ga_crossover_rate: 0.8,

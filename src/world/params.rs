@@ -6,7 +6,7 @@
 //! a range or a help text is changed here and nowhere else.
 
 use super::budget::{MAX_CANDIDATES, MAX_COORD, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_RAYS};
-use super::{ControllerParams, Escape, PlannerParams, RobotParams, Sampler};
+use super::{ControllerParams, Escape, PlannerParams, Reading, RobotParams, Sampler};
 use std::fmt::Write as _;
 
 /// The robot, planner and controller values of a world, together: what [`PARAMS`] reads and
@@ -74,6 +74,8 @@ pub enum Choice<'a> {
     Sampler(&'a mut Sampler),
     /// What a trapped robot does.
     Escape(&'a mut Escape),
+    /// How F is read.
+    Reading(&'a mut Reading),
 }
 
 impl Choice<'_> {
@@ -82,6 +84,7 @@ impl Choice<'_> {
         match self {
             Choice::Sampler(_) => Sampler::ALL.iter().map(|s| s.name()).collect(),
             Choice::Escape(_) => Escape::ALL.iter().map(|e| e.name()).collect(),
+            Choice::Reading(_) => Reading::ALL.iter().map(|r| r.name()).collect(),
         }
     }
 
@@ -90,6 +93,7 @@ impl Choice<'_> {
         match self {
             Choice::Sampler(v) => Sampler::ALL.iter().position(|s| s == *v),
             Choice::Escape(v) => Escape::ALL.iter().position(|e| e == *v),
+            Choice::Reading(v) => Reading::ALL.iter().position(|r| r == *v),
         }
         .unwrap_or(0)
     }
@@ -110,6 +114,11 @@ impl Choice<'_> {
             Choice::Escape(v) => {
                 if let Some(e) = Escape::ALL.get(i) {
                     **v = *e;
+                }
+            }
+            Choice::Reading(v) => {
+                if let Some(r) = Reading::ALL.get(i) {
+                    **v = *r;
                 }
             }
         }
@@ -337,6 +346,7 @@ macro_rules! param {
     };
     (@field Sampler, $v:expr) => { Field::Choice(Choice::Sampler($v)) };
     (@field Escape, $v:expr) => { Field::Choice(Choice::Escape($v)) };
+    (@field Reading, $v:expr) => { Field::Choice(Choice::Reading($v)) };
     (@field $kind:ident, $v:expr) => { Field::$kind($v) };
     (@coupling) => { None };
     (@coupling $c:expr) => { Some($c) };
@@ -434,6 +444,8 @@ pub const PARAMS: &[Param] = &[
         "How many times r_d and N may grow by 1.5× in one displacement when every safe candidate is a revisit; 0 = off."),
     param!(Planner.escape: Escape, "escape", "escape when trapped", "", Range::within(0.0, 1.0), 1.0, All,
         "When the escape rule is spent and every safe candidate is still a revisit: \"map\" routes the rest of the leg by the distance to the goal through every obstacle point sensed so far (d_route replaces d_of in F, earlier positions forgotten); \"grow\" only grows r_d (the behaviour before, which nested traps defeat)."),
+    param!(Planner.reading: Reading, "reading", "reading of F", "", Range::within(0.0, 1.0), 1.0, All,
+        "How F (eq. 9-14) is read: \"sum\" adds the terms (F = d^of + α/d^O + α·C + B, with the body check, the goal override, the escape rule and the map); \"paper\" is eq. 9 as printed, F = d^of + α/d^O + α·B·C, where α·B·C = 0 inside the DP so C has no effect, B is the DP test alone, and there is no goal override, escape rule or map."),
     param!(Planner.ga_population: Count, "J", "population", "", Range::within(2.0, 10_000.0), 1.0, Ga,
         "DPNA-GA population size."),
     param!(Planner.ga_generations: Count, "H", "generations", "", Range::within(1.0, 100_000.0), 1.0, Ga,
@@ -582,7 +594,8 @@ mod tests {
                 }
                 p
             };
-            if matches!(spec.key, "sampler" | "escape" | "seed") {
+            let choice = matches!((spec.field)(&mut defaults.clone()), Field::Choice(_));
+            if choice || spec.key == "seed" {
                 continue;
             }
             let r = spec.range_in(&defaults);
