@@ -51,7 +51,7 @@ struct FieldUniform {
     grid_origin: vec2<f32>,  // world position of the grid's lower-left corner
     grid_cell: vec2<f32>,    // cell size, world
     printed: u32,            // 1: F as printed (eq. 9's alpha*B*C, B the DP test alone)
-    _pad: u32,
+    repulsion_scale: f32,    // the factor of alpha / d_O: 1, or R^2 (`world::Repulsion`)
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
@@ -200,8 +200,9 @@ fn evaluate(p: vec2<f32>, margin: f32) -> FieldValue {
     // (`planner::eval::finite_part` and `blocked`).
     let printed = field.printed == 1u;
     var v: FieldValue;
-    v.f_finite = d_of + field.alpha / d_o + select(field.alpha * c, 0.0, printed);
-    v.f_plain = d_of + field.alpha / d_o + select(field.alpha, 0.0, printed);
+    let repulsion = field.alpha * field.repulsion_scale / d_o;
+    v.f_finite = d_of + repulsion + select(field.alpha * c, 0.0, printed);
+    v.f_plain = d_of + repulsion + select(field.alpha, 0.0, printed);
     v.blocked = !(inside & (safe | printed));
     v.revisited = revisited;
     return v;

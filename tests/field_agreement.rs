@@ -170,7 +170,7 @@ fn planner_cpu_mirror_and_gpu_field_agree_at_every_candidate_of_every_shipped_wo
                 if d.routed {
                     continue;
                 }
-                let layer = field_layer(d, &world.planner, f_range(d));
+                let layer = field_layer(d, &world, f_range(d));
                 let points: Vec<Vec2> = d.candidates.iter().map(|c| c.point).collect();
                 let gpu = probe.run(device, queue, &layer, &points);
                 for (c, g) in d.candidates.iter().zip(&gpu) {

@@ -48,6 +48,7 @@ fn scene() -> (DrawData, Camera2D) {
             iso_spacing: 0.0,
             opacity: 1.0,
             reading: dpna::world::Reading::Sum,
+            repulsion_scale: 1.0,
         },
         inputs: FieldInputs {
             obstacles: vec![],
@@ -155,6 +156,7 @@ fn field_shader_matches_cpu_mirror() {
         iso_spacing: 0.0,
         opacity: 1.0,
         reading: dpna::world::Reading::Sum,
+        repulsion_scale: 1.0,
     };
     let inputs = FieldInputs {
         obstacles: vec![Vec2::new(1.0, 2.5), Vec2::new(-3.0, -3.0)],

@@ -538,3 +538,80 @@ fn the_printed_reading_stays_in_the_u_trap_where_the_sum_gets_out() {
         "{reasons:?}"
     );
 }
+
+/// `w` written in a unit `k` times larger (cm to m: k = 100): every length divided by k.
+fn in_larger_unit(w: &World, k: f32) -> World {
+    use dpna::world::Shape;
+    let mut v = w.clone();
+    let s = |p: glam::Vec2| p / k;
+    if let Some(b) = v.bounds.as_mut() {
+        b.min = s(b.min);
+        b.max = s(b.max);
+    }
+    v.start.position = s(v.start.position);
+    v.goals = v.goals.iter().map(|g| s(*g)).collect();
+    v.obstacles = v
+        .obstacles
+        .iter()
+        .map(|o| match o {
+            Shape::Circle { center, radius } => Shape::Circle {
+                center: s(*center),
+                radius: radius / k,
+            },
+            Shape::Rect { min, max } => Shape::Rect {
+                min: s(*min),
+                max: s(*max),
+            },
+            Shape::Polygon(p) => Shape::Polygon(p.iter().map(|q| s(*q)).collect()),
+        })
+        .collect();
+    v.robot.radius /= k;
+    v.robot.wheel_base /= k;
+    v.robot.max_wheel_speed /= k;
+    v.planner.max_range /= k;
+    v.planner.search_radius /= k;
+    v.planner.tolerance /= k;
+    v.controller.k1 /= k;
+    v.controller.boundary_layer /= k;
+    v.controller.reference_speed /= k;
+    v.controller.lateral_scale /= k * k;
+    v
+}
+
+/// F adds an inverse length to a length (alpha/d^O + d^of): S1 written in metres instead of
+/// centimetres weighs the repulsion 10^4 times more and chooses other points. With `repulsion
+/// = "scaled"` (alpha R^2/d^O, a length) the first displacements choose the same points in
+/// both units.
+#[test]
+fn the_scaled_repulsion_makes_the_choice_independent_of_the_unit() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml");
+    let cm = load_world(path).unwrap();
+    let first_choices = |w: &World, k: f32| -> Vec<glam::Vec2> {
+        let mut sim = dpna::sim::Simulation::new(w.clone(), PlannerKind::Dpna);
+        for _ in 0..3 {
+            sim.step_displacement();
+        }
+        let run = sim.finish();
+        run.displacements
+            .iter()
+            .filter_map(|d| d.chosen_candidate().map(|c| c.point * k))
+            .collect()
+    };
+    let same = |a: &[glam::Vec2], b: &[glam::Vec2]| {
+        a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (*p - *q).length() < 1e-3)
+    };
+    let plain_cm = first_choices(&cm, 1.0);
+    let plain_m = first_choices(&in_larger_unit(&cm, 100.0), 100.0);
+    assert_eq!(plain_cm.len(), 3);
+    assert!(
+        !same(&plain_cm, &plain_m),
+        "as printed, the unit changes the choice"
+    );
+    let mut scaled = cm.clone();
+    scaled.planner.repulsion = dpna::world::Repulsion::Scaled;
+    let scaled_cm = first_choices(&scaled, 1.0);
+    let scaled_m = first_choices(&in_larger_unit(&scaled, 100.0), 100.0);
+    assert!(same(&scaled_cm, &scaled_m), "{scaled_cm:?} vs {scaled_m:?}");
+    // And the scaled repulsion is a different F from the plain one here.
+    assert!(!same(&plain_cm, &scaled_cm));
+}

@@ -295,6 +295,12 @@ fn terms_grid(ui: &mut egui::Ui, id: &str, p: glam::Vec2, t: &crate::planner::Te
             }
             row("d^O, to u^O (eq. 11)", fmt_f(t.d_o));
             row("α/d^O", format!("{:.3}", t.repulsion));
+            // F adds an inverse length to a length: how the two compare depends on the
+            // world's unit (the Teach tab's "Units in F", README).
+            if t.attraction() > 0.0 {
+                let share = 100.0 * t.repulsion / t.attraction();
+                row("repulsion : attraction", format!("{share:.2} %"));
+            }
             row("α·C (eq. 14)", format!("{:.3}", t.revisit));
             row("B (eq. 13)", fmt_f(t.b));
             row("visits", t.visits.to_string());

@@ -150,8 +150,9 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
             // C as the rule has it: 1, or the penalty times the visits.
             let per_visit = if d.routed { "r_d" } else { "T" };
             let c_text = if printed {
+                // C in {1, T} (eq. 14).
                 if t.visits > 0 {
-                    format!("T = {}", p.revisit_penalty)
+                    p.revisit_penalty.to_string()
                 } else {
                     "1".to_owned()
                 }
@@ -220,6 +221,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                     c.point.x, c.point.y
                 ),
             ));
+            out.push(("Units in F".to_owned(), units_text(world, &t)));
             out.push((
                 "The other reading of F".to_owned(),
                 other_reading_text(world, d),
@@ -254,6 +256,38 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
     out
 }
 
+/// How the attraction and the repulsion of the chosen point compare, and why that depends
+/// on the world's unit (or does not, with the scaled repulsion).
+pub fn units_text(world: &World, t: &crate::planner::Terms) -> String {
+    let unit = world.units.as_deref().unwrap_or("units");
+    let share = if t.attraction() > 0.0 {
+        100.0 * t.repulsion / t.attraction()
+    } else {
+        0.0
+    };
+    match world.planner.repulsion {
+        crate::world::Repulsion::Plain => format!(
+            "At the chosen point the repulsion α/d^O = {:.3} is {share:.2} % of the attraction \
+             {:.2} {unit}. F adds an inverse length to a length, so that balance depends on the \
+             unit the world is written in: the same world in a unit 10× smaller (cm to mm) gives \
+             the repulsion 100× less weight, in one 100× larger (cm to m) 10 000× more. \
+             [planner] repulsion = \"scaled\" writes it α·R²/d^O, a length, and the choice no \
+             longer depends on the unit.",
+            t.repulsion,
+            t.attraction()
+        ),
+        crate::world::Repulsion::Scaled => format!(
+            "The repulsion is written α·R²/d^O (repulsion = \"scaled\", R = {} {unit}): a \
+             length like the attraction, so F has one unit and the same world in any unit makes \
+             the same choices. At the chosen point it is {:.3} {unit}, {share:.2} % of the \
+             attraction {:.2} {unit}.",
+            world.robot.radius,
+            t.repulsion,
+            t.attraction()
+        ),
+    }
+}
+
 /// What the other reading of F ([`crate::world::Reading`]) would choose at `d`, and the rule
 /// that makes the difference.
 pub fn other_reading_text(world: &World, d: &Displacement) -> String {
@@ -276,10 +310,17 @@ pub fn other_reading_text(world: &World, d: &Displacement) -> String {
     } else {
         ("this project's sum", "F as printed (reading = \"paper\")")
     };
+    // The same, starting a sentence.
+    let other_cap = {
+        let mut c = other.chars();
+        c.next()
+            .map(|f| f.to_uppercase().collect::<String>() + c.as_str())
+            .unwrap_or_default()
+    };
     let choice = at(pick);
     match why {
         Why::Same => format!(
-            "{other} chooses the same point here{}.",
+            "{other_cap} chooses the same point here{}.",
             if printed {
                 ""
             } else {
@@ -298,16 +339,16 @@ pub fn other_reading_text(world: &World, d: &Displacement) -> String {
         ),
         Why::BodyCheck if printed => format!(
             "The printed B is the DP test alone: the point chosen lies inside the DP, but the \
-             robot's body would touch a sensed surface on the straight way there. {other} \
+             robot's body would touch a sensed surface on the straight way there. {other_cap} \
              blocks it (B = ∞) and takes {choice}."
         ),
         Why::BodyCheck => format!(
-            "{other} would take {choice}: inside the DP, so its B = 0, but the body would touch \
+            "{other_cap} would take {choice}: inside the DP, so its B = 0, but the body would touch \
              a sensed surface on the way; {this}'s B checks the body and blocks it."
         ),
         Why::RevisitHidden if printed => format!(
             "The printed α·B·C is 0 inside the DP, so C has no effect here: the point chosen \
-             lies within r_d of an earlier position and costs nothing for it. {other} adds \
+             lies within r_d of an earlier position and costs nothing for it. {other_cap} adds \
              α·C = T per visit and takes {choice}."
         ),
         Why::RevisitHidden => format!(
@@ -323,7 +364,7 @@ pub fn other_reading_text(world: &World, d: &Displacement) -> String {
                 "this run takes"
             }
         ),
-        Why::Other => format!("{other} ranks the candidates otherwise and takes {choice}."),
+        Why::Other => format!("{other_cap} ranks the candidates otherwise and takes {choice}."),
     }
 }
 
@@ -396,6 +437,8 @@ mod tests {
         );
         let choice = &texts[0][4].1;
         assert!(choice.contains("·0·1 = "), "B·C in the equation: {choice}");
+        let later = &texts[10][4].1;
+        assert!(later.contains("·0·1000 = "), "C = T, a number: {later}");
         let hidden = texts.iter().flatten().any(|(title, text)| {
             title == "The other reading of F"
                 && text.starts_with("The printed α·B·C is 0 inside the DP, so C has no effect here")
@@ -407,6 +450,23 @@ mod tests {
             other_reading_text(&sum.world, d).contains("F as printed (reading = \"paper\")")
         });
         assert!(any);
+    }
+
+    #[test]
+    fn the_units_paragraph_gives_the_terms_share_and_names_the_scaled_option() {
+        let s1 = run("s1");
+        let d = &s1.displacements[3];
+        let t = d.chosen_candidate().unwrap().terms;
+        let text = units_text(&s1.world, &t);
+        let share = format!("{:.2} %", 100.0 * t.repulsion / t.d_of);
+        assert!(
+            text.contains(&share) && text.contains("100× less"),
+            "{text}"
+        );
+        assert!(text.contains("repulsion = \"scaled\""), "{text}");
+        let mut w = s1.world.clone();
+        w.planner.repulsion = crate::world::Repulsion::Scaled;
+        assert!(units_text(&w, &t).contains("α·R²/d^O (repulsion = \"scaled\", R = 2.75 cm)"));
     }
 
     #[test]

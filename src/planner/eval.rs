@@ -122,6 +122,8 @@ pub struct Evaluator {
     route: Option<std::sync::Arc<Route>>,
     /// How F is read ([`Reading`]).
     reading: Reading,
+    /// The factor of alpha/d^O: 1, or R^2 ([`crate::world::Repulsion`]).
+    repulsion_scale: f32,
 }
 
 impl Evaluator {
@@ -159,6 +161,7 @@ impl Evaluator {
             mover_margin: MOVER_MARGIN * robot.radius,
             route: None,
             reading: params.reading,
+            repulsion_scale: params.repulsion.scale(robot.radius),
         }
     }
 
@@ -249,6 +252,7 @@ impl Evaluator {
             visits,
             self.revisit_penalty,
             self.reading,
+            self.repulsion_scale,
         );
         let (outside_dp, unsafe_path) = b_tests(
             &self.dp_offsets,
@@ -309,25 +313,22 @@ pub fn blocked(reading: Reading, outside_dp: bool, unsafe_path: bool, moving: bo
 /// penalty are the map's).
 pub fn f_under(t: &Terms, reading: Reading, revisit_penalty: f32) -> f32 {
     let alpha = if t.d_o.is_finite() { 1.0 } else { 0.0 };
-    let sum = finite_part(
-        t.d_of,
-        t.d_o,
-        alpha,
-        t.visits as usize,
-        revisit_penalty,
-        reading,
-    );
+    let revisit = match reading {
+        Reading::Sum if t.visits > 0 => alpha * revisit_penalty * t.visits as f32,
+        Reading::Sum => alpha,
+        Reading::Paper => 0.0,
+    };
     if blocked(reading, t.outside_dp, t.unsafe_path, t.moving_conflict) {
         f32::INFINITY
     } else {
-        sum.value
+        t.d_of + t.repulsion + revisit
     }
 }
 
 /// The finite part of F at one point (eq. 9 without B), term by term.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FinitePart {
-    /// alpha / d^O (0 when alpha = 0).
+    /// alpha s / d^O, s the repulsion's scale (1, or R^2); 0 when alpha = 0.
     pub repulsion: f32,
     /// alpha C, with C = T visits when visits > 0, else 1 (eq. 14); in the printed reading
     /// alpha B C, which is 0 wherever F is finite (B = 0).
@@ -338,7 +339,8 @@ pub struct FinitePart {
 
 /// The one scalar F of the CPU (eq. 9-12, 14): from the goal distance `d_of`, the nearest
 /// obstacle-point distance `d_o` (infinite when L = 0), alpha, the number of earlier positions
-/// within the revisit radius, T, and the reading. [`Evaluator`] and the field's CPU mirror
+/// within the revisit radius, T, the reading, and the repulsion's scale `repulsion_scale`
+/// (1 as printed, R^2 for [`crate::world::Repulsion::Scaled`]). [`Evaluator`] and the field's CPU mirror
 /// (`render::field::evaluate`) both call it; `shaders/field.wgsl` writes the same sum.
 pub fn finite_part(
     d_of: f32,
@@ -347,9 +349,10 @@ pub fn finite_part(
     visits: usize,
     revisit_penalty: f32,
     reading: Reading,
+    repulsion_scale: f32,
 ) -> FinitePart {
     let repulsion = if alpha > 0.0 {
-        alpha / d_o.max(D_O_FLOOR)
+        alpha * repulsion_scale / d_o.max(D_O_FLOOR)
     } else {
         0.0
     };

@@ -46,6 +46,8 @@ pub struct FieldParams {
     pub opacity: f32,
     /// How F is read (the printed reading has no revisit term and no body check).
     pub reading: crate::world::Reading,
+    /// The factor of alpha/d^O: 1, or R^2 ([`crate::world::Repulsion`]).
+    pub repulsion_scale: f32,
 }
 
 /// Array inputs of the field. Empty arrays are allowed (a dummy element is bound).
@@ -134,6 +136,7 @@ pub fn evaluate(params: &FieldParams, inputs: &FieldInputs, p: Vec2) -> FieldVal
         visits,
         params.revisit_penalty,
         params.reading,
+        params.repulsion_scale,
     );
     let (outside, unsafe_path) = b_tests(
         &crate::sensing::dp_offsets(&inputs.ranges, params.theta0),
@@ -322,8 +325,8 @@ pub struct FieldUniform {
     pub grid_cell: [f32; 2],
     /// 1: F as printed ([`crate::world::Reading::Paper`]).
     pub printed: u32,
-    /// Padding to 16 bytes.
-    pub pad: u32,
+    /// The factor of alpha/d^O (1, or R^2).
+    pub repulsion_scale: f32,
 }
 
 impl FieldUniform {
@@ -353,7 +356,7 @@ impl FieldUniform {
             grid_origin: grid.origin.to_array(),
             grid_cell: grid.cell.to_array(),
             printed: u32::from(p.reading == crate::world::Reading::Paper),
-            pad: 0,
+            repulsion_scale: p.repulsion_scale,
         }
     }
 }
@@ -405,6 +408,7 @@ mod tests {
             iso_spacing: 1.0,
             opacity: 0.8,
             reading: crate::world::Reading::Sum,
+            repulsion_scale: 1.0,
         };
         let inputs = FieldInputs {
             obstacles: vec![Vec2::new(0.0, 5.0)],
@@ -439,6 +443,7 @@ mod tests {
             iso_spacing: 1.0,
             opacity: 0.8,
             reading: crate::world::Reading::Sum,
+            repulsion_scale: 1.0,
         };
         let obstacles: Vec<Vec2> = (0..300)
             .map(|_| Vec2::new(u(-4.0, 6.0), u(-7.0, 3.0)))

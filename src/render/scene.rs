@@ -10,7 +10,7 @@ use super::style::{FillStyle, INK, MarkerStyle, Styles};
 use super::{Anchor, Camera2D, DrawData, LabelPos, Radius, colormap};
 use crate::planner::Displacement;
 use crate::sim::Run;
-use crate::world::{PlannerParams, Shape};
+use crate::world::{Shape, World};
 use glam::Vec2;
 
 /// One switchable layer of a frame.
@@ -342,7 +342,8 @@ fn frame_state(run: &Run, frame: Frame) -> (Option<&Displacement>, Vec2, f32, f6
 /// Range of F over the displacement's fresh safe candidates (for the colour map).
 /// The evaluation-field layer of displacement `d` (F over its r_d disk, coloured over
 /// `f_range`), from the inputs the planner's [`crate::planner::Evaluator`] had.
-pub fn field_layer(d: &Displacement, planner: &PlannerParams, f_range: [f32; 2]) -> FieldLayer {
+pub fn field_layer(d: &Displacement, world: &World, f_range: [f32; 2]) -> FieldLayer {
+    let planner = &world.planner;
     FieldLayer {
         params: FieldParams {
             robot: d.position,
@@ -360,6 +361,7 @@ pub fn field_layer(d: &Displacement, planner: &PlannerParams, f_range: [f32; 2])
             iso_spacing: nice_step(f_range[1] - f_range[0], 8.0),
             opacity: 0.8,
             reading: planner.reading,
+            repulsion_scale: planner.repulsion.scale(world.robot.radius),
         },
         inputs: FieldInputs {
             obstacles: d.obstacle_points.clone(),
@@ -651,7 +653,7 @@ fn field(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
     if d.routed {
         return;
     }
-    dd.field(field_layer(d, &ctx.run.world.planner, f_range(d)));
+    dd.field(field_layer(d, &ctx.run.world, f_range(d)));
 }
 
 fn rays(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {

@@ -776,6 +776,7 @@ mod tests {
                 iso_spacing: 0.0,
                 opacity: 1.0,
                 reading: crate::world::Reading::Sum,
+                repulsion_scale: 1.0,
             },
             inputs: FieldInputs::default(),
             region: FieldRegion::Disk,

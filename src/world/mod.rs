@@ -295,6 +295,41 @@ impl Reading {
     }
 }
 
+/// How F's repulsion term is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Repulsion {
+    /// alpha / d^O, as printed: an inverse length added to the length d^of, so the balance of
+    /// attraction and repulsion depends on the world's unit (a world in mm has 100 times less
+    /// repulsion, relative to d^of, than the same world in cm; one in m 10 000 times more).
+    #[default]
+    Plain,
+    /// alpha R^2 / d^O, with R the robot's radius: a length, so F has one unit and the same
+    /// world written in mm, cm or m makes the same choices. Beyond the paper.
+    Scaled,
+}
+
+impl Repulsion {
+    /// Both, in the order the panel lists them.
+    pub const ALL: [Repulsion; 2] = [Repulsion::Plain, Repulsion::Scaled];
+
+    /// The world file's name (`plain`, `scaled`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Repulsion::Plain => "plain",
+            Repulsion::Scaled => "scaled",
+        }
+    }
+
+    /// The factor of alpha / d^O for a robot of radius `robot_radius`: 1, or R^2.
+    pub fn scale(self, robot_radius: f32) -> f32 {
+        match self {
+            Repulsion::Plain => 1.0,
+            Repulsion::Scaled => robot_radius * robot_radius,
+        }
+    }
+}
+
 /// Planner parameters; names follow the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -336,6 +371,8 @@ pub struct PlannerParams {
     pub escape: Escape,
     /// How F is read: this project's sum, or the printed product.
     pub reading: Reading,
+    /// How F's repulsion is written: alpha/d^O (plain, the paper's) or alpha R^2/d^O.
+    pub repulsion: Repulsion,
     /// DPNA-GA: population size J.
     pub ga_population: u32,
     /// DPNA-GA: generations H.
@@ -365,6 +402,7 @@ impl Default for PlannerParams {
             escape_growth: 3,
             escape: Escape::Map,
             reading: Reading::Sum,
+            repulsion: Repulsion::Plain,
             ga_population: 10,
             ga_generations: 30,
             ga_crossover_rate: 0.8,

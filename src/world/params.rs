@@ -6,7 +6,7 @@
 //! a range or a help text is changed here and nowhere else.
 
 use super::budget::{MAX_CANDIDATES, MAX_COORD, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_RAYS};
-use super::{ControllerParams, Escape, PlannerParams, Reading, RobotParams, Sampler};
+use super::{ControllerParams, Escape, PlannerParams, Reading, Repulsion, RobotParams, Sampler};
 use std::fmt::Write as _;
 
 /// The robot, planner and controller values of a world, together: what [`PARAMS`] reads and
@@ -76,6 +76,8 @@ pub enum Choice<'a> {
     Escape(&'a mut Escape),
     /// How F is read.
     Reading(&'a mut Reading),
+    /// How F's repulsion is written.
+    Repulsion(&'a mut Repulsion),
 }
 
 impl Choice<'_> {
@@ -85,6 +87,7 @@ impl Choice<'_> {
             Choice::Sampler(_) => Sampler::ALL.iter().map(|s| s.name()).collect(),
             Choice::Escape(_) => Escape::ALL.iter().map(|e| e.name()).collect(),
             Choice::Reading(_) => Reading::ALL.iter().map(|r| r.name()).collect(),
+            Choice::Repulsion(_) => Repulsion::ALL.iter().map(|r| r.name()).collect(),
         }
     }
 
@@ -94,6 +97,7 @@ impl Choice<'_> {
             Choice::Sampler(v) => Sampler::ALL.iter().position(|s| s == *v),
             Choice::Escape(v) => Escape::ALL.iter().position(|e| e == *v),
             Choice::Reading(v) => Reading::ALL.iter().position(|r| r == *v),
+            Choice::Repulsion(v) => Repulsion::ALL.iter().position(|r| r == *v),
         }
         .unwrap_or(0)
     }
@@ -118,6 +122,11 @@ impl Choice<'_> {
             }
             Choice::Reading(v) => {
                 if let Some(r) = Reading::ALL.get(i) {
+                    **v = *r;
+                }
+            }
+            Choice::Repulsion(v) => {
+                if let Some(r) = Repulsion::ALL.get(i) {
                     **v = *r;
                 }
             }
@@ -347,6 +356,7 @@ macro_rules! param {
     (@field Sampler, $v:expr) => { Field::Choice(Choice::Sampler($v)) };
     (@field Escape, $v:expr) => { Field::Choice(Choice::Escape($v)) };
     (@field Reading, $v:expr) => { Field::Choice(Choice::Reading($v)) };
+    (@field Repulsion, $v:expr) => { Field::Choice(Choice::Repulsion($v)) };
     (@field $kind:ident, $v:expr) => { Field::$kind($v) };
     (@coupling) => { None };
     (@coupling $c:expr) => { Some($c) };
@@ -446,6 +456,8 @@ pub const PARAMS: &[Param] = &[
         "When the escape rule is spent and every safe candidate is still a revisit: \"map\" routes the rest of the leg by the distance to the goal through every obstacle point sensed so far (d_route replaces d_of in F, earlier positions forgotten); \"grow\" only grows r_d (the behaviour before, which nested traps defeat)."),
     param!(Planner.reading: Reading, "reading", "reading of F", "", Range::within(0.0, 1.0), 1.0, All,
         "How F (eq. 9-14) is read: \"sum\" adds the terms (F = d^of + α/d^O + α·C + B, with the body check, the goal override, the escape rule and the map); \"paper\" is eq. 9 as printed, F = d^of + α/d^O + α·B·C, where α·B·C = 0 inside the DP so C has no effect, B is the DP test alone, and there is no goal override, escape rule or map."),
+    param!(Planner.repulsion: Repulsion, "repulsion", "repulsion term", "", Range::within(0.0, 1.0), 1.0, All,
+        "How F's repulsion is written: \"plain\" is α/d^O as printed, an inverse length added to the length d^of, so its weight depends on the world's unit (100× less in mm than in cm); \"scaled\" is α·R²/d^O (R the robot radius), a length, so the same world in any unit makes the same choices."),
     param!(Planner.ga_population: Count, "J", "population", "", Range::within(2.0, 10_000.0), 1.0, Ga,
         "DPNA-GA population size."),
     param!(Planner.ga_generations: Count, "H", "generations", "", Range::within(1.0, 100_000.0), 1.0, Ga,
