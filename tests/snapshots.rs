@@ -7,7 +7,6 @@
 //! `dpna snapshot` runs): a mismatch writes NAME-actual.png and NAME-diff.png beside the
 //! reference.
 
-use dpna::figure::{FigureFormat, figures_of, render_figure};
 use dpna::headless::HeadlessRenderer;
 use dpna::planner::PlannerKind;
 use dpna::render::scene::{Frame, Layer, Layers, build_scene};
@@ -105,7 +104,9 @@ fn headless_frames_match_their_snapshots() {
 /// frame (the renderer), the reference against the tracked path and the tracking errors
 /// (plotters, with the initial error of Fig. 15).
 #[test]
+#[cfg(feature = "figure")]
 fn figures_of_each_kind_match_their_snapshots() {
+    use dpna::figure::{FigureFormat, figures_of, render_figure};
     let mut h = HeadlessRenderer::new_cpu().expect("adapter");
     let size = (480, 270);
     for (world, names) in [

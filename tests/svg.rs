@@ -1,6 +1,6 @@
-#![cfg(feature = "figure")]
 //! `dpna render --format svg` writes the scene the PNG frames show: the SVG parses, has the
 //! scene's elements, and its rasterisation (resvg) is close to the GPU-rendered PNG.
+#![cfg(feature = "figure")]
 
 use dpna::headless::HeadlessRenderer;
 use dpna::render::scene::{Frame, Layers, build_scene};
