@@ -252,7 +252,7 @@ enum DrawArea<'a> {
     Svg(DrawingArea<SVGBackend<'a>, Shift>),
 }
 
-/// Line colours, in legend order (the ten of matplotlib's tab10, which prints well).
+/// Line colours, in legend order (the first six of matplotlib's tab10, which print well).
 const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),

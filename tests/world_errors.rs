@@ -538,7 +538,11 @@ fn every_parameter_out_of_its_table_range_is_refused_at_its_key() {
             continue;
         }
         // A choice: a name it does not have is refused at its key, the names listed.
-        if matches!(spec.key, "sampler" | "escape") {
+        let mut defaults = dpna::world::Parameters::default();
+        if matches!(
+            (spec.field)(&mut defaults),
+            dpna::world::params::Field::Choice(_)
+        ) {
             let text = format!(
                 "name = \"t\"\nstart = {{ position = [0.0, 0.0] }}\ngoal = [5.0, 0.0]\n\n[planner]\n# one key\n{} = \"teleport\"\n",
                 spec.key
