@@ -3,6 +3,7 @@
 //! [`SteppedExport`] makes the same files a frame per call, with no threads, for a browser.
 
 use crate::headless::{GifWriter, HeadlessError, HeadlessRenderer, encode_png};
+use crate::render::Camera2D;
 use crate::render::scene::{Frame, FrameMode, Layers, build_scene, fit_camera, time_frames};
 use crate::sim::Run;
 use glam::Vec2;
@@ -164,6 +165,38 @@ pub fn frames_of(run: &Run, mode: FrameMode, fps: f64) -> Vec<Frame> {
     }
 }
 
+/// The layers of `mode` when none are named: everything but the rays for displacements, the
+/// motion set for time frames.
+pub fn default_layers(mode: FrameMode) -> Layers {
+    match mode {
+        FrameMode::Displacements => Layers::displacement_default(),
+        FrameMode::Time => Layers::motion_default(),
+    }
+}
+
+/// What every export of `opts` draws: the layers, the frames, the frame size and the one
+/// camera they share.
+fn frame_plan(run: &Run, opts: &ExportOptions) -> (Layers, Vec<Frame>, Vec2, Camera2D) {
+    let layers = opts.layers.unwrap_or(default_layers(opts.mode));
+    let size = Vec2::new(opts.width as f32, opts.height as f32);
+    let camera = fit_camera(run, layers, size);
+    (layers, frames_of(run, opts.mode, opts.fps), size, camera)
+}
+
+/// Checks that `dir` can take output files: created if missing, a file can be written in it.
+pub fn check_dir_output(dir: &Path) -> Result<(), ExportError> {
+    check_outputs(&ExportOptions {
+        width: 16,
+        height: 16,
+        mode: FrameMode::Displacements,
+        fps: 1.0,
+        layers: None,
+        out_dir: Some(dir.to_path_buf()),
+        gif: None,
+        cancel: None,
+    })
+}
+
 /// Renders and writes every frame; `progress(done, total)` is called after each.
 pub fn export(
     renderer: &mut HeadlessRenderer,
@@ -173,13 +206,7 @@ pub fn export(
 ) -> Result<ExportStats, ExportError> {
     let started = web_time::Instant::now();
     check_outputs(opts)?;
-    let layers = opts.layers.unwrap_or(match opts.mode {
-        FrameMode::Displacements => Layers::displacement_default(),
-        FrameMode::Time => Layers::motion_default(),
-    });
-    let frames = frames_of(run, opts.mode, opts.fps);
-    let size = Vec2::new(opts.width as f32, opts.height as f32);
-    let camera = fit_camera(run, layers, size);
+    let (layers, frames, size, camera) = frame_plan(run, opts);
     let (tx, rx) = mpsc::sync_channel::<(usize, image::RgbaImage)>(3);
     // Encoded frames' pixel buffers go back to the render thread for reuse.
     let (recycle_tx, recycle_rx) = mpsc::channel::<Vec<u8>>();
@@ -317,13 +344,7 @@ pub fn export_svg(
         return Ok(0);
     };
     check_outputs(opts)?;
-    let layers = opts.layers.unwrap_or(match opts.mode {
-        FrameMode::Displacements => Layers::displacement_default(),
-        FrameMode::Time => Layers::motion_default(),
-    });
-    let frames = frames_of(run, opts.mode, opts.fps);
-    let size = Vec2::new(opts.width as f32, opts.height as f32);
-    let camera = fit_camera(run, layers, size);
+    let (layers, frames, size, camera) = frame_plan(run, opts);
     let total = frames.len();
     for (i, frame) in frames.into_iter().enumerate() {
         if opts
@@ -418,10 +439,7 @@ impl SteppedExport {
         width: u32,
         height: u32,
     ) -> Result<Self, ExportError> {
-        let layers = layers.unwrap_or(match mode {
-            FrameMode::Displacements => Layers::displacement_default(),
-            FrameMode::Time => Layers::motion_default(),
-        });
+        let layers = layers.unwrap_or(default_layers(mode));
         let frames = frames_of(&run, mode, fps);
         let camera = fit_camera(&run, layers, Vec2::new(width as f32, height as f32));
         let bytes = SharedBytes::default();

@@ -431,7 +431,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             planner,
         }) => {
             let w = load_world(&world)?;
-            check_figure_dir(&out).map_err(|e| BadInput(e.to_string()))?;
+            dpna::export::check_dir_output(&out).map_err(|e| BadInput(e.to_string()))?;
             let run = dpna::sim::simulate(&w, planner);
             let mut renderer = match format {
                 FigureFormat::Png => Some(dpna::headless::HeadlessRenderer::new()?),
@@ -629,10 +629,7 @@ fn snapshot(
         ))
         .into());
     }
-    let layers = layers.unwrap_or(match mode {
-        FrameMode::Displacements => dpna::render::scene::Layers::displacement_default(),
-        FrameMode::Time => dpna::render::scene::Layers::motion_default(),
-    });
+    let layers = layers.unwrap_or(dpna::export::default_layers(mode));
     let mut renderer = dpna::headless::HeadlessRenderer::new()?;
     let (mut failed, mut total) = (0, 0);
     for (stem, world) in &loaded {
@@ -657,20 +654,6 @@ fn snapshot(
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
-    })
-}
-
-/// The figure directory: created if missing, and a file can be written in it.
-fn check_figure_dir(dir: &Path) -> Result<(), dpna::export::ExportError> {
-    dpna::export::check_outputs(&dpna::export::ExportOptions {
-        width: 16,
-        height: 16,
-        mode: dpna::render::scene::FrameMode::Displacements,
-        fps: 1.0,
-        layers: None,
-        out_dir: Some(dir.to_path_buf()),
-        gif: None,
-        cancel: None,
     })
 }
 
