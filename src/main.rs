@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use dpna::figure::FigureFormat;
 use dpna::planner::PlannerKind;
 use dpna::render::scene::FrameMode;
-use dpna::world::{WorldError, load_world};
+use dpna::world::{Motion, WorldError, load_world};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -38,6 +38,10 @@ enum Command {
         /// drawn, only cleared and presented), the floor of this machine.
         #[arg(long, requires = "frame_stats")]
         bare: bool,
+        /// stop (the paper: rest at every local objective) or continuous (drive through
+        /// them); default: the world file's `[controller] motion`.
+        #[arg(long, value_parser = parse_motion, requires = "world")]
+        motion: Option<Motion>,
     },
     /// Plan and track one world; print a summary, or JSON with --json.
     Plan {
@@ -46,6 +50,10 @@ enum Command {
         /// dpna or dpna-ga.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
+        /// stop (the paper: rest at every local objective) or continuous (drive through
+        /// them); default: the world file's `[controller] motion`.
+        #[arg(long, value_parser = parse_motion)]
+        motion: Option<Motion>,
         /// Print the JSON document of DESIGN.md section 3.
         #[arg(long)]
         json: bool,
@@ -78,6 +86,10 @@ enum Command {
         /// dpna or dpna-ga.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
+        /// stop (the paper: rest at every local objective) or continuous (drive through
+        /// them); default: the world file's `[controller] motion`.
+        #[arg(long, value_parser = parse_motion)]
+        motion: Option<Motion>,
         /// png (rendered on the GPU, or on the CPU's lavapipe) or svg (vector files, the same
         /// scenes; no GPU needed, no GIF).
         #[arg(long, value_enum, default_value_t = FigureFormat::Png)]
@@ -103,6 +115,10 @@ enum Command {
         /// dpna or dpna-ga.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
+        /// stop (the paper: rest at every local objective) or continuous (drive through
+        /// them); default: the world file's `[controller] motion`.
+        #[arg(long, value_parser = parse_motion)]
+        motion: Option<Motion>,
     },
     /// Snapshot-test rendered frames: render each world's frames and compare them with the
     /// reference PNGs in --refs (WORLDSTEM_0000.png, ...). Prints a line per frame; on a
@@ -132,6 +148,10 @@ enum Command {
         /// dpna or dpna-ga.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
+        /// stop (the paper: rest at every local objective) or continuous (drive through
+        /// them); default: the world file's `[controller] motion`.
+        #[arg(long, value_parser = parse_motion)]
+        motion: Option<Motion>,
         /// A pixel changes when a channel differs by more than this (0-255).
         #[arg(long, default_value_t = dpna::snapshot::Tolerance::default().noise)]
         noise: u8,
@@ -182,6 +202,13 @@ enum Command {
         /// With --render: frame size, WIDTHxHEIGHT.
         #[arg(long, requires = "render", default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
+        /// stop, continuous, or both (every world in each mode); default: each world file's.
+        #[arg(long, value_parser = parse_motions)]
+        motion: Option<Vec<Motion>>,
+        /// BARN's limit: a run slower than this many simulated seconds to the goal is a
+        /// failure (BARN uses 100).
+        #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit)]
+        time_limit: Option<f64>,
     },
 }
 
@@ -276,6 +303,37 @@ fn parse_layers(s: &str) -> Result<dpna::render::scene::Layers, String> {
     dpna::render::scene::Layers::parse(s)
 }
 
+fn parse_motion(s: &str) -> Result<Motion, String> {
+    Motion::parse(s).ok_or_else(|| format!("unknown motion `{s}` (expected stop or continuous)"))
+}
+
+fn parse_motions(s: &str) -> Result<Vec<Motion>, String> {
+    if s == "both" {
+        return Ok(Motion::ALL.to_vec());
+    }
+    Motion::parse(s)
+        .map(|m| vec![m])
+        .ok_or_else(|| format!("unknown motion `{s}` (expected stop, continuous or both)"))
+}
+
+fn parse_time_limit(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 1e9 => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a time limit in seconds (a number above 0)"
+        )),
+    }
+}
+
+/// `path` loaded, with the command line's motion in place of the file's when given.
+fn load_with(path: &Path, motion: Option<Motion>) -> Result<dpna::world::World, WorldError> {
+    let mut w = load_world(path)?;
+    if let Some(m) = motion {
+        w.controller.motion = m;
+    }
+    Ok(w)
+}
+
 fn parse_planner(s: &str) -> Result<PlannerKind, String> {
     PlannerKind::parse(s).ok_or_else(|| format!("unknown planner `{s}` (expected dpna or dpna-ga)"))
 }
@@ -314,9 +372,14 @@ fn main() -> ExitCode {
 }
 
 #[cfg(feature = "gui")]
-fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>, bare: bool) -> Result<ExitCode> {
+fn open_gui(
+    world: Option<PathBuf>,
+    frame_stats: Option<u32>,
+    bare: bool,
+    motion: Option<Motion>,
+) -> Result<ExitCode> {
     let opened = match world {
-        Some(p) => Some((load_world(&p)?, p)),
+        Some(p) => Some((load_with(&p, motion)?, p)),
         None => None,
     };
     let stats = frame_stats.map(|n| dpna::app::FrameStatsOptions {
@@ -329,8 +392,13 @@ fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>, bare: bool) -> Res
 }
 
 #[cfg(not(feature = "gui"))]
-fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>, bare: bool) -> Result<ExitCode> {
-    let _ = (world, frame_stats, bare);
+fn open_gui(
+    world: Option<PathBuf>,
+    frame_stats: Option<u32>,
+    bare: bool,
+    motion: Option<Motion>,
+) -> Result<ExitCode> {
+    let _ = (world, frame_stats, bare, motion);
     anyhow::bail!(
         "this build has no GUI (feature `gui` off): use `dpna plan WORLD` (see README.md)"
     );
@@ -338,19 +406,21 @@ fn open_gui(world: Option<PathBuf>, frame_stats: Option<u32>, bare: bool) -> Res
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        None => open_gui(cli.world, None, false),
+        None => open_gui(cli.world, None, false, None),
         Some(Command::Gui {
             world,
             frame_stats,
             bare,
-        }) => open_gui(world.or(cli.world), frame_stats, bare),
+            motion,
+        }) => open_gui(world.or(cli.world), frame_stats, bare, motion),
         Some(Command::Plan {
             world,
             planner,
+            motion,
             json,
             no_trajectory,
         }) => {
-            let w = load_world(&world)?;
+            let w = load_with(&world, motion)?;
             let run = dpna::sim::simulate(&w, planner);
             let report = dpna::report::plan_report(&run, !no_trajectory);
             if json {
@@ -369,6 +439,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             gif,
             layers,
             planner,
+            motion,
             format,
         }) => {
             if format == FigureFormat::Svg && gif.is_some() {
@@ -377,7 +448,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 )
                 .into());
             }
-            let w = load_world(&world)?;
+            let w = load_with(&world, motion)?;
             let opts = dpna::export::ExportOptions {
                 width: size.0,
                 height: size.1,
@@ -429,8 +500,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             format,
             size,
             planner,
+            motion,
         }) => {
-            let w = load_world(&world)?;
+            let w = load_with(&world, motion)?;
             dpna::export::check_dir_output(&out).map_err(|e| BadInput(e.to_string()))?;
             let run = dpna::sim::simulate(&w, planner);
             let mut renderer = match format {
@@ -460,6 +532,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             fps,
             layers,
             planner,
+            motion,
             noise,
             max_changed,
         }) => snapshot(
@@ -468,7 +541,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             update,
             size,
             (frames, fps, layers),
-            planner,
+            (planner, motion),
             dpna::snapshot::Tolerance { noise, max_changed },
         ),
         Some(Command::Link { world, m, base }) => {
@@ -606,7 +679,7 @@ fn snapshot(
     update: bool,
     size: (u32, u32),
     (mode, fps, layers): (FrameMode, f64, Option<dpna::render::scene::Layers>),
-    planner: PlannerKind,
+    (planner, motion): (PlannerKind, Option<Motion>),
     tolerance: dpna::snapshot::Tolerance,
 ) -> Result<ExitCode> {
     use dpna::snapshot::{check_against, describe, render_frame};
@@ -617,7 +690,7 @@ fn snapshot(
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "world".to_owned());
-        loaded.push((stem, load_world(path)?));
+        loaded.push((stem, load_with(path, motion)?));
     }
     if update {
         std::fs::create_dir_all(refs)

@@ -155,6 +155,54 @@ impl Scan {
             .map(|(p, _)| p)
             .collect()
     }
+
+    /// This scan's delimiting polygon as seen from `q`, a point inside it (continuous motion
+    /// plans displacement m+1 from u_lo(m) with the scan taken on the way there): K rays from
+    /// `q`, ray 0 at world angle `theta0`, each ending where it leaves the DP, at most
+    /// d_max' = d_max - |q - origin|. Nothing beyond what this scan saw is assumed free: a
+    /// ray ends on an obstacle surface, or on the edge of a shadow behind one (which the
+    /// planner then treats as a surface too); one that leaves through the far arc (at least
+    /// d_max' away) is a ray with no hit.
+    pub fn seen_from(&self, q: Vec2, theta0: f32) -> Scan {
+        let k = self.len();
+        let reach = (self.max_range - (q - self.origin).length()).max(0.0);
+        let mut ranges = vec![reach; k];
+        let gamma = self.gamma;
+        let points = self.dp_points();
+        for i in 0..k {
+            let (a, b) = (points[i] - q, points[(i + 1) % k] - q);
+            // The rays from q whose direction lies between a and b (the shorter way).
+            let (phi_a, phi_b) = (a.y.atan2(a.x), b.y.atan2(b.x));
+            let sweep = crate::geom::wrap_pi((phi_b - phi_a) as f64) as f32;
+            let start = if sweep >= 0.0 { phi_a } else { phi_b };
+            let rel = crate::geom::wrap_2pi(start - theta0);
+            let first = (rel / gamma).ceil() as usize;
+            let last = ((rel + sweep.abs()) / gamma).floor() as usize;
+            let edge = b - a;
+            for j in first..=last.max(first) {
+                let ray = j % k;
+                let angle = theta0 + ray as f32 * gamma;
+                let dir = Vec2::new(angle.cos(), angle.sin());
+                // q + t dir = a + u edge: t = (a x edge) / (dir x edge), u = (a x dir) / (dir x edge).
+                let den = dir.perp_dot(edge);
+                if den.abs() < 1e-12 {
+                    continue;
+                }
+                let t = a.perp_dot(edge) / den;
+                let u = a.perp_dot(dir) / den;
+                if t >= 0.0 && (-1e-4..=1.0 + 1e-4).contains(&u) && t < ranges[ray] {
+                    ranges[ray] = t;
+                }
+            }
+        }
+        Scan {
+            origin: q,
+            theta0,
+            gamma,
+            max_range: reach,
+            ranges,
+        }
+    }
 }
 
 /// Everything the distance sensors can see, prepared once per world.

@@ -6,15 +6,26 @@
 //! fixed step dt until the robot rests within xi of u_lo(m) (eq. 15); that point is u_R(m+1).
 //! While driving, a moving obstacle closing in nearer than the safety distance stops the robot
 //! and a new displacement is planned from where it is.
+//!
+//! Continuous motion (`[controller] motion = "continuous"`, beyond the paper): when
+//! displacement m begins, the robot scans where it is (moving) and plans displacement m+1 from
+//! u_lo(m) with that scan seen from there ([`crate::sensing::Scan::seen_from`]); the reference
+//! then joins the two segments with an arc ([`crate::control::blend`]) and the robot drives
+//! through u_lo(m) without stopping. It stops at u_lo(m) as in stop mode when the next plan
+//! finds nothing, turns sharper than [`blend::MAX_TURN`], senses a moving obstacle, finds the
+//! robot trapped, or has no arc that keeps the body clear; u_lo(m) is then the goal, or a
+//! mover closes in.
 
+use crate::control::blend::{self, BlendedReference, ContinuousLimits, Corner, Entry};
 use crate::control::{
-    ControlOutput, Pose, ReferenceLimits, SlidingModeController, TrackingError, rk4_step,
+    ControlOutput, Pose, Reference, ReferenceLimits, ReferenceState, SlidingModeController,
+    TrackingError, rk4_step,
 };
 use crate::planner::memory::ObstacleMap;
 use crate::planner::{self, Displacement, Evasion, MotionEnd, PlanInput, PlannerKind, SensedMover};
 use crate::sensing::SensorWorld;
 use crate::world::budget::{self, RunBudget};
-use crate::world::{ContactWith, World};
+use crate::world::{ContactWith, Motion, World};
 use glam::Vec2;
 use serde::Serialize;
 
@@ -153,6 +164,14 @@ pub struct Simulation {
     /// Where the next reference starts when that is not the robot's pose: the world's start,
     /// for the first displacement of a world with an initial tracking error.
     reference_start: Option<Pose>,
+    /// Continuous motion: the next displacement, planned from u_lo(m) while driving there.
+    ahead: Option<Displacement>,
+    /// Continuous motion: the corner the reference is in when the next displacement begins,
+    /// and how far past its middle the next reference starts.
+    entry: Option<(Corner, f64)>,
+    /// Planner time of look-ahead plans that were dropped (a stop came instead), s: it counts
+    /// in the next displacement's planning time.
+    dropped_planning_s: f64,
 }
 
 fn vec(p: Pose) -> Vec2 {
@@ -249,6 +268,9 @@ impl Simulation {
             status: None,
             contact: None,
             reference_start: None,
+            ahead: None,
+            entry: None,
+            dropped_planning_s: 0.0,
         }
     }
 
@@ -267,8 +289,7 @@ impl Simulation {
         if self.status.is_some() {
             return false;
         }
-        let p = &self.world.planner;
-        let xi = p.tolerance;
+        let xi = self.world.planner.tolerance;
         let here = vec(self.pose);
         while (here - self.world.goals[self.goal_index]).length() <= xi {
             if self.goal_index + 1 == self.world.goals.len() {
@@ -279,11 +300,53 @@ impl Simulation {
             self.leg_positions.clear();
             self.routing = None;
             self.leg_saw_mover = false;
+            self.drop_ahead();
+            self.entry = None;
         }
-        if self.displacements.len() >= p.max_displacements as usize {
+        if self.displacements.len() >= self.world.planner.max_displacements as usize {
             self.status = Some(RunStatus::MaxDisplacements);
             return false;
         }
+        let mut d = match self.ahead.take() {
+            Some(d) => d,
+            None => self.plan_here(),
+        };
+        d.planning_time_s += std::mem::take(&mut self.dropped_planning_s);
+        let Some(target) = d.local_objective() else {
+            if self.world.moving_obstacles.is_empty() {
+                self.displacements.push(d);
+                self.status = Some(RunStatus::Stuck);
+                return false;
+            }
+            // Blocked by what moves, and not threatened where it stands: hold still for half
+            // a second, then scan again.
+            let end = self.hold(0.5, d.index as u32, &d.movers);
+            d.motion_end = end;
+            d.arrival = Some(vec(self.pose));
+            self.waypoints.push(vec(self.pose));
+            self.displacements.push(d);
+            return self.after_motion(end);
+        };
+        let (end, arrival) = match self.world.controller.motion {
+            Motion::Stop => self.drive(target, d.index as u32, &d.movers),
+            Motion::Continuous => self.drive_through(&d, target),
+        };
+        d.motion_end = end;
+        d.arrival = Some(arrival);
+        // A place left because a moving obstacle came is no trap: it is not a revisit later.
+        if d.evasion == Evasion::None {
+            self.leg_positions.push(d.position);
+        }
+        self.waypoints.push(arrival);
+        self.displacements.push(d);
+        self.after_motion(end)
+    }
+
+    /// Scans where the robot is and plans displacement m from there (with the trap check
+    /// and the map's route, [`planner::memory`]).
+    fn plan_here(&mut self) -> Displacement {
+        let p = &self.world.planner;
+        let here = vec(self.pose);
         let t = self.time();
         let heading = self.pose.alpha as f32;
         // What moves is sensed where it is and how fast it goes; the planner predicts it.
@@ -348,31 +411,7 @@ impl Simulation {
             self.leg_positions.clear();
         }
         d.planning_time_s += memory_s;
-        let Some(target) = d.local_objective() else {
-            if self.world.moving_obstacles.is_empty() {
-                self.displacements.push(d);
-                self.status = Some(RunStatus::Stuck);
-                return false;
-            }
-            // Blocked by what moves, and not threatened where it stands: hold still for half
-            // a second, then scan again.
-            let end = self.hold(0.5, d.index as u32, &d.movers);
-            d.motion_end = end;
-            d.arrival = Some(vec(self.pose));
-            self.waypoints.push(vec(self.pose));
-            self.displacements.push(d);
-            return self.after_motion(end);
-        };
-        let (end, arrival) = self.drive(target, d.index as u32, &d.movers);
-        d.motion_end = end;
-        d.arrival = Some(arrival);
-        // A place left because a moving obstacle came is no trap: it is not a revisit later.
-        if d.evasion == Evasion::None {
-            self.leg_positions.push(here);
-        }
-        self.waypoints.push(arrival);
-        self.displacements.push(d);
-        self.after_motion(end)
+        d
     }
 
     /// Ends the run after a contact; true when it goes on.
@@ -417,15 +456,27 @@ impl Simulation {
     /// robot did not sense, than it was at the start. A mover that keeps to its prediction
     /// does not stop a motion planned around it (an evasion runs to its end).
     fn drive(&mut self, target: Vec2, index: u32, sensed: &[SensedMover]) -> (MotionEnd, Vec2) {
-        let w = &self.world;
-        let dt = w.controller.dt as f64;
-        let xi = w.planner.tolerance as f64;
         let from = self.reference_start.take().unwrap_or(self.pose);
         let reference = reference_limits(&self.world).reference(
             (from.x, from.y),
             from.alpha,
             (target.x as f64, target.y as f64),
         );
+        self.track(&Track::Stop(reference), index, sensed)
+    }
+
+    /// Tracks `reference` with the controller, recording every step, until it ends (at rest
+    /// within xi of its target, or, for a reference that ends moving, at its last sample),
+    /// times out, a mover closes in beyond the plan, or the body touches something.
+    fn track(
+        &mut self,
+        reference: &Track,
+        index: u32,
+        sensed: &[SensedMover],
+    ) -> (MotionEnd, Vec2) {
+        let w = &self.world;
+        let dt = w.controller.dt as f64;
+        let xi = w.planner.tolerance as f64;
         let settle = budget::settle_time(reference.duration());
         let watch = self.watch(sensed);
         let mut local_step = 0u64;
@@ -457,6 +508,10 @@ impl Simulation {
                 return (MotionEnd::Timeout, here);
             }
             if tau >= reference.duration() {
+                // Driving through: the next reference goes on from the next step.
+                if !reference.stops() {
+                    return (MotionEnd::Arrived, here);
+                }
                 let (tx, ty) = reference.target();
                 let dist = ((self.pose.x - tx).powi(2) + (self.pose.y - ty).powi(2)).sqrt();
                 if dist <= xi {
@@ -469,6 +524,203 @@ impl Simulation {
             if tau > 0.1 && self.beyond_plan(here, t, tau, &watch) {
                 return (MotionEnd::Replanned, here);
             }
+        }
+    }
+
+    /// Continuous motion: plans the next displacement from `target` (u_lo(m) of `d`) with a
+    /// scan from here, joins the two segments with an arc when one keeps the body clear, and
+    /// tracks the blended reference through `target` (or to rest at it).
+    fn drive_through(&mut self, d: &Displacement, target: Vec2) -> (MotionEnd, Vec2) {
+        let limits = continuous_limits(&self.world);
+        let dt = self.world.controller.dt as f64;
+        let radius = self.world.robot.radius;
+        let entry = match self.entry.take() {
+            Some((corner, carry)) => Entry::Through(corner, carry),
+            None => {
+                let from = self.reference_start.take().unwrap_or(self.pose);
+                Entry::Rest((from.x, from.y), from.alpha)
+            }
+        };
+        let line_from = match entry {
+            Entry::Through(c, _) => c.ends().1,
+            Entry::Rest(from, _) => from,
+        };
+        let ahead = self.plan_ahead(d, target);
+        let exit = ahead
+            .as_ref()
+            .and_then(|a| self.exit_corner(d, a, line_from, target));
+        // Slower near sensed surfaces: the clearance of the straight part.
+        let mut points: Vec<Vec2> = d.obstacle_points.clone();
+        if let Some(a) = &ahead {
+            points.extend_from_slice(&a.obstacle_points);
+        }
+        let line_to = exit.map_or((target.x as f64, target.y as f64), |c| c.ends().0);
+        let clearance = segment_clearance(&points, line_from, line_to) - radius as f64;
+        let line_speed = limits.near_surfaces(clearance, radius as f64);
+        let reference = BlendedReference::new(
+            entry,
+            (target.x as f64, target.y as f64),
+            exit,
+            line_speed,
+            &limits,
+            dt,
+        );
+        let (end, here) = self.track(
+            &Track::Through(reference.clone()),
+            d.index as u32,
+            &d.movers,
+        );
+        match (end, exit, ahead) {
+            (MotionEnd::Arrived, Some(corner), Some(a)) => {
+                self.ahead = Some(a);
+                self.entry = Some((corner, reference.carry()));
+            }
+            (_, _, Some(a)) => self.dropped_planning_s += a.planning_time_s,
+            _ => {}
+        }
+        (end, here)
+    }
+
+    /// Continuous motion: displacement m+1 planned from `target` = u_lo(m) of `d` now, while
+    /// the robot is on its way there: the scan is taken where the robot is and seen from
+    /// `target` ([`crate::sensing::Scan::seen_from`]); the same planner, F, B and safety rules
+    /// choose u_lo(m+1). None (the robot will stop at `target`, as in stop mode) when `target`
+    /// is the goal, a moving obstacle is sensed, `target` is farther than half the sensors'
+    /// range, the scan does not see it, or the plan finds the robot trapped.
+    fn plan_ahead(&mut self, d: &Displacement, target: Vec2) -> Option<Displacement> {
+        let p = &self.world.planner;
+        let goal = self.world.goals[self.goal_index];
+        if target == goal || !d.movers.is_empty() {
+            return None;
+        }
+        let here = vec(self.pose);
+        let t = self.time();
+        let dt = self.world.controller.dt as f64;
+        let movers = self.sensors.movers(here, t, dt, p.max_range);
+        if !movers.is_empty() || (target - here).length() > 0.5 * p.max_range {
+            return None;
+        }
+        let scan = self
+            .sensors
+            .scan(here, self.pose.alpha as f32, t, p.rays(), p.max_range);
+        let started = web_time::Instant::now();
+        if !scan.contains(target) {
+            return None;
+        }
+        let segment = target - d.position;
+        let heading = if segment.length() > 0.0 {
+            segment.y.atan2(segment.x)
+        } else {
+            d.heading
+        };
+        let seen = scan.seen_from(target, heading);
+        let params = crate::world::PlannerParams {
+            max_range: seen.max_range,
+            ..*p
+        };
+        let near = (target, params.virtual_radius());
+        let route = self.routing.as_mut().map(|r| {
+            r.add_scan(&scan, &movers);
+            r.route(goal, near)
+        });
+        let mut earlier = self.leg_positions.clone();
+        if d.evasion == Evasion::None {
+            earlier.push(d.position);
+        }
+        let input = PlanInput {
+            index: d.index + 1,
+            time: t,
+            heading,
+            goal,
+            goal_index: self.goal_index,
+            earlier_positions: &earlier,
+            scan: seen,
+            movers: &[],
+            limits: reference_limits(&self.world),
+            route,
+        };
+        let prepare_s = started.elapsed().as_secs_f64();
+        let mut a = planner::plan(self.kind, input, &params, &self.world.robot);
+        a.planning_time_s += prepare_s;
+        a.planned_from = Some(here);
+        let trapped = self.routing.is_none()
+            && !self.leg_saw_mover
+            && p.reading == crate::world::Reading::Sum
+            && planner::memory::trapped(
+                p.escape,
+                a.chosen_candidate().is_some_and(|c| c.terms.revisited),
+                a.escape_steps,
+                p.escape_growth,
+                a.search_radius,
+                params.virtual_radius(),
+            );
+        if trapped {
+            self.dropped_planning_s += a.planning_time_s;
+            return None;
+        }
+        Some(a)
+    }
+
+    /// The arc through `target` = u_lo(m) from the segment `line_from -> target` onto the
+    /// next one, `target -> u_lo(m+1)` of `ahead`: the longest tangent length up to half of
+    /// each segment whose arc keeps the body (with the safety margin) clear of the obstacle
+    /// points of both scans and inside one of their DPs (the region the scans saw free), at a
+    /// speed from which the robot can still stop at u_lo(m+1). None: stop at `target`.
+    fn exit_corner(
+        &self,
+        d: &Displacement,
+        ahead: &Displacement,
+        line_from: (f64, f64),
+        target: Vec2,
+    ) -> Option<Corner> {
+        let next = ahead.local_objective()?;
+        let t = (target.x as f64, target.y as f64);
+        let (inx, iny) = (t.0 - line_from.0, t.1 - line_from.1);
+        let incoming = (inx * inx + iny * iny).sqrt();
+        let out = next - target;
+        let outgoing = out.length() as f64;
+        if incoming < 1e-6 || outgoing < 1e-6 {
+            return None;
+        }
+        let limits = continuous_limits(&self.world);
+        let radius = self.world.robot.radius as f64;
+        let keep = radius + self.world.planner.margin(self.world.robot.radius) as f64;
+        let max_tangent = incoming.min(0.5 * outgoing);
+        let clear = |c: &Corner| {
+            let mut nearest = f64::INFINITY;
+            for (x, y) in c.samples(16) {
+                let q = Vec2::new(x as f32, y as f32);
+                if !d.scan.contains(q) && !ahead.scan.contains(q) {
+                    return None;
+                }
+                for o in d.obstacle_points.iter().chain(&ahead.obstacle_points) {
+                    nearest = nearest.min(o.distance(q) as f64);
+                }
+            }
+            (nearest >= keep).then_some(nearest - radius)
+        };
+        let heading_in = iny.atan2(inx);
+        let heading_out = (out.y as f64).atan2(out.x as f64);
+        // From the corner speed the robot must be able to stop at u_lo(m+1).
+        let stop_cap = |b: f64| (2.0 * limits.accel * (outgoing - b).max(0.0)).sqrt();
+        let c = blend::corner(
+            t,
+            heading_in,
+            heading_out,
+            max_tangent,
+            stop_cap(max_tangent),
+            &limits,
+            radius,
+            &clear,
+        )?;
+        let speed = c.speed.min(stop_cap(c.tangent));
+        Some(Corner { speed, ..c }).filter(|c| c.speed > 0.0)
+    }
+
+    /// Drops the look-ahead plan (its planner time counts in the next displacement's).
+    fn drop_ahead(&mut self) {
+        if let Some(a) = self.ahead.take() {
+            self.dropped_planning_s += a.planning_time_s;
         }
     }
 
@@ -569,6 +821,68 @@ pub fn reference_limits(world: &World) -> ReferenceLimits {
         cruise: v,
         accel: 2.0 * v,
         turn_rate: budget::turn_rate(world),
+    }
+}
+
+/// The limits of continuous motion in `world`: a cruise of 80 % of the wheel limit (not the
+/// reference speed v_r, which is the stop mode's), accelerations of 2 cruise per second, and
+/// the stop mode's limits for a start from rest.
+pub fn continuous_limits(world: &World) -> ContinuousLimits {
+    let cruise = 0.8 * world.robot.max_wheel_speed as f64;
+    ContinuousLimits {
+        cruise,
+        accel: 2.0 * cruise,
+        wheel_base: world.robot.wheel_base as f64,
+        stop: reference_limits(world),
+    }
+}
+
+/// The smallest distance from `points` to the segment `a -> b` (infinite with no points).
+fn segment_clearance(points: &[Vec2], a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (a, b) = (
+        Vec2::new(a.0 as f32, a.1 as f32),
+        Vec2::new(b.0 as f32, b.1 as f32),
+    );
+    points
+        .iter()
+        .map(|p| crate::geom::point_segment_distance(*p, a, b) as f64)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The reference a displacement tracks: stop mode's turn-then-drive, or continuous motion's
+/// blended path.
+enum Track {
+    Stop(Reference),
+    Through(BlendedReference),
+}
+
+impl Track {
+    fn at(&self, tau: f64) -> ReferenceState {
+        match self {
+            Track::Stop(r) => r.at(tau),
+            Track::Through(r) => r.at(tau),
+        }
+    }
+
+    fn duration(&self) -> f64 {
+        match self {
+            Track::Stop(r) => r.duration(),
+            Track::Through(r) => r.duration(),
+        }
+    }
+
+    fn target(&self) -> (f64, f64) {
+        match self {
+            Track::Stop(r) => r.target(),
+            Track::Through(r) => r.target(),
+        }
+    }
+
+    fn stops(&self) -> bool {
+        match self {
+            Track::Stop(_) => true,
+            Track::Through(r) => r.stops(),
+        }
     }
 }
 

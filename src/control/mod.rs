@@ -1,6 +1,7 @@
 //! Tracking: Khepera II kinematics (eq. 1), the reference motion between two planned points,
 //! and the sliding mode controller (eq. 16-23).
 
+pub mod blend;
 mod reference;
 mod smc;
 

@@ -111,6 +111,11 @@ impl Reference {
         self.turn_time + 2.0 * self.ramp_time + self.cruise_time
     }
 
+    /// How long the turn on the spot takes, s.
+    pub fn turn_time(&self) -> f64 {
+        self.turn_time
+    }
+
     /// Length of the straight part.
     pub fn length(&self) -> f64 {
         self.length

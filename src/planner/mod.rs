@@ -143,8 +143,13 @@ pub struct Displacement {
     pub evasion: Evasion,
     /// How the motion towards u_lo(m) ended.
     pub motion_end: MotionEnd,
-    /// Where the robot stopped: u_R(m+1).
+    /// Where the robot stopped: u_R(m+1) (in continuous motion: where it was when the
+    /// displacement's reference ended, in the arc through u_lo(m)).
     pub arrival: Option<Vec2>,
+    /// Where the robot was when the scan of this plan was taken, when that is not u_R(m):
+    /// continuous motion plans displacement m from u_lo(m-1) while the robot drives there
+    /// (the scan is [`crate::sensing::Scan::seen_from`] u_R(m)). None: planned at u_R(m).
+    pub planned_from: Option<Vec2>,
 }
 
 impl Displacement {
@@ -286,6 +291,7 @@ pub fn plan(
         evasion,
         motion_end: MotionEnd::NotDriven,
         arrival: None,
+        planned_from: None,
         scan: input.scan,
     }
 }

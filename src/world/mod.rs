@@ -428,6 +428,39 @@ impl PlannerParams {
     }
 }
 
+/// How the robot executes the plans: the paper's stop at every local objective, or driving
+/// through them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Motion {
+    /// The paper (eq. 15): the robot comes to rest within xi of u_lo(m), scans there, turns on
+    /// the spot and drives the straight segment to u_lo(m+1).
+    #[default]
+    Stop,
+    /// Beyond the paper: displacement m+1 is planned while the robot drives towards u_lo(m),
+    /// from u_lo(m), and the reference joins the segments with circular arcs of bounded
+    /// curvature, at a cruise speed from the wheel limit ([`crate::control::blend`]).
+    Continuous,
+}
+
+impl Motion {
+    /// Both, in the order the panel lists them.
+    pub const ALL: [Motion; 2] = [Motion::Stop, Motion::Continuous];
+
+    /// The world file's and the command line's name (`stop`, `continuous`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Motion::Stop => "stop",
+            Motion::Continuous => "continuous",
+        }
+    }
+
+    /// Parses `stop` / `continuous`.
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
 /// Sliding mode controller parameters (eq. 16-23).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -461,6 +494,8 @@ pub struct ControllerParams {
     pub initial_y_e: f32,
     /// alpha_e(0): the reference's heading less the robot's at t = 0, degrees.
     pub initial_alpha_e_deg: f32,
+    /// Stop at every local objective (the paper) or drive through them.
+    pub motion: Motion,
 }
 
 impl Default for ControllerParams {
@@ -476,6 +511,7 @@ impl Default for ControllerParams {
             initial_x_e: 0.0,
             initial_y_e: 0.0,
             initial_alpha_e_deg: 0.0,
+            motion: Motion::Stop,
         }
     }
 }

@@ -6,7 +6,9 @@
 //! a range or a help text is changed here and nowhere else.
 
 use super::budget::{MAX_CANDIDATES, MAX_COORD, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_RAYS};
-use super::{ControllerParams, Escape, PlannerParams, Reading, Repulsion, RobotParams, Sampler};
+use super::{
+    ControllerParams, Escape, Motion, PlannerParams, Reading, Repulsion, RobotParams, Sampler,
+};
 use std::fmt::Write as _;
 
 /// The robot, planner and controller values of a world, together: what [`PARAMS`] reads and
@@ -78,6 +80,8 @@ pub enum Choice<'a> {
     Reading(&'a mut Reading),
     /// How F's repulsion is written.
     Repulsion(&'a mut Repulsion),
+    /// Stop at every local objective or drive through them.
+    Motion(&'a mut Motion),
 }
 
 impl Choice<'_> {
@@ -88,6 +92,7 @@ impl Choice<'_> {
             Choice::Escape(_) => Escape::ALL.iter().map(|e| e.name()).collect(),
             Choice::Reading(_) => Reading::ALL.iter().map(|r| r.name()).collect(),
             Choice::Repulsion(_) => Repulsion::ALL.iter().map(|r| r.name()).collect(),
+            Choice::Motion(_) => Motion::ALL.iter().map(|m| m.name()).collect(),
         }
     }
 
@@ -98,6 +103,7 @@ impl Choice<'_> {
             Choice::Escape(v) => Escape::ALL.iter().position(|e| e == *v),
             Choice::Reading(v) => Reading::ALL.iter().position(|r| r == *v),
             Choice::Repulsion(v) => Repulsion::ALL.iter().position(|r| r == *v),
+            Choice::Motion(v) => Motion::ALL.iter().position(|m| m == *v),
         }
         .unwrap_or(0)
     }
@@ -128,6 +134,11 @@ impl Choice<'_> {
             Choice::Repulsion(v) => {
                 if let Some(r) = Repulsion::ALL.get(i) {
                     **v = *r;
+                }
+            }
+            Choice::Motion(v) => {
+                if let Some(m) = Motion::ALL.get(i) {
+                    **v = *m;
                 }
             }
         }
@@ -357,6 +368,7 @@ macro_rules! param {
     (@field Escape, $v:expr) => { Field::Choice(Choice::Escape($v)) };
     (@field Reading, $v:expr) => { Field::Choice(Choice::Reading($v)) };
     (@field Repulsion, $v:expr) => { Field::Choice(Choice::Repulsion($v)) };
+    (@field Motion, $v:expr) => { Field::Choice(Choice::Motion($v)) };
     (@field $kind:ident, $v:expr) => { Field::$kind($v) };
     (@coupling) => { None };
     (@coupling $c:expr) => { Some($c) };
@@ -488,6 +500,8 @@ pub const PARAMS: &[Param] = &[
         coupling = WITHIN_SENSOR_RANGE),
     param!(Controller.initial_alpha_e_deg: Real, "α_e(0)", "initial error α_e", "°", Range::within(-90.0, 90.0), 1.0, All,
         "Initial heading error (eq. 16): the reference's start heading less the robot's, degrees."),
+    param!(Controller.motion: Motion, "motion", "motion", "", Range::within(0.0, 1.0), 1.0, All,
+        "How the plans are driven: \"stop\" is the paper (the robot rests within ξ of every u_lo, scans, turns on the spot); \"continuous\" plans the next displacement from u_lo(m) while driving there and joins the segments with arcs of bounded curvature, at a cruise speed from the wheel limit (not v_r), slowed where clearance is small."),
 ];
 
 /// The parameters of one table, in order.
