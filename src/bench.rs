@@ -13,13 +13,14 @@
 
 #[cfg(feature = "render")]
 pub mod plot;
+pub mod shortest;
 
 use crate::planner::{self, Evaluator, PlanInput, PlannerKind};
 use crate::report::{self, BenchReport, BenchRow, FailureCounts, PlannerSummary, fmt_opt};
 use crate::rng::Rng;
 use crate::sensing::SensorWorld;
 use crate::sim;
-use crate::world::{Bounds, PlannerParams, RobotParams, Shape, Start, World};
+use crate::world::{Bounds, Motion, PlannerParams, RobotParams, Shape, Start, World};
 use glam::Vec2;
 use serde::Serialize;
 use std::hint::black_box;
@@ -444,57 +445,96 @@ pub fn run_sweeps(
     }
 }
 
-/// Both planners on every world, sequentially and alternating, after one warm-up run each:
-/// the rows of `dpna bench` and the per-planner summary. `progress` is told each world (index,
-/// name) before it runs.
+/// What `dpna bench` runs besides the worlds: how often, in which motion modes, and BARN's
+/// time limit.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CompareOptions {
+    /// Timed repeats per world, planner and motion (the median planning time is reported).
+    pub repeats: usize,
+    /// The motion modes to run every world in (empty: each world file's own).
+    pub motions: Vec<Motion>,
+    /// A run slower than this to the goal (simulated s) fails, as in BARN (100 s).
+    pub time_limit_s: Option<f64>,
+}
+
+/// Both planners on every world, in every motion mode asked for, sequentially and
+/// alternating, after one warm-up run each: the rows of `dpna bench` (with each world's t_opt
+/// and BARN's score) and the summary per planner and motion. `progress` is told each world
+/// (index, name) before it runs.
 pub fn compare(
     worlds: &[World],
-    repeats: usize,
+    options: &CompareOptions,
     progress: &mut dyn FnMut(usize, &str),
 ) -> BenchReport {
     let kinds = [PlannerKind::Dpna, PlannerKind::DpnaGa];
     let mut results = Vec::new();
-    for (wi, w) in worlds.iter().enumerate() {
-        progress(wi, &w.name);
-        let mut runs: Vec<Option<sim::Run>> = vec![None, None];
-        let mut times = [Vec::new(), Vec::new()];
-        for (i, k) in kinds.iter().enumerate() {
-            runs[i] = Some(sim::simulate(w, *k));
-        }
-        for _ in 0..repeats {
+    for (wi, world) in worlds.iter().enumerate() {
+        progress(wi, &world.name);
+        let t_opt = shortest::shortest_path(world).map(|p| shortest::optimal_time(world, &p));
+        let motions = if options.motions.is_empty() {
+            vec![world.controller.motion]
+        } else {
+            options.motions.clone()
+        };
+        for motion in motions {
+            let mut w = world.clone();
+            w.controller.motion = motion;
+            let mut runs: Vec<Option<sim::Run>> = vec![None, None];
+            let mut times = [Vec::new(), Vec::new()];
             for (i, k) in kinds.iter().enumerate() {
-                times[i].push(sim::simulate(w, *k).planning_time_s());
+                runs[i] = Some(sim::simulate(&w, *k));
             }
-        }
-        for i in 0..kinds.len() {
-            let run = runs[i].take().expect("warm-up run");
-            results.push(report::bench_row(&run, &mut times[i]));
+            for _ in 0..options.repeats {
+                for (i, k) in kinds.iter().enumerate() {
+                    times[i].push(sim::simulate(&w, *k).planning_time_s());
+                }
+            }
+            for i in 0..kinds.len() {
+                let run = runs[i].take().expect("warm-up run");
+                results.push(report::bench_row(
+                    &run,
+                    &mut times[i],
+                    t_opt,
+                    options.time_limit_s,
+                ));
+            }
         }
     }
     let summary = summarize(&results);
     BenchReport { results, summary }
 }
 
-/// Whether a row meets BARN's criterion: final goal distance <= [`SUCCESS_GOAL_DISTANCE`]
-/// and no collision (min clearance >= 0, or nothing to hit).
+/// Whether a row meets BARN's criterion: final goal distance <= [`SUCCESS_GOAL_DISTANCE`],
+/// no collision (min clearance >= 0, or nothing to hit), and, under a time limit, there in
+/// time.
 pub fn is_success(row: &BenchRow) -> bool {
     row.status != "collided"
         && row.final_goal_distance <= SUCCESS_GOAL_DISTANCE
         && row.min_clearance.is_none_or(|c| c >= 0.0)
+        && in_time(row)
+}
+
+/// Whether the row reached the goal distance within its time limit (always, without one).
+fn in_time(row: &BenchRow) -> bool {
+    row.time_limit_s
+        .is_none_or(|limit| row.time_s.is_some_and(|t| t <= limit))
 }
 
 /// One summary per planner, in order of first appearance in `rows`.
 pub fn summarize(rows: &[BenchRow]) -> Vec<PlannerSummary> {
-    let mut planners: Vec<&'static str> = Vec::new();
+    let mut groups: Vec<(&'static str, &'static str)> = Vec::new();
     for r in rows {
-        if !planners.contains(&r.planner) {
-            planners.push(r.planner);
+        if !groups.contains(&(r.planner, r.motion)) {
+            groups.push((r.planner, r.motion));
         }
     }
-    planners
+    groups
         .into_iter()
-        .map(|planner| {
-            let mine: Vec<&BenchRow> = rows.iter().filter(|r| r.planner == planner).collect();
+        .map(|(planner, motion)| {
+            let mine: Vec<&BenchRow> = rows
+                .iter()
+                .filter(|r| r.planner == planner && r.motion == motion)
+                .collect();
             let ok: Vec<&&BenchRow> = mine.iter().filter(|r| is_success(r)).collect();
             let mean = |f: fn(&BenchRow) -> f64| {
                 (!ok.is_empty()).then(|| ok.iter().map(|r| f(r)).sum::<f64>() / ok.len() as f64)
@@ -506,11 +546,28 @@ pub fn summarize(rows: &[BenchRow]) -> Vec<PlannerSummary> {
                     _ if r.min_clearance.is_some_and(|c| c < 0.0) => failures.collision += 1,
                     "stuck" => failures.stuck += 1,
                     "max_displacements" => failures.max_displacements += 1,
+                    _ if r.final_goal_distance <= SUCCESS_GOAL_DISTANCE && !in_time(r) => {
+                        failures.time_limit += 1
+                    }
                     _ => failures.other += 1,
                 }
             }
+            let scored = mine.iter().any(|r| r.t_opt_s.is_some());
+            let mut ratios: Vec<f64> = ok
+                .iter()
+                .filter_map(|r| Some(r.time_s? / r.t_opt_s?))
+                .collect();
             PlannerSummary {
                 planner,
+                motion,
+                mean_score: scored
+                    .then(|| mine.iter().map(|r| r.score).sum::<f64>() / mine.len() as f64),
+                median_time_over_t_opt: (!ratios.is_empty())
+                    .then(|| crate::report::median(&mut ratios)),
+                max_tracking_error: mine
+                    .iter()
+                    .map(|r| r.max_tracking_error)
+                    .fold(0.0, f64::max),
                 worlds: mine.len(),
                 successes: ok.len(),
                 success_rate: if mine.is_empty() {
@@ -531,37 +588,61 @@ pub fn summarize(rows: &[BenchRow]) -> Vec<PlannerSummary> {
         .collect()
 }
 
-/// The text table `dpna bench` prints: one row per world and planner, then the summary.
+/// The text table `dpna bench` prints: one row per world, planner and motion, then the
+/// summary.
 impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "{:<14} {:<8} {:<18} {:>4} {:>9} {:>9} {:>12} {:>8}",
-            "world", "planner", "status", "M", "length", "clear", "plan ms", "repeats"
+            "{:<14} {:<8} {:<10} {:<18} {:>4} {:>9} {:>9} {:>10} {:>7} {:>7} {:>6} {:>8}",
+            "world",
+            "planner",
+            "motion",
+            "status",
+            "M",
+            "length",
+            "clear",
+            "plan ms",
+            "t_opt",
+            "time",
+            "score",
+            "repeats"
         )?;
+        let secs = |x: Option<f64>| x.map_or("none".into(), |v| format!("{v:.1}"));
         for row in &self.results {
             writeln!(
                 f,
-                "{:<14} {:<8} {:<18} {:>4} {:>9.2} {:>9} {:>12.3} {:>8}",
+                "{:<14} {:<8} {:<10} {:<18} {:>4} {:>9.2} {:>9} {:>10.3} {:>7} {:>7} {:>6.3} {:>8}",
                 row.world,
                 row.planner,
+                row.motion,
                 row.status,
                 row.displacements,
                 row.path_length,
                 fmt_opt(row.min_clearance),
                 row.planning_time_ms,
+                secs(row.t_opt_s),
+                secs(row.time_s),
+                row.score,
                 row.repeats
             )?;
         }
         writeln!(f)?;
+        let limit = self
+            .results
+            .first()
+            .and_then(|r| r.time_limit_s)
+            .map_or(String::new(), |l| format!(", within {l} s"));
         writeln!(
             f,
-            "summary (success: final goal distance <= {SUCCESS_GOAL_DISTANCE} and min clearance >= 0)"
+            "summary (success: final goal distance <= {SUCCESS_GOAL_DISTANCE} and min clearance >= 0{limit}; \
+             score: BARN's, t_opt / clip(time, 2 t_opt, 8 t_opt), failures 0)"
         )?;
         writeln!(
             f,
-            "{:<8} {:>6} {:>8} {:>7} {:>6} {:>10} {:>10} {:>6} {:>8} {:>6}",
+            "{:<8} {:<10} {:>6} {:>8} {:>7} {:>6} {:>10} {:>10} {:>6} {:>8} {:>6} {:>6} {:>7} {:>9}",
             "planner",
+            "motion",
             "worlds",
             "success",
             "rate",
@@ -570,13 +651,17 @@ impl std::fmt::Display for BenchReport {
             "mean ms",
             "stuck",
             "max_disp",
-            "other"
+            "slow",
+            "other",
+            "score",
+            "t/t_opt"
         )?;
         for s in &self.summary {
             writeln!(
                 f,
-                "{:<8} {:>6} {:>8} {:>6.1}% {:>6} {:>10} {:>10} {:>6} {:>8} {:>6}",
+                "{:<8} {:<10} {:>6} {:>8} {:>6.1}% {:>6} {:>10} {:>10} {:>6} {:>8} {:>6} {:>6} {:>7} {:>9}",
                 s.planner,
+                s.motion,
                 s.worlds,
                 s.successes,
                 100.0 * s.success_rate,
@@ -585,7 +670,11 @@ impl std::fmt::Display for BenchReport {
                 fmt_opt(s.mean_planning_time_ms),
                 s.failures.stuck,
                 s.failures.max_displacements,
-                s.failures.collision + s.failures.other
+                s.failures.time_limit,
+                s.failures.collision + s.failures.other,
+                fmt_opt(s.mean_score),
+                s.median_time_over_t_opt
+                    .map_or("none".into(), |v| format!("{v:.2}"))
             )?;
         }
         Ok(())
@@ -729,6 +818,12 @@ mod tests {
             repeats: 1,
             final_goal_distance: goal,
             time_per_displacement_us: 1.0,
+            motion: "stop",
+            t_opt_s: Some(5.0),
+            time_s: (goal <= 1.0).then_some(20.0),
+            time_limit_s: None,
+            score: 0.0,
+            max_tracking_error: 0.01,
         }
     }
 

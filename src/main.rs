@@ -204,7 +204,7 @@ enum Command {
         size: (u32, u32),
         /// stop, continuous, or both (every world in each mode); default: each world file's.
         #[arg(long, value_parser = parse_motions)]
-        motion: Option<Vec<Motion>>,
+        motion: Option<Motions>,
         /// BARN's limit: a run slower than this many simulated seconds to the goal is a
         /// failure (BARN uses 100).
         #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit)]
@@ -307,12 +307,16 @@ fn parse_motion(s: &str) -> Result<Motion, String> {
     Motion::parse(s).ok_or_else(|| format!("unknown motion `{s}` (expected stop or continuous)"))
 }
 
-fn parse_motions(s: &str) -> Result<Vec<Motion>, String> {
+/// `bench --motion`'s modes: one, or both.
+#[derive(Debug, Clone)]
+struct Motions(Vec<Motion>);
+
+fn parse_motions(s: &str) -> Result<Motions, String> {
     if s == "both" {
-        return Ok(Motion::ALL.to_vec());
+        return Ok(Motions(Motion::ALL.to_vec()));
     }
     Motion::parse(s)
-        .map(|m| vec![m])
+        .map(|m| Motions(vec![m]))
         .ok_or_else(|| format!("unknown motion `{s}` (expected stop, continuous or both)"))
 }
 
@@ -621,6 +625,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             worlds,
             json,
             repeats,
+            motion,
+            time_limit,
             ..
         }) => {
             let paths = if worlds.is_empty() {
@@ -633,7 +639,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 loaded.push(load_world(p)?);
             }
             let n = loaded.len();
-            let report = dpna::bench::compare(&loaded, repeats as usize, &mut |i, name| {
+            let options = dpna::bench::CompareOptions {
+                repeats: repeats as usize,
+                motions: motion.map_or_else(Vec::new, |m| m.0),
+                time_limit_s: time_limit,
+            };
+            let report = dpna::bench::compare(&loaded, &options, &mut |i, name| {
                 eprintln!("[{}/{n}] {name}", i + 1);
             });
             if json {

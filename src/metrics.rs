@@ -47,3 +47,22 @@ pub fn final_goal_distance(run: &Run) -> f64 {
     let g = run.world.final_goal();
     ((s.pose.x - g.x as f64).powi(2) + (s.pose.y - g.y as f64).powi(2)).sqrt()
 }
+
+/// When the robot first came within `distance` of the last goal, on the last goal's leg
+/// (BARN's time: its runs end there), s; None when it never did.
+pub fn time_to_goal(run: &Run, distance: f64) -> Option<f64> {
+    let g = run.world.final_goal();
+    let last_leg = run.world.goals.len() - 1;
+    let on_last_leg = |s: &crate::sim::TrackSample| {
+        run.displacements
+            .get(s.displacement as usize)
+            .is_none_or(|d| d.goal_index == last_leg)
+    };
+    run.trajectory
+        .iter()
+        .find(|s| {
+            ((s.pose.x - g.x as f64).powi(2) + (s.pose.y - g.y as f64).powi(2)).sqrt() <= distance
+                && on_last_leg(s)
+        })
+        .map(|s| s.t)
+}

@@ -21,6 +21,8 @@ pub struct PlanReport {
     pub world: String,
     /// `dpna` or `dpna-ga`.
     pub planner: &'static str,
+    /// `stop` or `continuous` (`[controller] motion`).
+    pub motion: &'static str,
     /// `reached` | `stuck` | `max_displacements` | `collided`.
     pub status: &'static str,
     /// M, driven displacements.
@@ -88,6 +90,7 @@ pub fn plan_report(run: &Run, with_trajectory: bool) -> PlanReport {
     PlanReport {
         world: run.world.name.clone(),
         planner: run.planner.name(),
+        motion: run.world.controller.motion.name(),
         status: run.status.name(),
         displacements: run.displacement_count(),
         waypoints: run.waypoints.iter().map(|p| [p.x, p.y]).collect(),
@@ -139,6 +142,21 @@ pub struct BenchRow {
     pub final_goal_distance: f64,
     /// Median planning time per displacement, microseconds.
     pub time_per_displacement_us: f64,
+    /// `stop` or `continuous`.
+    pub motion: &'static str,
+    /// t_opt: the shortest collision-free path for the robot's disc over its top speed, s
+    /// ([`crate::bench::shortest`]; null when the grid finds no way).
+    pub t_opt_s: Option<f64>,
+    /// Simulated time until the robot first came within the success distance of the goal,
+    /// s (BARN's time; null when it never did).
+    pub time_s: Option<f64>,
+    /// The time limit the run was held to, s (null: none).
+    pub time_limit_s: Option<f64>,
+    /// BARN's score: success x t_opt / clip(t, 2 t_opt, 8 t_opt) (0 for a failure or
+    /// without t_opt).
+    pub score: f64,
+    /// Largest position tracking error sqrt(x_e^2 + y_e^2) of the run.
+    pub max_tracking_error: f64,
 }
 
 /// Why runs failed BARN's criterion, by cause.
@@ -150,6 +168,8 @@ pub struct FailureCounts {
     pub max_displacements: usize,
     /// Reached, but touched an obstacle on the way (min clearance < 0).
     pub collision: usize,
+    /// Reached the goal distance, but later than the time limit.
+    pub time_limit: usize,
     /// Anything else (reached, yet farther than the goal distance).
     pub other: usize,
 }
@@ -159,6 +179,8 @@ pub struct FailureCounts {
 pub struct PlannerSummary {
     /// `dpna` or `dpna-ga`.
     pub planner: &'static str,
+    /// `stop` or `continuous`.
+    pub motion: &'static str,
     /// Worlds run.
     pub worlds: usize,
     /// Runs meeting the criterion: final goal distance <= `success_goal_distance` and
@@ -176,6 +198,12 @@ pub struct PlannerSummary {
     pub success_goal_distance: f64,
     /// Failures by cause.
     pub failures: FailureCounts,
+    /// Mean BARN score over every world (failures score 0; null when no world has t_opt).
+    pub mean_score: Option<f64>,
+    /// Median of time / t_opt over the successes (null when none).
+    pub median_time_over_t_opt: Option<f64>,
+    /// Largest tracking error over every run.
+    pub max_tracking_error: f64,
 }
 
 /// `dpna bench --json`.
@@ -201,11 +229,18 @@ pub fn median(v: &mut [f64]) -> f64 {
     }
 }
 
-/// A bench row from one representative run and the planning times of all repeats (s).
-pub fn bench_row(run: &Run, times_s: &mut [f64]) -> BenchRow {
+/// A bench row from one representative run and the planning times of all repeats (s), with
+/// the world's t_opt (s) and the time limit in force.
+pub fn bench_row(
+    run: &Run,
+    times_s: &mut [f64],
+    t_opt_s: Option<f64>,
+    time_limit_s: Option<f64>,
+) -> BenchRow {
     let med = median(times_s);
     let m = run.displacements.len().max(1);
-    BenchRow {
+    let time_s = metrics::time_to_goal(run, crate::bench::SUCCESS_GOAL_DISTANCE);
+    let mut row = BenchRow {
         world: run.world.name.clone(),
         planner: run.planner.name(),
         status: run.status.name(),
@@ -216,7 +251,20 @@ pub fn bench_row(run: &Run, times_s: &mut [f64]) -> BenchRow {
         repeats: times_s.len(),
         final_goal_distance: metrics::final_goal_distance(run),
         time_per_displacement_us: med * 1e6 / m as f64,
-    }
+        motion: run.world.controller.motion.name(),
+        t_opt_s,
+        time_s,
+        time_limit_s,
+        score: 0.0,
+        max_tracking_error: metrics::tracking_error(run).1,
+    };
+    row.score = match (t_opt_s, time_s) {
+        (Some(t_opt), Some(t)) => {
+            crate::bench::shortest::barn_score(crate::bench::is_success(&row), t_opt, t)
+        }
+        _ => 0.0,
+    };
+    row
 }
 
 /// `0.123`, or `none` for a figure that does not exist (no clearance in an empty world).
