@@ -64,6 +64,7 @@ fn one_displacement(c: &mut Criterion) {
                 movers: &[],
                 limits: dpna::sim::reference_limits(&w),
                 route: None,
+                obstacle_points: None,
             };
             black_box(plan(PlannerKind::Dpna, input, &p, &w.robot))
         })
@@ -96,6 +97,7 @@ fn scaling(c: &mut Criterion) {
                     movers: &[],
                     limits: dpna::sim::reference_limits(&base),
                     route: None,
+                    obstacle_points: None,
                 };
                 black_box(plan(PlannerKind::Dpna, input, &p, &base.robot))
             })

@@ -307,6 +307,7 @@ fn measure_point(
                     movers: &[],
                     limits,
                     route: None,
+                    obstacle_points: None,
                 };
                 let t = Instant::now();
                 let d = planner::plan(kind, input, params, &robot);

@@ -156,6 +156,16 @@ impl Scan {
             .collect()
     }
 
+    /// The surfaces this scan hit (DP vertices of rays with a hit) within `r` of `q`, in ray
+    /// order.
+    pub fn hits_within(&self, q: Vec2, r: f32) -> Vec<Vec2> {
+        (0..self.len())
+            .filter(|&k| self.is_hit(k))
+            .map(|k| self.dp_point(k))
+            .filter(|p| p.distance(q) <= r)
+            .collect()
+    }
+
     /// This scan's delimiting polygon as seen from `q`, a point inside it (continuous motion
     /// plans displacement m+1 from u_lo(m) with the scan taken on the way there): K rays from
     /// `q`, ray 0 at world angle `theta0`, each ending where it leaves the DP, at most

@@ -374,6 +374,7 @@ impl Simulation {
             movers: &movers,
             limits: reference_limits(&self.world),
             route,
+            obstacle_points: None,
         };
         let mut d = planner::plan(self.kind, input.clone(), p, &self.world.robot);
         // Trapped: the escape rule is spent and every safe choice is a revisit, and nothing
@@ -614,10 +615,7 @@ impl Simulation {
             d.heading
         };
         let seen = scan.seen_from(target, heading);
-        let params = crate::world::PlannerParams {
-            max_range: seen.max_range,
-            ..*p
-        };
+        let params = *p;
         let near = (target, params.virtual_radius());
         let route = self.routing.as_mut().map(|r| {
             r.add_scan(&scan, &movers);
@@ -634,6 +632,8 @@ impl Simulation {
             goal,
             goal_index: self.goal_index,
             earlier_positions: &earlier,
+            // Every surface sensed within r_pv of u_lo(m): what a scan there would mostly see.
+            obstacle_points: Some(scan.hits_within(target, params.virtual_radius())),
             scan: seen,
             movers: &[],
             limits: reference_limits(&self.world),

@@ -193,6 +193,12 @@ pub struct PlanInput<'a> {
     pub limits: ReferenceLimits,
     /// The map's distance to the goal when the leg routes ([`memory`]; None: d^of).
     pub route: Option<std::sync::Arc<memory::Route>>,
+    /// u^O when `scan` is a scan seen from another point than where it was taken
+    /// ([`crate::sensing::Scan::seen_from`]): the surfaces that scan hit, within r_pv of
+    /// u_R. The edges of its shadows bound the DP seen from here (B's body check keeps the
+    /// body inside, as in every scan) but are no obstacle points. None: the DP points within
+    /// r_pv (eq. 5-6).
+    pub obstacle_points: Option<Vec<Vec2>>,
 }
 
 /// Plans one displacement with `kind`: evaluates candidates and picks u_lo(m).
@@ -210,7 +216,10 @@ pub fn plan(
 ) -> Displacement {
     let started = web_time::Instant::now();
     let r_pv = params.virtual_radius();
-    let obstacle_points = input.scan.obstacle_points(r_pv);
+    let obstacle_points = input
+        .obstacle_points
+        .clone()
+        .unwrap_or_else(|| input.scan.obstacle_points(r_pv));
     let mut r_d = params.search_radius;
     let mut n = params.candidates as usize;
     let mut steps = 0;
@@ -479,6 +488,7 @@ mod tests {
             movers,
             limits: LIMITS,
             route: None,
+            obstacle_points: None,
         };
         plan(kind, input, params, &robot)
     }
