@@ -237,7 +237,7 @@ impl Simulation {
             k2: c.k2 as f64,
             phi: c.boundary_layer as f64,
             phi_angle: c.boundary_layer_angle as f64,
-            kappa: c.lateral_scale as f64,
+            kappa: lateral_scale(&world),
             wheel_base: world.robot.wheel_base as f64,
             max_wheel_speed: world.robot.max_wheel_speed as f64,
         };
@@ -834,6 +834,22 @@ pub fn continuous_limits(world: &World) -> ContinuousLimits {
         accel: 2.0 * cruise,
         wheel_base: world.robot.wheel_base as f64,
         stop: reference_limits(world),
+    }
+}
+
+/// kappa of the controller in `world`: the world's `lateral_scale`, raised in continuous motion
+/// where the cruise would take the discrete lateral loop's gain v^2/kappa beyond 1/(4 dt) (the
+/// bound `dpna check` advises for v_r; a world tuned for its v_r would otherwise steer too
+/// hard at the cruise).
+pub fn lateral_scale(world: &World) -> f64 {
+    let c = &world.controller;
+    let kappa = c.lateral_scale as f64;
+    match c.motion {
+        Motion::Stop => kappa,
+        Motion::Continuous => {
+            let v = continuous_limits(world).cruise;
+            kappa.max(4.0 * c.dt as f64 * v * v)
+        }
     }
 }
 
