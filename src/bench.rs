@@ -829,6 +829,52 @@ mod tests {
     }
 
     #[test]
+    fn compare_runs_every_motion_asked_for_and_holds_runs_to_the_time_limit() {
+        let w = crate::world::parse_world(
+            "name = \"open\"\nstart = { position = [0.0, 0.0], heading_deg = 0.0 }\n\
+             goal = [30.0, 0.0]\n[robot]\nmax_wheel_speed = 20.0\n",
+            "open.toml",
+        )
+        .unwrap();
+        let options = CompareOptions {
+            repeats: 1,
+            motions: Motion::ALL.to_vec(),
+            time_limit_s: None,
+        };
+        let r = compare(std::slice::from_ref(&w), &options, &mut |_, _| {});
+        let groups: Vec<_> = r.summary.iter().map(|s| (s.planner, s.motion)).collect();
+        assert_eq!(
+            groups,
+            [
+                ("dpna", "stop"),
+                ("dpna-ga", "stop"),
+                ("dpna", "continuous"),
+                ("dpna-ga", "continuous")
+            ]
+        );
+        for row in &r.results {
+            // t_opt: 30 units at 20 units/s.
+            assert!((row.t_opt_s.unwrap() - 1.5).abs() < 1e-3, "{row:?}");
+            let t = row.time_s.expect("reached");
+            assert!(row.score > 0.0 && row.score <= 0.5);
+            assert!((row.score - 1.5 / t.clamp(3.0, 12.0)).abs() < 1e-9);
+        }
+        let stop = &r.summary[0];
+        let continuous = &r.summary[2];
+        assert!(continuous.mean_score.unwrap() > stop.mean_score.unwrap());
+        // A limit below every run's time: all fail, as too slow, and score 0.
+        let strict = CompareOptions {
+            time_limit_s: Some(0.5),
+            ..options
+        };
+        let r = compare(std::slice::from_ref(&w), &strict, &mut |_, _| {});
+        for s in &r.summary {
+            assert_eq!((s.successes, s.failures.time_limit), (0, 1), "{s:?}");
+            assert_eq!(s.mean_score, Some(0.0));
+        }
+    }
+
+    #[test]
     fn summary_counts_match_the_rows() {
         let rows = vec![
             row("dpna", "reached", 0.1, Some(0.2)),
@@ -853,7 +899,7 @@ mod tests {
         for x in &s {
             let f = &x.failures;
             assert_eq!(
-                x.successes + f.stuck + f.max_displacements + f.collision + f.other,
+                x.successes + f.stuck + f.max_displacements + f.collision + f.time_limit + f.other,
                 x.worlds
             );
         }

@@ -329,13 +329,29 @@ fn parse_time_limit(s: &str) -> Result<f64, String> {
     }
 }
 
-/// `path` loaded, with the command line's motion in place of the file's when given.
-fn load_with(path: &Path, motion: Option<Motion>) -> Result<dpna::world::World, WorldError> {
+/// `path` loaded, with the command line's motion in place of the file's when given (its
+/// worst case checked again: continuous motion budgets more steps per displacement).
+fn load_with(path: &Path, motion: Option<Motion>) -> Result<dpna::world::World> {
     let mut w = load_world(path)?;
     if let Some(m) = motion {
         w.controller.motion = m;
+        within_budget(&w, path)?;
     }
     Ok(w)
+}
+
+/// Bad input when `world` (from `path`, with a motion from the command line) exceeds a limit.
+fn within_budget(world: &dpna::world::World, path: &Path) -> Result<()> {
+    dpna::world::budget::check(world).map_err(|e| {
+        BadInput(format!(
+            "{}: with --motion {}: [{}] {}: {e}",
+            path.display(),
+            world.controller.motion.name(),
+            e.table,
+            e.key
+        ))
+    })?;
+    Ok(())
 }
 
 fn parse_planner(s: &str) -> Result<PlannerKind, String> {
@@ -639,6 +655,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 loaded.push(load_world(p)?);
             }
             let n = loaded.len();
+            for (w, p) in loaded.iter().zip(&paths) {
+                for m in motion.iter().flat_map(|m| &m.0) {
+                    let mut w = w.clone();
+                    w.controller.motion = *m;
+                    within_budget(&w, p)?;
+                }
+            }
             let options = dpna::bench::CompareOptions {
                 repeats: repeats as usize,
                 motions: motion.map_or_else(Vec::new, |m| m.0),

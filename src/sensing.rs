@@ -170,14 +170,18 @@ impl Scan {
     /// plans displacement m+1 from u_lo(m) with the scan taken on the way there): K rays from
     /// `q`, ray 0 at world angle `theta0`, each ending where it leaves the DP, at most
     /// d_max' = d_max - |q - origin|. Nothing beyond what this scan saw is assumed free: a
-    /// ray ends on an obstacle surface, or on the edge of a shadow behind one (which the
-    /// planner then treats as a surface too); one that leaves through the far arc (at least
-    /// d_max' away) is a ray with no hit.
+    /// ray ends on an obstacle surface, or on the edge of a shadow behind one (B's body check
+    /// keeps the body inside the DP, as for any scan; the obstacle points of a plan from `q`
+    /// are this scan's hits, [`crate::planner::PlanInput::obstacle_points`]); one that leaves
+    /// through the far arc (at least d_max' away) is a ray with no hit.
     pub fn seen_from(&self, q: Vec2, theta0: f32) -> Scan {
         let k = self.len();
         let reach = (self.max_range - (q - self.origin).length()).max(0.0);
         let mut ranges = vec![reach; k];
         let gamma = self.gamma;
+        // The far arc is a polygon of chords: its edges come up to this much nearer than
+        // d_max. A ray that leaves within it of `reach` leaves through the arc: no hit.
+        let arc = (reach - self.max_range * (1.0 - (0.5 * gamma).cos())).max(0.0);
         let points = self.dp_points();
         for i in 0..k {
             let (a, b) = (points[i] - q, points[(i + 1) % k] - q);
@@ -200,7 +204,7 @@ impl Scan {
                 }
                 let t = a.perp_dot(edge) / den;
                 let u = a.perp_dot(dir) / den;
-                if t >= 0.0 && (-1e-4..=1.0 + 1e-4).contains(&u) && t < ranges[ray] {
+                if t >= 0.0 && t < arc && (-1e-4..=1.0 + 1e-4).contains(&u) && t < ranges[ray] {
                     ranges[ray] = t;
                 }
             }
@@ -415,6 +419,43 @@ mod tests {
         let short = s.scan(Vec2::ZERO, 0.0, 0.0, 4, 5.5);
         assert_eq!(short.ranges[0], 5.5);
         assert!(!short.is_hit(0) && short.is_hit(1));
+    }
+
+    #[test]
+    fn a_scan_seen_from_another_point_ends_where_the_first_one_did() {
+        // A square room of half-side 2 around the origin, K = 360, d_max = 10: every ray
+        // hits a wall. Seen from (1, 0): 1 to the right wall, 3 to the left one, 2 up.
+        let k = 360;
+        let ranges: Vec<f32> = (0..k)
+            .map(|i| {
+                let a = (i as f32).to_radians();
+                2.0 / a.cos().abs().max(a.sin().abs())
+            })
+            .collect();
+        let scan = Scan::around_origin(ranges);
+        let seen = scan.seen_from(Vec2::new(1.0, 0.0), 0.0);
+        assert_eq!(seen.origin, Vec2::new(1.0, 0.0));
+        assert_eq!(seen.max_range, 9.0, "d_max less the distance moved");
+        assert!((seen.ranges[0] - 1.0).abs() < 1e-3, "{}", seen.ranges[0]);
+        assert!(
+            (seen.ranges[180] - 3.0).abs() < 1e-3,
+            "{}",
+            seen.ranges[180]
+        );
+        assert!((seen.ranges[90] - 2.0).abs() < 1e-3, "{}", seen.ranges[90]);
+        // Every end lies on the first scan's polygon: inside it, or on its boundary.
+        for i in 0..k {
+            let p = seen.dp_point(i);
+            assert!(p.x.abs() <= 2.0 + 1e-3 && p.y.abs() <= 2.0 + 1e-3, "{p}");
+            assert!((p.x.abs() - 2.0).abs() < 1e-3 || (p.y.abs() - 2.0).abs() < 1e-3);
+        }
+        // An open scan (nothing hit within 10): seen from 4 away, nothing within 6 either.
+        let open = Scan::around_origin(vec![10.0; k]).seen_from(Vec2::new(4.0, 0.0), 1.0);
+        assert!(open.ranges.iter().all(|r| *r == 6.0));
+        assert!((0..k).all(|i| !open.is_hit(i)));
+        // The surfaces hit within a radius of a point.
+        let near = scan.hits_within(Vec2::new(1.5, 0.0), 0.6);
+        assert!(!near.is_empty() && near.iter().all(|p| (p.x - 2.0).abs() < 1e-3));
     }
 
     #[test]

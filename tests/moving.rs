@@ -183,20 +183,24 @@ proptest! {
         let movers = placeable(movers, start, goal);
         prop_assume!(!movers.is_empty());
         let text = world_text(&movers, start, goal, seed);
-        let world = dpna::world::parse_world(&text, "movers.toml")
+        let mut world = dpna::world::parse_world(&text, "movers.toml")
             .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
-        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
-        let budget = dpna::world::budget::RunBudget::of(&world);
-        prop_assert!(run.trajectory.len() as u64 <= budget.samples);
-        let (clearance, at) = mover_clearance(&run);
-        prop_assert!(
-            clearance >= 0.0,
-            "a mover touches the robot at t = {at:.2} s (clearance {clearance:.3}), status {}\n{text}",
-            run.status.name()
-        );
-        let walls = common::run_min_clearance(&run);
-        prop_assert!(walls >= -1e-6, "contact (clearance {walls}), status {}\n{text}", run.status.name());
-        prop_assert_ne!(run.status.name(), "collided");
+        // In both motion modes: continuous motion stops at u_lo(m) when it senses a mover.
+        for motion in dpna::world::Motion::ALL {
+            world.controller.motion = motion;
+            let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+            let budget = dpna::world::budget::RunBudget::of(&world);
+            prop_assert!(run.trajectory.len() as u64 <= budget.samples);
+            let (clearance, at) = mover_clearance(&run);
+            prop_assert!(
+                clearance >= 0.0,
+                "{motion:?}: a mover touches the robot at t = {at:.2} s (clearance {clearance:.3}), status {}\n{text}",
+                run.status.name()
+            );
+            let walls = common::run_min_clearance(&run);
+            prop_assert!(walls >= -1e-6, "{motion:?}: contact (clearance {walls}), status {}\n{text}", run.status.name());
+            prop_assert_ne!(run.status.name(), "collided");
+        }
     }
 }
 

@@ -242,9 +242,15 @@ proptest! {
             (inside(goal.0), inside(goal.1)),
             obstacles,
         ));
-        let world = world.expect("a valid world once the obstacles on start or goal are gone");
+        let mut world = world.expect("a valid world once the obstacles on start or goal are gone");
         check_run(&world, PlannerKind::Dpna)?;
         check_run(&world, PlannerKind::DpnaGa)?;
+        // The same world driven through the local objectives.
+        world.controller.motion = dpna::world::Motion::Continuous;
+        if dpna::world::budget::check(&world).is_ok() {
+            check_run(&world, PlannerKind::Dpna)?;
+            check_run(&world, PlannerKind::DpnaGa)?;
+        }
     }
 }
 
@@ -407,11 +413,14 @@ proptest! {
         gains in (1.0..4.0f64, 1.0..4.5f64),
         replan_at in 0.05..0.95f64,
         seed in any::<u64>(),
+        motion in prop::sample::select(dpna::world::Motion::ALL.to_vec()),
     ) {
-        let world = valid_dynamic_world(obstacles, movers, |o, m| {
+        let mut world = valid_dynamic_world(obstacles, movers, |o, m| {
             dynamic_world_text(scale, o, m, &goals, gains, seed)
         });
         prop_assert!(world.controller.loop_warnings().is_empty());
+        world.controller.motion = motion;
+        prop_assume!(dpna::world::budget::check(&world).is_ok());
         let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
         check_dynamic_run(&run)?;
         // Mid-run, the goals reversed: the trace up to then is kept, the rest replanned.
@@ -444,9 +453,12 @@ proptest! {
             .collect();
         let planner = (8, 45, 10.0 / r, 0.44, 0.1, 500, 0.2 / r, seed, false);
         let text = world_text(60.0, true, r, planner, 20.0, (6.0, 30.0, 0.0), (54.0, 30.0), &kept);
-        let world = dpna::world::parse_world(&text, "corridor").expect("valid by construction");
-        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
-        prop_assert_eq!(run.status, dpna::sim::RunStatus::Reached, "{} obstacles", kept.len());
-        prop_assert!(common::run_min_clearance(&run) >= 0.0);
+        let mut world = dpna::world::parse_world(&text, "corridor").expect("valid by construction");
+        for motion in dpna::world::Motion::ALL {
+            world.controller.motion = motion;
+            let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+            prop_assert_eq!(run.status, dpna::sim::RunStatus::Reached, "{} obstacles, {:?}", kept.len(), motion);
+            prop_assert!(common::run_min_clearance(&run) >= 0.0);
+        }
     }
 }

@@ -103,11 +103,44 @@ impl Grid {
         (0..=n).all(|i| self.is_free(a.lerp(b, i as f32 / n as f32)))
     }
 
+    /// Whether cells `s` and `g` are joined by free cells (a flood fill: cheap, and it spares
+    /// Theta* a search of every cell when there is no way).
+    fn connected(&self, s: usize, g: usize) -> bool {
+        let mut seen = vec![false; self.free.len()];
+        let mut stack = vec![s];
+        seen[s] = true;
+        while let Some(k) = stack.pop() {
+            if k == g {
+                return true;
+            }
+            let (i, j) = (k % self.nx, k / self.nx);
+            let mut push = |m: usize| {
+                if self.free[m] && !seen[m] {
+                    seen[m] = true;
+                    stack.push(m);
+                }
+            };
+            if i > 0 {
+                push(k - 1);
+            }
+            if i + 1 < self.nx {
+                push(k + 1);
+            }
+            if j > 0 {
+                push(k - self.nx);
+            }
+            if j + 1 < self.ny {
+                push(k + self.nx);
+            }
+        }
+        false
+    }
+
     /// Theta* from `from` to `to`: the path's points after `from`, or None when the goal's
     /// cell cannot be reached.
     fn search(&self, from: Vec2, to: Vec2) -> Option<(Vec<Vec2>, f64)> {
         let (s, g) = (self.index_of(from)?, self.index_of(to)?);
-        if !self.free[s] || !self.free[g] {
+        if !self.free[s] || !self.free[g] || !self.connected(s, g) {
             return None;
         }
         let n = self.nx * self.ny;
@@ -255,11 +288,13 @@ mod tests {
 
     #[test]
     fn no_way_through_is_none() {
+        // The goal in a closed box (the flood fill says so before any search).
         let w = world(
-            "[[obstacles]]\nrect = { min = [4.0, -50.0], max = [5.0, 50.0] }\n\
-             [[obstacles]]\nrect = { min = [-20.0, -50.0], max = [20.0, -49.0] }\n",
+            "[[obstacles]]\nrect = { min = [7.0, -3.0], max = [13.0, -2.0] }\n\
+             [[obstacles]]\nrect = { min = [7.0, 2.0], max = [13.0, 3.0] }\n\
+             [[obstacles]]\nrect = { min = [7.0, -3.0], max = [8.0, 3.0] }\n\
+             [[obstacles]]\nrect = { min = [12.0, -3.0], max = [13.0, 3.0] }\n",
         );
-        // The wall spans the whole grid (the world's extent plus 2 R): no way round.
         assert_eq!(shortest_path(&w), None);
     }
 

@@ -848,6 +848,11 @@ fn objective(ctx: &FrameCtx, dd: &mut DrawData) {
     };
     dd.line(d.position, target, ctx.styles.objective_line);
     marker(dd, target, ctx.styles.objective);
+    // Planned on the move (continuous motion): where the robot was then.
+    if let Some(from) = d.planned_from {
+        dd.line(from, d.position, ctx.styles.planned_from_line);
+        marker(dd, from, ctx.styles.planned_from);
+    }
 }
 
 /// The title line: the displacement's figures, or the time.
@@ -897,6 +902,10 @@ fn legend(ctx: &FrameCtx, below_colorbar: bool, size: Vec2, dd: &mut DrawData) {
         has_moving,
         ctx.run.contact.is_some(),
         ctx.run.displacements.iter().any(|d| d.routed),
+        ctx.run
+            .displacements
+            .iter()
+            .any(|d| d.planned_from.is_some()),
     );
     let top = if below_colorbar {
         l.plot_min.y + 254.0 * k
@@ -1047,11 +1056,17 @@ mod tests {
         ))
         .unwrap();
         let nested = crate::sim::simulate(&nested, crate::planner::PlannerKind::Dpna);
+        // Where a displacement was planned on the move: continuous motion's.
+        let mut s1 =
+            crate::world::load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml"))
+                .unwrap();
+        s1.controller.motion = crate::world::Motion::Continuous;
+        let through = crate::sim::simulate(&s1, crate::planner::PlannerKind::Dpna);
         let size = Vec2::new(640.0, 360.0);
         let rows = Styles::at(layout(size, true).k).legend_rows();
         assert_eq!(
             Styles::at(1.0)
-                .legend(Layers::all(), true, true, true)
+                .legend(Layers::all(), true, true, true, true)
                 .len(),
             rows.len(),
             "every row is listed when every layer is on"
@@ -1064,11 +1079,13 @@ mod tests {
         } in rows
         {
             let layers = Layers::NONE.with(layer).with(Layer::Legend);
-            let legend = Styles::at(layout(size, true).k).legend(layers, true, true, true);
+            let legend = Styles::at(layout(size, true).k).legend(layers, true, true, true, true);
             assert!(legend.iter().any(|e| e.label == label), "{label} listed");
             // Some displacement's frame draws it (a revisit, a mover's conflict: not every one).
             let run = if layer == Layer::Memory {
                 &nested
+            } else if label.contains("on the move") {
+                &through
             } else {
                 &run
             };

@@ -20,6 +20,8 @@ pub const INK: Rgba = [0.1, 0.1, 0.1, 1.0];
 const GREY: Rgba = [0.45, 0.45, 0.45, 0.9];
 const PALE: Rgba = [0.72, 0.72, 0.72, 1.0];
 const REFERENCE: Rgba = [0.0, 0.55, 0.85, 0.9];
+/// Where a displacement was planned on the move (continuous motion): teal.
+const PLANNED_FROM: Rgba = [0.0, 0.6, 0.55, 1.0];
 
 /// A point marker: its shape, its size in the scene and in the legend, colour and outline.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +58,8 @@ pub enum Shown {
     WithContact,
     /// When the run routed through the map at some displacement.
     WithRoute,
+    /// When a displacement was planned on the move, before u_R(m) (continuous motion).
+    WithLookAhead,
 }
 
 /// One row of the legend.
@@ -113,6 +117,10 @@ pub struct Styles {
     pub objective: MarkerStyle,
     /// The line from u_R to u_lo.
     pub objective_line: Stroke,
+    /// Where the robot was when displacement m was planned on the move (continuous motion).
+    pub planned_from: MarkerStyle,
+    /// The line from there to u_R(m), the point it planned from.
+    pub planned_from_line: Stroke,
     /// The r_d circle around an earlier position.
     pub history: Stroke,
     /// A map cell where the robot sensed a static obstacle (the memory layer).
@@ -215,6 +223,14 @@ impl Styles {
                 outline: Some((1.2 * k, INK)),
             },
             objective_line: Stroke::dashed(1.2 * k, MAGENTA, 3.0 * k, 3.0 * k),
+            planned_from: MarkerStyle {
+                shape: MarkerShape::Plus,
+                size: 16.0 * k,
+                legend_size: 12.0 * k,
+                color: PLANNED_FROM,
+                outline: None,
+            },
+            planned_from_line: Stroke::dashed(1.2 * k, PLANNED_FROM, 2.0 * k, 2.0 * k),
             history: Stroke::dashed(1.0 * k, [0.45, 0.45, 0.45, 0.8], 5.0 * k, 4.0 * k),
             memory: FillStyle {
                 fill: [0.95, 0.62, 0.15, 0.55],
@@ -356,6 +372,12 @@ impl Styles {
                 Shown::WithRoute,
             ),
             row(
+                Layer::Objective,
+                marker(self.planned_from),
+                "planned here, on the move, from u_R(m)",
+                Shown::WithLookAhead,
+            ),
+            row(
                 Layer::Waypoints,
                 Swatch::Ring(self.waypoint),
                 "waypoints u_R(0..m)",
@@ -397,13 +419,14 @@ impl Styles {
 
     /// The legend of a frame that shows `layers`: the rows about moving obstacles only when
     /// the world has some, the contact's only when the run collided, the map's only when the
-    /// run routed through it.
+    /// run routed through it, the look-ahead's only when it planned on the move.
     pub fn legend(
         &self,
         layers: Layers,
         has_moving: bool,
         has_contact: bool,
         has_route: bool,
+        has_look_ahead: bool,
     ) -> Vec<LegendEntry> {
         self.legend_rows()
             .into_iter()
@@ -414,6 +437,7 @@ impl Styles {
                         Shown::WithMovers => has_moving,
                         Shown::WithContact => has_contact,
                         Shown::WithRoute => has_route,
+                        Shown::WithLookAhead => has_look_ahead,
                     }
             })
             .map(|r| LegendEntry {

@@ -88,10 +88,30 @@ pub fn turn_rate(world: &World) -> f64 {
 
 /// Longest time the reference of one displacement can take, s: a half turn (smoothstep, peak
 /// rate 1.5 turn / T), then the longest segment with its ramps (acceleration 2 v).
+///
+/// In continuous motion ([`crate::control::blend`]) a displacement's path is at most 2.5
+/// segments long (half the arc before it, the segment, half the arc after it, each arc no
+/// longer than twice its tangent length), driven at no less than a quarter of the cruise c
+/// (the clearance cap), or, on a tight arc, in less time than 1.4 L / c for a wheel base L,
+/// or braking for the next stop in less than sqrt(r_d / a); with ramps of 2 c / a.
 pub fn max_reference_duration(world: &World) -> f64 {
     let v = cruise_speed(world);
     let turn = 1.5 * std::f64::consts::PI / turn_rate(world);
-    turn + max_segment(world) / v + 0.5
+    let stop = turn + max_segment(world) / v + 0.5;
+    match world.controller.motion {
+        super::Motion::Stop => stop,
+        super::Motion::Continuous => {
+            let c = 0.8 * world.robot.max_wheel_speed as f64;
+            let a = 2.0 * c;
+            let segment = max_segment(world);
+            let through = turn
+                + 2.5 * segment / (0.25 * c)
+                + 2.0 * 1.4 * world.robot.wheel_base as f64 / c
+                + (segment / a).sqrt()
+                + 2.0 * c / a;
+            stop.max(through)
+        }
+    }
 }
 
 /// Settling time after the reference ends before a displacement times out, s.
