@@ -557,7 +557,7 @@ impl Simulation {
         }
         let line_to = exit.map_or((target.x as f64, target.y as f64), |c| c.ends().0);
         let clearance = segment_clearance(&points, line_from, line_to) - radius as f64;
-        let line_speed = limits.near_surfaces(clearance, radius as f64);
+        let line_speed = limits.near_surfaces(clearance);
         let reference = BlendedReference::new(
             entry,
             (target.x as f64, target.y as f64),
@@ -710,7 +710,6 @@ impl Simulation {
             max_tangent,
             stop_cap(max_tangent),
             &limits,
-            radius,
             &clear,
         )?;
         let speed = c.speed.min(stop_cap(c.tangent));
@@ -833,6 +832,7 @@ pub fn continuous_limits(world: &World) -> ContinuousLimits {
         cruise,
         accel: 2.0 * cruise,
         wheel_base: world.robot.wheel_base as f64,
+        radius: world.robot.radius as f64,
         stop: reference_limits(world),
     }
 }

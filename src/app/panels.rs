@@ -168,6 +168,13 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
                     .to_string(),
             );
             row("motion", format!("{:?}", d.motion_end));
+            // Continuous motion plans on the move: where the scan was taken.
+            if let Some(p) = d.planned_from {
+                row(
+                    "planned on the move at",
+                    format!("({:.2}, {:.2})", p.x, p.y),
+                );
+            }
             if show_timings {
                 row("planning", format!("{:.3} ms", d.planning_time_s * 1e3));
             }

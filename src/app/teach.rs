@@ -226,20 +226,44 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                 "The other reading of F".to_owned(),
                 other_reading_text(world, d),
             ));
+            let c_ = &world.controller;
+            let reference = match c_.motion {
+                crate::world::Motion::Stop => format!(
+                    "A reference runs from u_R to u_lo at v_r = {:.2}, stopping there (eq. 15)",
+                    c_.reference_speed
+                ),
+                crate::world::Motion::Continuous => {
+                    let limits = crate::sim::continuous_limits(world);
+                    let planned = match d.planned_from {
+                        Some(p) => format!(
+                            "this displacement was planned on the move, from ({:.2}, {:.2}), \
+                             with that scan seen from u_R(m); ",
+                            p.x, p.y
+                        ),
+                        None => "this displacement was planned at rest at u_R(m); ".to_owned(),
+                    };
+                    format!(
+                        "Continuous motion (beyond the paper): {planned}the reference drives \
+                         through u_lo on an arc of bounded curvature onto the next segment \
+                         (planned when this one began), at up to {:.2} (80 % of the wheel \
+                         limit), slower near surfaces and on tight arcs",
+                        limits.cruise
+                    )
+                }
+            };
             out.push((
                 "6. Motion (eq. 16-23)".to_owned(),
                 format!(
-                    "A reference runs from u_R to u_lo at v_r = {:.2}; the sliding mode controller \
+                    "{reference}; the sliding mode controller \
                      (k1 = {}, k2 = {}, φ = {}, φ₂ = {}, κ = {}) drives s1 = x_e and \
                      s2 = α_e + atan(v_r·y_e/κ) to zero (eq. 20-23), turning the tracking error \
                      (x_e, y_e, α_e) into v and ω, then wheel speeds V_R, V_L (L = {}). \
                      Outcome: {:?}.",
-                    world.controller.reference_speed,
-                    world.controller.k1,
-                    world.controller.k2,
-                    world.controller.boundary_layer,
-                    world.controller.boundary_layer_angle,
-                    world.controller.lateral_scale,
+                    c_.k1,
+                    c_.k2,
+                    c_.boundary_layer,
+                    c_.boundary_layer_angle,
+                    crate::sim::lateral_scale(world) as f32,
                     world.robot.wheel_base,
                     d.motion_end
                 ),

@@ -107,6 +107,8 @@ pub struct ContinuousLimits {
     pub accel: f64,
     /// L, the wheel base: on an arc of radius rho the outer wheel runs at v (1 + L/(2 rho)).
     pub wheel_base: f64,
+    /// R, the body's radius: the clearance cap's unit ([`Self::near_surfaces`]).
+    pub radius: f64,
     /// The stop mode's limits, for a start from rest (the turn on the spot) and a stop.
     pub stop: ReferenceLimits,
 }
@@ -122,11 +124,11 @@ impl ContinuousLimits {
         }
     }
 
-    /// The speed cap where the body keeps `clearance` (beyond its radius `radius`) to the
-    /// nearest sensed surface: a quarter of the cruise at no clearance, the full cruise from
-    /// one radius on (the tracking error grows with speed; the margin must hold it).
-    pub fn near_surfaces(&self, clearance: f64, radius: f64) -> f64 {
-        let share = (0.25 + 0.75 * (clearance / radius)).clamp(0.25, 1.0);
+    /// The speed cap where the body keeps `clearance` (beyond its radius R) to the nearest
+    /// sensed surface: a quarter of the cruise at no clearance, the full cruise from one
+    /// radius on (the tracking error grows with speed; the margin must hold it).
+    pub fn near_surfaces(&self, clearance: f64) -> f64 {
+        let share = (0.25 + 0.75 * (clearance / self.radius)).clamp(0.25, 1.0);
         self.cruise * share
     }
 }
@@ -408,7 +410,6 @@ pub fn corner(
     max_tangent: f64,
     speed_cap: f64,
     limits: &ContinuousLimits,
-    radius: f64,
     clear: &dyn Fn(&Corner) -> Option<f64>,
 ) -> Option<Corner> {
     let turn = wrap_pi(heading_out - heading_in);
@@ -427,7 +428,7 @@ pub fn corner(
         if let Some(clearance) = clear(&c) {
             c.speed = limits
                 .on_arc(c.radius())
-                .min(limits.near_surfaces(clearance, radius))
+                .min(limits.near_surfaces(clearance))
                 .min(speed_cap);
             return (c.speed > 0.0).then_some(c);
         }
@@ -449,6 +450,7 @@ mod tests {
             cruise: 1.6,
             accel: 3.2,
             wheel_base: 0.37,
+            radius: 0.3,
             stop: ReferenceLimits {
                 cruise: 0.5,
                 accel: 1.0,
@@ -562,8 +564,8 @@ mod tests {
         check(&r, &lim, 0.01);
         assert!(r.states().iter().all(|s| s.v <= 0.6 + 1e-9));
         assert!(r.states().iter().any(|s| s.v > 0.59));
-        assert_eq!(lim.near_surfaces(0.0, 0.3), 0.4);
-        assert_eq!(lim.near_surfaces(0.3, 0.3), 1.6);
+        assert_eq!(lim.near_surfaces(0.0), 0.4);
+        assert_eq!(lim.near_surfaces(0.3), 1.6);
     }
 
     #[test]
@@ -577,16 +579,16 @@ mod tests {
                 .all(|p| ((p.0 - 1.0).powi(2) + p.1.powi(2)).sqrt() <= 0.2);
             near.then_some(0.1)
         };
-        let c = corner((1.0, 0.0), 0.0, 1.0, 0.5, 9.0, &lim, 0.3, &clear).unwrap();
+        let c = corner((1.0, 0.0), 0.0, 1.0, 0.5, 9.0, &lim, &clear).unwrap();
         assert!(c.tangent < 0.2 && c.tangent > 0.05, "{}", c.tangent);
-        assert!(c.speed <= lim.on_arc(c.radius()) && c.speed <= lim.near_surfaces(0.1, 0.3));
+        assert!(c.speed <= lim.on_arc(c.radius()) && c.speed <= lim.near_surfaces(0.1));
         assert_eq!(
-            corner((1.0, 0.0), 0.0, 2.5, 0.5, 9.0, &lim, 0.3, &clear),
+            corner((1.0, 0.0), 0.0, 2.5, 0.5, 9.0, &lim, &clear),
             None,
             "143 degrees: stop and turn"
         );
         assert_eq!(
-            corner((1.0, 0.0), 0.0, 1.0, 0.5, 9.0, &lim, 0.3, &|_| None),
+            corner((1.0, 0.0), 0.0, 1.0, 0.5, 9.0, &lim, &|_| None),
             None
         );
     }
