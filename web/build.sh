@@ -3,23 +3,15 @@
 # (index.html, dpna.js, dpna_bg.wasm) that any static file server serves, e.g.
 #   python3 -m http.server -d dist
 # Needs the wasm32-unknown-unknown target and the wasm-bindgen CLI of exactly the version in
-# Cargo.lock (installed into ~/.cargo/bin when missing; about 5 minutes, once).
+# Cargo.lock (web/install-wasm-bindgen.sh installs it into ~/.cargo/bin when missing; about 5
+# minutes, once).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-$root/dist}"
 cd "$root"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/dpna-target}"
 
-version="$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)"
-if [ -z "$version" ]; then
-  echo "error: no wasm-bindgen in Cargo.lock" >&2
-  exit 1
-fi
-if ! command -v wasm-bindgen >/dev/null || [ "$(wasm-bindgen --version | awk '{print $2}')" != "$version" ]; then
-  echo "installing wasm-bindgen-cli $version (once)"
-  # Not --locked: its lock file names crate versions the registry mirror may not have.
-  cargo install wasm-bindgen-cli --version "$version" --quiet
-fi
+bash "$root/web/install-wasm-bindgen.sh"
 rustup target add wasm32-unknown-unknown >/dev/null 2>&1 || true
 
 cargo build --profile web --target wasm32-unknown-unknown --no-default-features --features web --bin dpna-web
