@@ -156,6 +156,11 @@ impl Scan {
             .collect()
     }
 
+    /// The distance from `p` to the delimiting polygon's boundary (its nearest edge).
+    pub fn boundary_distance(&self, p: Vec2) -> f32 {
+        boundary_distance(&self.dp_points(), p)
+    }
+
     /// The surfaces this scan hit (DP vertices of rays with a hit) within `r` of `q`, in ray
     /// order.
     pub fn hits_within(&self, q: Vec2, r: f32) -> Vec<Vec2> {
@@ -217,6 +222,14 @@ impl Scan {
             ranges,
         }
     }
+}
+
+/// The distance from `p` to the closed polygon `points` (its nearest edge).
+pub fn boundary_distance(points: &[Vec2], p: Vec2) -> f32 {
+    let k = points.len();
+    (0..k)
+        .map(|i| crate::geom::point_segment_distance(p, points[i], points[(i + 1) % k]))
+        .fold(f32::INFINITY, f32::min)
 }
 
 /// Everything the distance sensors can see, prepared once per world.
@@ -453,6 +466,8 @@ mod tests {
         let open = Scan::around_origin(vec![10.0; k]).seen_from(Vec2::new(4.0, 0.0), 1.0);
         assert!(open.ranges.iter().all(|r| *r == 6.0));
         assert!((0..k).all(|i| !open.is_hit(i)));
+        // The room's walls are its boundary: (1.5, 0.5) is 0.5 from the right wall.
+        assert!((scan.boundary_distance(Vec2::new(1.5, 0.5)) - 0.5).abs() < 1e-3);
         // The surfaces hit within a radius of a point.
         let near = scan.hits_within(Vec2::new(1.5, 0.0), 0.6);
         assert!(!near.is_empty() && near.iter().all(|p| (p.x - 2.0).abs() < 1e-3));

@@ -546,10 +546,15 @@ impl Simulation {
             Entry::Through(c, _) => c.ends().1,
             Entry::Rest(from, _) => from,
         };
-        let ahead = self.plan_ahead(d, target);
+        let mut ahead = self.plan_ahead(d, target);
+        // The corner is planning work too: it counts in the look-ahead's time.
+        let started = web_time::Instant::now();
         let exit = ahead
             .as_ref()
             .and_then(|a| self.exit_corner(d, a, line_from, target));
+        if let Some(a) = &mut ahead {
+            a.planning_time_s += started.elapsed().as_secs_f64();
+        }
         // Slower near sensed surfaces: the clearance of the straight part.
         let mut points: Vec<Vec2> = d.obstacle_points.clone();
         if let Some(a) = &ahead {
@@ -566,15 +571,12 @@ impl Simulation {
             &limits,
             dt,
         );
-        let (end, here) = self.track(
-            &Track::Through(reference.clone()),
-            d.index as u32,
-            &d.movers,
-        );
+        let carry = reference.carry();
+        let (end, here) = self.track(&Track::Through(reference), d.index as u32, &d.movers);
         match (end, exit, ahead) {
             (MotionEnd::Arrived, Some(corner), Some(a)) => {
                 self.ahead = Some(a);
-                self.entry = Some((corner, reference.carry()));
+                self.entry = Some((corner, carry));
             }
             (_, _, Some(a)) => self.dropped_planning_s += a.planning_time_s,
             _ => {}
@@ -664,8 +666,9 @@ impl Simulation {
     /// The arc through `target` = u_lo(m) from the segment `line_from -> target` onto the
     /// next one, `target -> u_lo(m+1)` of `ahead`: the longest tangent length up to half of
     /// each segment whose arc keeps the body (with the safety margin) clear of the obstacle
-    /// points of both scans and inside one of their DPs (the region the scans saw free), at a
-    /// speed from which the robot can still stop at u_lo(m+1). None: stop at `target`.
+    /// points of both scans and, with the body, inside one of their DPs (the region the scans
+    /// saw free), at a speed from which the robot can still stop at u_lo(m+1). None: stop at
+    /// `target`.
     fn exit_corner(
         &self,
         d: &Displacement,
@@ -686,11 +689,20 @@ impl Simulation {
         let radius = self.world.robot.radius as f64;
         let keep = radius + self.world.planner.margin(self.world.robot.radius) as f64;
         let max_tangent = incoming.min(0.5 * outgoing);
+        // The body on the arc inside a scan's DP: R from its boundary, and the allowance B's
+        // body check makes for a surface between two rays (2 d gamma at distance d).
+        let r = self.world.robot.radius;
+        let polygons = [d.scan.dp_points(), ahead.scan.dp_points()];
+        let inside = |i: usize, q: Vec2| {
+            let scan = [&d.scan, &ahead.scan][i];
+            let allowance = 2.0 * scan.gamma * (q.distance(scan.origin) + r);
+            scan.contains(q) && crate::sensing::boundary_distance(&polygons[i], q) >= r + allowance
+        };
         let clear = |c: &Corner| {
             let mut nearest = f64::INFINITY;
             for (x, y) in c.samples(16) {
                 let q = Vec2::new(x as f32, y as f32);
-                if !d.scan.contains(q) && !ahead.scan.contains(q) {
+                if !inside(0, q) && !inside(1, q) {
                     return None;
                 }
                 for o in d.obstacle_points.iter().chain(&ahead.obstacle_points) {

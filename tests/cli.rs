@@ -187,6 +187,74 @@ fn bench_json_has_a_row_per_world_and_planner_and_a_summary() {
 }
 
 #[test]
+fn motion_overrides_the_world_file_in_plan_and_bench() {
+    let stop = json(&dpna(&["plan", S1, "--json", "--no-trajectory"]));
+    assert_eq!(stop["motion"], "stop");
+    let through = json(&dpna(&[
+        "plan",
+        S1,
+        "--motion",
+        "continuous",
+        "--json",
+        "--no-trajectory",
+    ]));
+    assert_eq!(through["motion"], "continuous");
+    assert_eq!(through["status"], "reached");
+    let (t_stop, t_through) = (
+        stop["duration_s"].as_f64().unwrap(),
+        through["duration_s"].as_f64().unwrap(),
+    );
+    assert!(t_through < 0.6 * t_stop, "{t_through} s against {t_stop} s");
+    // Both modes in one bench, with BARN's figures per row and per planner and motion.
+    let doc = json(&dpna(&[
+        "bench",
+        S1,
+        "--repeats",
+        "1",
+        "--motion",
+        "both",
+        "--time-limit",
+        "100",
+        "--json",
+    ]));
+    let rows = doc["results"].as_array().unwrap();
+    let motions: Vec<&str> = rows.iter().map(|r| r["motion"].as_str().unwrap()).collect();
+    assert_eq!(motions, ["stop", "stop", "continuous", "continuous"]);
+    for r in rows {
+        let (t_opt, t, score) = (
+            r["t_opt_s"].as_f64().unwrap(),
+            r["time_s"].as_f64().unwrap(),
+            r["score"].as_f64().unwrap(),
+        );
+        assert!(
+            (score - t_opt / t.clamp(2.0 * t_opt, 8.0 * t_opt)).abs() < 1e-9,
+            "{r}"
+        );
+        assert_eq!(r["time_limit_s"], 100.0);
+    }
+    let summary = doc["summary"].as_array().unwrap();
+    assert_eq!(summary.len(), 4);
+    assert!(summary.iter().all(|s| s["mean_score"].as_f64().is_some()));
+}
+
+#[test]
+fn a_bad_motion_or_time_limit_is_bad_input() {
+    for args in [
+        &["plan", S1, "--motion", "fast"][..],
+        &["bench", S1, "--motion", "sometimes"],
+        &["bench", S1, "--time-limit", "0"],
+        &["bench", S1, "--time-limit", "inf"],
+        &["gui", "--motion", "continuous"],
+    ] {
+        let out = dpna(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}
+
+#[test]
 fn an_error_names_the_line_and_column_readme_shows() {
     let path = "tests/invalid_worlds/goal_in_obstacle.toml";
     let out = Command::new(env!("CARGO_BIN_EXE_dpna"))

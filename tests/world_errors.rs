@@ -544,7 +544,8 @@ fn every_parameter_out_of_its_table_range_is_refused_at_its_key() {
             dpna::world::params::Field::Choice(_)
         ) {
             let text = format!(
-                "name = \"t\"\nstart = {{ position = [0.0, 0.0] }}\ngoal = [5.0, 0.0]\n\n[planner]\n# one key\n{} = \"teleport\"\n",
+                "name = \"t\"\nstart = {{ position = [0.0, 0.0] }}\ngoal = [5.0, 0.0]\n\n[{}]\n# one key\n{} = \"teleport\"\n",
+                spec.section.table(),
                 spec.key
             );
             let e = dpna::world::parse_world(&text, "t.toml").expect_err(spec.key);
