@@ -493,6 +493,31 @@ fn unsaved_changes_are_guarded_on_new() {
     assert!(h.state().world.obstacles.is_empty() && !h.state().dirty);
 }
 
+/// "Discard" before File > Open, then Cancel in the open dialog: nothing was opened, so the
+/// edits and their unsaved marker stay (and a close still asks first).
+#[test]
+fn discard_then_cancel_keeps_the_unsaved_changes() {
+    let mut h = harness(app(), false);
+    h.run();
+    let mut w = h.state().world.clone();
+    w.obstacles.pop();
+    assert!(h.state_mut().apply_edit(w.clone(), None));
+    h.state_mut().request(dpna::app::Pending::OpenDialog);
+    h.run();
+    assert!(h.state().pending.is_some(), "asks first");
+    h.get_by_label("Discard").click();
+    h.run();
+    assert!(h.state().path_dialog.is_some(), "the open dialog");
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(h.state().path_dialog.is_none());
+    assert_eq!(h.state().world, w, "nothing opened, nothing lost");
+    assert!(h.state().dirty, "still unsaved");
+    h.state_mut().request(dpna::app::Pending::Quit);
+    h.run();
+    assert!(h.state().pending.is_some(), "closing still asks");
+}
+
 #[test]
 fn recovery_file_is_offered_back_and_files_open_by_drop() {
     let dir = temp_dir("recovery");
@@ -599,4 +624,69 @@ fn the_parameters_tab_has_a_row_for_every_parameter_of_the_table() {
     for spec in PARAMS {
         assert!(shown(&h, spec.label), "{} with DPNA-GA", spec.key);
     }
+}
+
+/// A number typed into a parameter is applied when the user presses Enter, as one edit and one
+/// undo step: not at every keystroke (typing 20 into N would store and replan N = 2 first).
+#[test]
+fn a_typed_parameter_is_applied_on_enter_as_one_undo_step() {
+    use egui::accesskit::Role;
+    let mut h = harness(app(), false);
+    h.state_mut().tab = dpna::app::SideTab::Parameters;
+    h.run();
+    let before = h.state().world.planner.candidates;
+    assert_ne!(before, 20);
+    h.get_by_role_and_label(Role::SpinButton, "candidates")
+        .click();
+    h.run();
+    // The field is open for typing, its text selected: the digits replace it.
+    for digit in ["2", "0"] {
+        h.query_all_by_label("candidates")
+            .next()
+            .unwrap()
+            .type_text(digit);
+        h.run();
+        assert_eq!(
+            h.state().world.planner.candidates,
+            before,
+            "not while typing"
+        );
+    }
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(h.state().world.planner.candidates, 20);
+    assert_eq!(
+        h.state().run.world.planner.candidates,
+        20,
+        "replanned with it"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(
+        h.state().world.planner.candidates,
+        before,
+        "one undo step back to where it was"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
+    h.run();
+    assert_eq!(h.state().world.planner.candidates, 20);
+}
+
+/// Escape closes an open menu (the key is the app's before the menu sees it).
+#[test]
+fn escape_closes_an_open_menu() {
+    let mut h = harness(app(), false);
+    h.run();
+    h.get_by_label("File").click();
+    h.run();
+    assert!(
+        h.query_by_label_contains("New world").is_some(),
+        "the File menu is open"
+    );
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(
+        h.query_by_label_contains("New world").is_none(),
+        "closed by Escape"
+    );
 }

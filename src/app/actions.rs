@@ -392,6 +392,8 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
         }),
         Action::ClosePolygon => view::close_polygon(app),
         Action::Escape => {
+            // The key is ours before the menus see it: close them here.
+            egui::Popup::close_all(ctx);
             app.polygon.clear();
             app.gesture = None;
             app.show_help = false;

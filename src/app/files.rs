@@ -391,8 +391,7 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
             }
             Some(1) => {
                 app.pending = None;
-                app.dirty = false;
-                app.perform(action);
+                app.perform_discarding(action);
             }
             Some(2) => app.pending = None,
             _ => {}

@@ -735,6 +735,16 @@ impl DpnaApp {
         }
     }
 
+    /// Runs `action` once the user chose to discard the unsaved changes. They are discarded
+    /// only when a world replaces them (a file opened, a new world) or the window closes: a
+    /// file dialog cancelled afterwards keeps them, and their unsaved marker.
+    pub fn perform_discarding(&mut self, action: Pending) {
+        match action {
+            Pending::OpenDialog => files::open_dialog(self),
+            other => self.perform(other),
+        }
+    }
+
     /// Runs `action` without asking.
     pub fn perform(&mut self, action: Pending) {
         match action {

@@ -335,7 +335,7 @@ fn param_row(ui: &mut egui::Ui, spec: &Param, params: &mut Parameters) -> bool {
     let name = ui.label(spec.label).on_hover_text(&tip).id;
     let (lo, hi) = (range.lowest(), range.max.max(range.lowest()));
     let changed = match (spec.field)(params) {
-        Field::Real(v) => real_widget(ui, v, lo, hi, spec.step, name),
+        Field::Real(v) => real_widget(ui, v, (lo, hi), spec.step, spec.unit, name),
         Field::OptionalReal(v) => {
             let mut set = v.is_some();
             let toggled = ui
@@ -347,19 +347,24 @@ fn param_row(ui: &mut egui::Ui, spec: &Param, params: &mut Parameters) -> bool {
                 *v = set.then_some(lo.max(0.0) as f32);
             }
             let edited = match v {
-                Some(x) => real_widget(ui, x, lo, hi, spec.step, name),
+                Some(x) => real_widget(ui, x, (lo, hi), spec.step, spec.unit, name),
                 None => false,
             };
             toggled || edited
         }
         Field::Count(v) => {
             let (lo, hi) = (lo.ceil() as u32, hi.floor() as u32);
-            let r = ui.add(egui::DragValue::new(v).range(lo..=hi).speed(spec.step));
+            let r = ui.add(
+                egui::DragValue::new(v)
+                    .range(lo..=hi)
+                    .speed(spec.step)
+                    .update_while_editing(false),
+            );
             *v = (*v).clamp(lo, hi.max(lo));
             r.labelled_by(name).on_hover_text(&tip).changed()
         }
         Field::Seed(v) => {
-            let r = ui.add(egui::DragValue::new(v));
+            let r = ui.add(egui::DragValue::new(v).update_while_editing(false));
             r.labelled_by(name).on_hover_text(&tip).changed()
         }
         Field::Choice(mut c) => {
@@ -384,21 +389,27 @@ fn param_row(ui: &mut egui::Ui, spec: &Param, params: &mut Parameters) -> bool {
     changed
 }
 
+/// A real parameter's field, held to `range`, its unit beside the number. A typed number is
+/// applied when the user presses Enter or leaves the field (one replan, one undo step), not
+/// at every keystroke (typing 20 would store 2 first).
 fn real_widget(
     ui: &mut egui::Ui,
     v: &mut f32,
-    lo: f64,
-    hi: f64,
+    (lo, hi): (f64, f64),
     step: f64,
+    unit: &str,
     name: egui::Id,
 ) -> bool {
     let (lo, hi) = (lo as f32, hi as f32);
-    let r = ui.add(
-        egui::DragValue::new(v)
-            .range(lo..=hi)
-            .speed(step)
-            .max_decimals(4),
-    );
+    let mut field = egui::DragValue::new(v)
+        .range(lo..=hi)
+        .speed(step)
+        .max_decimals(4)
+        .update_while_editing(false);
+    if !unit.is_empty() {
+        field = field.suffix(format!(" {unit}"));
+    }
+    let r = ui.add(field);
     *v = v.clamp(lo, hi);
     r.labelled_by(name).changed()
 }

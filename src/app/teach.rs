@@ -14,16 +14,39 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
     let k = d.scan.ranges.len();
     let l = d.obstacle_points.len();
     let n = d.candidates.len();
+    // DPNA evaluates the goal too when it lies within r_d (the GA's individuals may land on
+    // it by chance: not counted apart).
+    let goal_is_candidate =
+        d.ga.is_none() && d.candidates.last().is_some_and(|c| c.point == d.goal);
     let alpha = if l > 0 { 1.0 } else { 0.0 };
     let mut out = vec![
         (
             "1. Scan and delimiting polygon (eq. 3-4)".to_owned(),
-            format!(
-                "The robot stands at u_R = ({:.2}, {:.2}) and turns its n = {} sensors q = {} times: \
-                 K = n·q = {} rays of range d_max = {:.2}. Their end points s_k = min(d_k, d_max) \
-                 outline the delimiting polygon DP, the free space it can see.",
-                d.position.x, d.position.y, p.sensors, p.rotations, k, p.max_range
-            ),
+            match d.planned_from {
+                None => format!(
+                    "The robot stands at u_R = ({:.2}, {:.2}) and turns its n = {} sensors q = {} \
+                     times: K = n·q = {} rays of range d_max = {:.2}. Their end points \
+                     s_k = min(d_k, d_max) outline the delimiting polygon DP, the free space it \
+                     can see.",
+                    d.position.x, d.position.y, p.sensors, p.rotations, k, p.max_range
+                ),
+                Some(from) => format!(
+                    "Continuous motion: on its way to u_R = ({:.2}, {:.2}), the robot scanned at \
+                     ({:.2}, {:.2}) with its n = {} sensors q = {} times (K = {} rays of range \
+                     d_max = {:.2}). The DP shown is that scan seen from u_R: each ray from u_R \
+                     ends where it leaves the scan's polygon, at most {:.2} away (d_max less the \
+                     distance between the two points).",
+                    d.position.x,
+                    d.position.y,
+                    from.x,
+                    from.y,
+                    p.sensors,
+                    p.rotations,
+                    k,
+                    p.max_range,
+                    d.scan.max_range
+                ),
+            },
         ),
         (
             "2. Virtual polygon and obstacle points (eq. 5-6)".to_owned(),
@@ -36,16 +59,22 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
         (
             "3. Candidates (eq. 7-8)".to_owned(),
             format!(
-                "N = {} points are spread over the disk of radius r_d = {:.2} around u_R{}.",
-                n,
+                "N = {} points are spread over the disk of radius r_d = {:.2} around u_R{}{}.",
+                n - usize::from(goal_is_candidate),
                 d.search_radius,
                 if d.escape_steps > 0 {
                     format!(
-                        " (grown {} times by 1.5× because every safe point was a revisit)",
-                        d.escape_steps
+                        " (the file's N = {} and r_d = {:.2}, grown {} times by 1.5× because \
+                         every safe point was a revisit)",
+                        p.candidates, p.search_radius, d.escape_steps
                     )
                 } else {
                     String::new()
+                },
+                if goal_is_candidate {
+                    "; the goal lies within r_d, so it is evaluated too (one more candidate)"
+                } else {
+                    ""
                 }
             ),
         ),
@@ -513,5 +542,74 @@ mod tests {
             .unwrap()
             .1;
         assert!(text.contains(&format!("T·{visits}")), "{text}");
+    }
+
+    #[test]
+    fn n_counts_the_samples_and_says_when_the_goal_and_the_escape_rule_add_to_it() {
+        let s1 = run("s1");
+        let last = s1.displacements.last().unwrap();
+        let text = &explain(&s1.world, last)[2].1;
+        let n = s1.world.planner.candidates as usize;
+        assert_eq!(last.candidates.len(), n + 1, "the goal is a candidate");
+        assert!(text.starts_with(&format!("N = {n} points")), "{text}");
+        assert!(text.contains("the goal lies within r_d"), "{text}");
+        assert!(
+            !explain(&s1.world, &s1.displacements[0])[2]
+                .1
+                .contains("goal")
+        );
+        // The corridor grows r_d and N by the escape rule: the file's values are named.
+        let corridor = run("corridor");
+        let grown = corridor
+            .displacements
+            .iter()
+            .find(|d| d.escape_steps > 0 && d.local_objective() != Some(d.goal))
+            .expect("the corridor grows r_d");
+        let text = &explain(&corridor.world, grown)[2].1;
+        assert!(
+            text.starts_with(&format!("N = {} points", grown.candidates.len())),
+            "{text}"
+        );
+        assert!(
+            text.contains(&format!(
+                "the file's N = {}",
+                corridor.world.planner.candidates
+            )),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn a_plan_made_on_the_move_says_where_the_scan_was_taken() {
+        let path = format!("{}/worlds/s1.toml", env!("CARGO_MANIFEST_DIR"));
+        let mut w = crate::world::load_world(path).unwrap();
+        w.controller.motion = crate::world::Motion::Continuous;
+        let run = crate::sim::simulate(&w, crate::planner::PlannerKind::Dpna);
+        let d = run
+            .displacements
+            .iter()
+            .find(|d| d.planned_from.is_some())
+            .unwrap();
+        let from = d.planned_from.unwrap();
+        let texts = explain(&run.world, d);
+        assert!(
+            texts[0]
+                .1
+                .contains(&format!("scanned at ({:.2}, {:.2})", from.x, from.y)),
+            "{}",
+            texts[0].1
+        );
+        let motion = &texts
+            .iter()
+            .find(|(t, _)| t.starts_with("6. Motion"))
+            .unwrap()
+            .1;
+        assert!(motion.starts_with("Continuous motion"), "{motion}");
+        // At rest, stop mode's words.
+        assert!(
+            explain(&run.world, &run.displacements[0])[0]
+                .1
+                .starts_with("The robot stands")
+        );
     }
 }
