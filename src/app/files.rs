@@ -407,7 +407,11 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
                 PathPurpose::ExportGif => "Export the run as an animated GIF",
             });
             ui.horizontal(|ui| {
-                let r = ui.add(egui::TextEdit::singleline(&mut text).desired_width(420.0));
+                // A name for screen readers (and tests): the field is the file's path.
+                let label = ui.label("Path:");
+                let r = ui
+                    .add(egui::TextEdit::singleline(&mut text).desired_width(420.0))
+                    .labelled_by(label.id);
                 if r.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
                     done = Some(Some(PathBuf::from(text.trim())));
                 }
