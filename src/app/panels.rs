@@ -184,6 +184,13 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
         Some(c) => {
             ui.label(RichText::new("Chosen local objective u_lo").strong());
             terms_grid(ui, "chosen_terms", c.point, &c.terms);
+            // What decided it, against the candidate that would have won but for that.
+            let (other, by) = crate::planner::decision(d);
+            ui.add_space(4.0);
+            ui.label(RichText::new(format!("Decided by {}", by.label())).strong());
+            if let Some(i) = other {
+                compare_grid(ui, i, &c.terms, &d.candidates[i]);
+            }
         }
         None => {
             ui.label("No objective chosen (goal reached or stuck).");
@@ -311,6 +318,53 @@ fn terms_grid(ui: &mut egui::Ui, id: &str, p: glam::Vec2, t: &crate::planner::Te
             row("α·C (eq. 14)", format!("{:.3}", t.revisit));
             row("B (eq. 13)", fmt_f(t.b));
             row("visits", t.visits.to_string());
+        });
+}
+
+/// The chosen point's terms beside candidate `i`'s (`other`), row by row.
+fn compare_grid(
+    ui: &mut egui::Ui,
+    i: usize,
+    chosen: &crate::planner::Terms,
+    other: &crate::planner::Candidate,
+) {
+    let o = &other.terms;
+    egui::Grid::new("decision_terms")
+        .num_columns(3)
+        .striped(false)
+        .show(ui, |ui| {
+            ui.label("");
+            ui.label("u_lo");
+            ui.label(format!("#{i}"));
+            ui.end_row();
+            let mut row = |k: &str, a: String, b: String| {
+                ui.label(k);
+                ui.monospace(a);
+                ui.monospace(b);
+                ui.end_row();
+            };
+            row(
+                "point",
+                String::new(),
+                format!("({:.2}, {:.2})", other.point.x, other.point.y),
+            );
+            row("F", fmt_f(chosen.f), fmt_f(o.f));
+            row(
+                "attraction",
+                format!("{:.3}", chosen.attraction()),
+                format!("{:.3}", o.attraction()),
+            );
+            row(
+                "α/d^O",
+                format!("{:.3}", chosen.repulsion),
+                format!("{:.3}", o.repulsion),
+            );
+            row(
+                "α·C (visits)",
+                format!("{:.2} ({})", chosen.revisit, chosen.visits),
+                format!("{:.2} ({})", o.revisit, o.visits),
+            );
+            row("B", fmt_f(chosen.b), fmt_f(o.b));
         });
 }
 

@@ -250,6 +250,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                     c.point.x, c.point.y
                 ),
             ));
+            out.push(("Why this point".to_owned(), decision_text(d)));
             out.push(("Units in F".to_owned(), units_text(world, &t)));
             out.push((
                 "The other reading of F".to_owned(),
@@ -307,6 +308,104 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
         )),
     }
     out
+}
+
+/// The terms of F at a candidate, in one line: d^of (or d_route), alpha/d^O, alpha*C with the
+/// visit count, B and F.
+pub fn terms_line(t: &crate::planner::Terms) -> String {
+    let attraction = match t.route() {
+        Some(r) => format!("d_route = {r:.2}"),
+        None => format!("d^of = {:.2}", t.d_of),
+    };
+    format!(
+        "{attraction}, α/d^O = {:.3}, α·C = {:.2} ({} earlier position{} within r_d), B = {}, F = {}",
+        t.repulsion,
+        t.revisit,
+        t.visits,
+        if t.visits == 1 { "" } else { "s" },
+        fmt_f(t.b),
+        fmt_f(t.f)
+    )
+}
+
+/// Why displacement `d` chose what it chose, against the candidate that would have won but
+/// for the deciding rule ([`crate::planner::decision`]): one sentence, then both points'
+/// terms.
+pub fn decision_text(d: &Displacement) -> String {
+    use crate::planner::DecidedBy;
+    let (other, by) = crate::planner::decision(d);
+    let at = |c: &crate::planner::Candidate| format!("({:.2}, {:.2})", c.point.x, c.point.y);
+    let other_c = other.map(|i| &d.candidates[i]);
+    let Some(chosen) = d.chosen_candidate() else {
+        return "Nothing was safe: every candidate has B = ∞ (outside the DP, on a path where \
+                the body would touch a sensed surface, or meeting a moving obstacle)."
+            .to_owned();
+    };
+    let (t, o) = (&chosen.terms, other_c.map(|c| &c.terms));
+    let sentence = match (by, other_c, o) {
+        (DecidedBy::Evasion, ..) => "A moving obstacle was predicted to reach the robot where it \
+             stood: the evasion chose the point keeping the largest predicted gap, not argmin F."
+            .to_owned(),
+        (DecidedBy::GoalInReach, ..) => "The goal lies within r_d and is safe: the goal rule \
+             chooses it, whatever F is elsewhere."
+            .to_owned(),
+        (DecidedBy::EscapeRule, ..) => format!(
+            "The escape rule decided: every safe point within the file's r_d was a revisit, so \
+             r_d grew to {:.2} and N to {} ({} times 1.5×).",
+            d.search_radius,
+            d.candidates.len(),
+            d.escape_steps
+        ),
+        (DecidedBy::Route, ..) => "The leg routes through the map: F's attraction is d_route, \
+             the way round every obstacle sensed so far, not the straight d^of."
+            .to_owned(),
+        (DecidedBy::RevisitPenalty, Some(c), Some(o)) => format!(
+            "The revisit penalty decided: {} would have F = {:.2} without its α·C = {:.2}, less \
+             than the chosen F = {:.2}; {} earlier position{} within r_d put it out of reach.",
+            at(c),
+            o.f - o.revisit,
+            o.revisit,
+            t.f,
+            o.visits,
+            if o.visits == 1 { "" } else { "s" }
+        ),
+        (DecidedBy::Repulsion, Some(c), Some(o)) => format!(
+            "The repulsion decided: {} is nearer the goal ({:.2} against {:.2}) but nearer a \
+             sensed surface too (α/d^O = {:.3} against {:.3}).",
+            at(c),
+            o.attraction(),
+            t.attraction(),
+            o.repulsion,
+            t.repulsion
+        ),
+        (DecidedBy::Blocked, Some(c), Some(o)) => format!(
+            "B decided: the points nearer the goal, such as {} ({:.2} from it against {:.2}), \
+             have B = ∞ ({}).",
+            at(c),
+            o.attraction(),
+            t.attraction(),
+            if o.outside_dp {
+                "outside the DP"
+            } else if o.unsafe_path {
+                "the body would touch a sensed surface on the way"
+            } else {
+                "its motion meets a moving obstacle"
+            }
+        ),
+        _ => "The attraction decided: the chosen point is the nearest to the goal of all the \
+              candidates."
+            .to_owned(),
+    };
+    match other_c {
+        Some(c) => format!(
+            "{sentence} Chosen {}: {}. Against {}: {}.",
+            at(chosen),
+            terms_line(t),
+            at(c),
+            terms_line(&c.terms)
+        ),
+        None => format!("{sentence} Chosen {}: {}.", at(chosen), terms_line(t)),
+    }
 }
 
 /// How the attraction and the repulsion of the chosen point compare, and why that depends
@@ -610,6 +709,40 @@ mod tests {
             explain(&run.world, &run.displacements[0])[0]
                 .1
                 .starts_with("The robot stands")
+        );
+    }
+
+    #[test]
+    fn why_this_point_names_the_rule_and_compares_the_terms() {
+        let s1 = run("s1");
+        let why = |d: &Displacement| decision_text(d);
+        let last = s1.displacements.last().unwrap();
+        assert!(
+            why(last).starts_with("The goal lies within r_d"),
+            "{}",
+            why(last)
+        );
+        // Somewhere in S1 the repulsion or B keeps the robot off the straight way; every
+        // text names both points' terms.
+        let texts: Vec<String> = s1.displacements.iter().map(why).collect();
+        assert!(
+            texts
+                .iter()
+                .any(|t| t.starts_with("The repulsion decided") || t.starts_with("B decided")),
+            "{texts:#?}"
+        );
+        for (d, t) in s1.displacements.iter().zip(&texts) {
+            let c = d.chosen_candidate().unwrap();
+            assert!(t.contains(&terms_line(&c.terms)), "{t}");
+            assert!(t.contains(" Against "), "{t}");
+        }
+        // The U trap turns back on its revisit penalty.
+        let u = run("u_trap");
+        assert!(
+            u.displacements
+                .iter()
+                .any(|d| decision_text(d).starts_with("The revisit penalty decided")),
+            "no displacement of the U trap names the revisit penalty"
         );
     }
 }

@@ -356,6 +356,110 @@ fn evade(
     (fleeing.or(chosen), Evasion::NothingSafe)
 }
 
+/// What decided displacement m's choice, the first rule that applies: what the Teach tab and
+/// the inspector say beside the chosen point and the candidate it beat ([`decision`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DecidedBy {
+    /// No candidate had a finite F: nothing was safe.
+    NothingSafe,
+    /// A moving obstacle threatened the robot where it stood: the evasion chose.
+    Evasion,
+    /// The goal lay within r_d and was safe: it was chosen, whatever F elsewhere.
+    GoalInReach,
+    /// Every safe point within the file's r_d was a revisit: the escape rule grew r_d and N.
+    EscapeRule,
+    /// The leg routes through the map: d_route, not d^of, is F's attraction.
+    Route,
+    /// A safe revisit would have won but for its revisit penalty alpha*C.
+    RevisitPenalty,
+    /// A safe point nearer the goal lost on its repulsion alpha/d^O.
+    Repulsion,
+    /// Every point nearer the goal had B = inf (outside the DP, an unsafe path, a mover).
+    Blocked,
+    /// The chosen point is the nearest to the goal of all.
+    Attraction,
+}
+
+impl DecidedBy {
+    /// A few words for the inspector ("the revisit penalty").
+    pub fn label(self) -> &'static str {
+        match self {
+            DecidedBy::NothingSafe => "nothing was safe",
+            DecidedBy::Evasion => "the evasion from a mover",
+            DecidedBy::GoalInReach => "the goal in reach",
+            DecidedBy::EscapeRule => "the escape rule",
+            DecidedBy::Route => "the route through the map",
+            DecidedBy::RevisitPenalty => "the revisit penalty",
+            DecidedBy::Repulsion => "the repulsion",
+            DecidedBy::Blocked => "B (points nearer the goal blocked)",
+            DecidedBy::Attraction => "the attraction",
+        }
+    }
+}
+
+/// The choice at `d` explained: the candidate that would have won but for the rule that
+/// decided (the best revisit without its penalty, the safe point nearest the goal, the
+/// nearest blocked one, else the best other F; None when there is none) and that rule.
+pub fn decision(d: &Displacement) -> (Option<usize>, DecidedBy) {
+    let chosen = d.chosen.map(|i| &d.candidates[i]);
+    let elsewhere = |c: &Candidate| chosen.is_none_or(|x| x.point != c.point);
+    let best_other = dpna::best_by(&d.candidates, |c| {
+        if elsewhere(c) {
+            c.terms.f
+        } else {
+            f32::INFINITY
+        }
+    });
+    let Some(chosen) = chosen else {
+        return (best_other, DecidedBy::NothingSafe);
+    };
+    let rule = if d.evasion != Evasion::None {
+        Some(DecidedBy::Evasion)
+    } else if chosen.point == d.goal && chosen.terms.f.is_finite() {
+        Some(DecidedBy::GoalInReach)
+    } else if d.escape_steps > 0 {
+        Some(DecidedBy::EscapeRule)
+    } else if d.routed {
+        Some(DecidedBy::Route)
+    } else {
+        None
+    };
+    if let Some(rule) = rule {
+        return (best_other, rule);
+    }
+    let t = &chosen.terms;
+    let without_penalty = dpna::best_by(&d.candidates, |c| {
+        if c.terms.revisited && elsewhere(c) {
+            c.terms.f - c.terms.revisit
+        } else {
+            f32::INFINITY
+        }
+    });
+    if let Some(i) = without_penalty {
+        let c = &d.candidates[i].terms;
+        if c.f - c.revisit < t.f - t.revisit {
+            return (Some(i), DecidedBy::RevisitPenalty);
+        }
+    }
+    let nearest = |safe: bool| {
+        dpna::best_by(&d.candidates, |c| {
+            if elsewhere(c) && c.terms.f.is_finite() == safe {
+                c.terms.attraction()
+            } else {
+                f32::INFINITY
+            }
+        })
+        .filter(|&i| d.candidates[i].terms.attraction() < t.attraction())
+    };
+    if let Some(i) = nearest(true) {
+        return (Some(i), DecidedBy::Repulsion);
+    }
+    if let Some(i) = nearest(false) {
+        return (Some(i), DecidedBy::Blocked);
+    }
+    (best_other, DecidedBy::Attraction)
+}
+
 /// Why the other reading of F ([`crate::world::Reading`]) chooses differently at a
 /// displacement, the first rule that explains it; what the Teach tab says.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -674,6 +778,97 @@ mod tests {
         );
         assert_eq!((d.escape_steps, d.search_radius), (4, 9.0));
         assert_eq!(d.candidates.len(), 400 * 3 / 2 * 3 / 2 * 3 / 2 * 3 / 2);
+    }
+
+    #[test]
+    fn the_decision_names_the_runner_up_and_the_rule_that_chose() {
+        // Open space, goal far ahead: the nearest point to the goal wins by attraction, and
+        // the runner-up is the best other point.
+        let goal = Vec2::new(20.0, 0.0);
+        let d = plan_with(
+            scan(9.0, None),
+            goal,
+            &[],
+            &params(2.0, 300, 0),
+            PlannerKind::Dpna,
+        );
+        let (runner, by) = decision(&d);
+        let (c, r) = (d.chosen.unwrap(), runner.unwrap());
+        assert_ne!(d.candidates[c].point, d.candidates[r].point);
+        assert!(d.candidates[r].terms.f >= d.candidates[c].terms.f);
+        assert!(d.candidates.iter().enumerate().all(|(i, x)| i == c
+            || x.point == d.candidates[c].point
+            || x.terms.f >= d.candidates[r].terms.f));
+        assert_eq!(by, DecidedBy::Attraction);
+        // A wall 3 ahead, the goal just beyond it: points straight ahead are nearer the goal
+        // but nearer the wall; the repulsion decides.
+        let d = plan_with(
+            scan(10.0, Some(3.0)),
+            Vec2::new(4.0, 0.0),
+            &[],
+            &params(2.5, 500, 0),
+            PlannerKind::Dpna,
+        );
+        let (runner, by) = decision(&d);
+        let (c, r) = (
+            &d.candidates[d.chosen.unwrap()],
+            &d.candidates[runner.unwrap()],
+        );
+        assert!(
+            r.terms.d_of < c.terms.d_of && r.terms.d_o < c.terms.d_o,
+            "{r:?} {c:?}"
+        );
+        assert_eq!(by, DecidedBy::Repulsion);
+        // The goal in reach decides over any F.
+        let d = plan_with(
+            scan(10.0, Some(3.0)),
+            Vec2::new(2.2, 0.0),
+            &[],
+            &params(2.5, 500, 3),
+            PlannerKind::Dpna,
+        );
+        assert_eq!(decision(&d).1, DecidedBy::GoalInReach);
+        // Earlier positions all around: the escape rule grew r_d.
+        let d = plan_with(
+            scan(10.0, None),
+            Vec2::new(100.0, 0.0),
+            &[Vec2::ZERO],
+            &params(2.0, 400, 3),
+            PlannerKind::Dpna,
+        );
+        assert_eq!(decision(&d).1, DecidedBy::EscapeRule);
+        // Walls at 0.4 all round: nothing is safe.
+        let d = plan_with(
+            scan(0.4, None),
+            Vec2::new(5.0, 0.0),
+            &[],
+            &params(2.0, 300, 3),
+            PlannerKind::Dpna,
+        );
+        assert_eq!(decision(&d).1, DecidedBy::NothingSafe);
+    }
+
+    #[test]
+    fn the_revisit_penalty_is_named_when_it_decides() {
+        // An earlier position just ahead: the points ahead (nearer the goal) are revisits;
+        // the chosen one lies outside the revisit disk, and the best revisit would have won
+        // without its penalty.
+        let goal = Vec2::new(20.0, 0.0);
+        let earlier = [Vec2::new(3.0, 0.0)];
+        let d = plan_with(
+            scan(9.0, None),
+            goal,
+            &earlier,
+            &params(4.0, 600, 0),
+            PlannerKind::Dpna,
+        );
+        let (runner, by) = decision(&d);
+        let c = &d.candidates[d.chosen.unwrap()];
+        assert!(!c.terms.revisited);
+        let r = &d.candidates[runner.unwrap()];
+        assert!(r.terms.revisited, "the runner-up is a revisit: {r:?}");
+        assert!(r.terms.f - r.terms.revisit < c.terms.f - c.terms.revisit);
+        assert_eq!(by, DecidedBy::RevisitPenalty);
     }
 
     #[test]
