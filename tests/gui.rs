@@ -690,3 +690,27 @@ fn escape_closes_an_open_menu() {
         "closed by Escape"
     );
 }
+
+/// The timeline's Decisions menu lists where a rule beyond F's terms chose (the U trap turns
+/// back on its revisit penalty) and jumps there.
+#[test]
+fn the_decisions_menu_jumps_to_where_the_revisit_penalty_turns_the_robot_back() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/u_trap.toml");
+    let w = dpna::world::load_world(path).unwrap();
+    let mut a = DpnaApp::new(w, None, None);
+    a.replan_wait = std::time::Duration::from_secs(120);
+    let mut h = harness(a, false);
+    h.run();
+    let events = dpna::app::decisive_displacements(&h.state().run);
+    let &(m, what) = events
+        .iter()
+        .find(|(_, what)| *what == "the revisit penalty")
+        .expect("the U trap's revisit penalty is listed");
+    assert_eq!(what, "the revisit penalty");
+    assert_eq!(h.state().timeline.displacement, 0);
+    h.get_by_label("Decisions").click();
+    h.run();
+    h.get_by_label(&format!("m = {m}: {what}")).click();
+    h.run();
+    assert_eq!(h.state().timeline.displacement, m);
+}

@@ -38,6 +38,7 @@ use crate::sim::{Run, Simulation, replan_from, simulate};
 use crate::world::{World, WorldError, parse_world, world_to_toml};
 
 pub use files::recovery_path;
+pub use timeline::decisive_displacements;
 
 /// The built-in default world (the paper's S1).
 pub const DEFAULT_WORLD: &str = crate::world::examples::S1;

@@ -170,6 +170,9 @@ pub(super) fn timeline_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
                 if r.changed() {
                     app.go_to_displacement(m);
                 }
+                if let Some(m) = decisions_menu(app, ui) {
+                    app.go_to_displacement(m);
+                }
                 ui.separator();
                 let mut t = app.timeline.time;
                 let dur = app.run.duration().max(1e-6);
@@ -208,4 +211,49 @@ pub(super) fn timeline_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
             });
             ui.add_space(2.0);
         });
+}
+
+/// The displacements whose choice a rule beyond F's terms decided, or that a moving obstacle
+/// cut short: `(m, what)`, in order. What the timeline's Decisions menu lists, so that a
+/// lecturer can jump to "where the robot turns back".
+pub fn decisive_displacements(run: &Run) -> Vec<(usize, &'static str)> {
+    use crate::planner::{DecidedBy, MotionEnd};
+    run.displacements
+        .iter()
+        .filter_map(|d| {
+            let (_, by) = crate::planner::decision(d);
+            match by {
+                DecidedBy::RevisitPenalty
+                | DecidedBy::EscapeRule
+                | DecidedBy::Evasion
+                | DecidedBy::Route
+                | DecidedBy::NothingSafe => Some((d.index, by.label())),
+                _ if d.motion_end == MotionEnd::Replanned => {
+                    Some((d.index, "cut short by a moving obstacle"))
+                }
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// The Decisions menu: every decisive displacement, each a jump there. Returns the one
+/// clicked.
+fn decisions_menu(app: &DpnaApp, ui: &mut egui::Ui) -> Option<usize> {
+    let mut jump = None;
+    ui.menu_button("Decisions", |ui| {
+        let events = decisive_displacements(&app.run);
+        if events.is_empty() {
+            ui.label("None: every choice was F's own (the attraction, the repulsion, B or the goal in reach).");
+        }
+        for (m, what) in events {
+            if ui.button(format!("m = {m}: {what}")).clicked() {
+                jump = Some(m);
+                ui.close();
+            }
+        }
+    })
+    .response
+    .on_hover_text("Jump to a displacement that a rule beyond F's terms decided");
+    jump
 }
