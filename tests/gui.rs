@@ -714,3 +714,22 @@ fn the_decisions_menu_jumps_to_where_the_revisit_penalty_turns_the_robot_back() 
     h.run();
     assert_eq!(h.state().timeline.displacement, m);
 }
+
+/// A selected candidate is cleared when a replan changes the candidates (another seed), and
+/// kept when it does not (a DPNA-GA parameter, with DPNA planning: the same run).
+#[test]
+fn a_replan_clears_the_selected_candidate_only_when_the_candidates_change() {
+    let mut h = harness(app(), false);
+    h.run();
+    h.state_mut().go_to_displacement(2);
+    h.state_mut().selected_candidate = Some(7);
+    let mut w = h.state().world.clone();
+    w.planner.ga_population += 1;
+    assert!(h.state_mut().apply_edit(w.clone(), None));
+    h.run();
+    assert_eq!(h.state().selected_candidate, Some(7), "the same candidates");
+    w.planner.seed += 1;
+    assert!(h.state_mut().apply_edit(w, None));
+    h.run();
+    assert_eq!(h.state().selected_candidate, None, "another sampling");
+}

@@ -427,8 +427,25 @@ impl DpnaApp {
     /// Takes the newest replan's run if it is ready, waiting at most `wait`.
     pub fn poll_replan(&mut self, wait: std::time::Duration) {
         if let Some(run) = self.replanner.poll(wait) {
+            let point_of = |run: &Run, m: usize, i: usize| {
+                run.displacements
+                    .get(m)
+                    .and_then(|d| d.candidates.get(i))
+                    .map(|c| c.point)
+            };
+            let m = self.timeline.displacement;
+            let selected = self
+                .selected_candidate
+                .and_then(|i| point_of(&self.run, m, i).map(|p| (i, p)));
             self.run = run;
             self.clamp_timeline();
+            // A selection stays only while the new run has the same candidate there.
+            let same = selected.is_some_and(|(i, p)| {
+                point_of(&self.run, self.timeline.displacement, i) == Some(p)
+            });
+            if !same {
+                self.selected_candidate = None;
+            }
             if let Some(m) = self.show_after_replan.take() {
                 self.go_to_displacement(m);
             }
