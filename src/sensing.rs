@@ -156,11 +156,6 @@ impl Scan {
             .collect()
     }
 
-    /// The distance from `p` to the delimiting polygon's boundary (its nearest edge).
-    pub fn boundary_distance(&self, p: Vec2) -> f32 {
-        boundary_distance(&self.dp_points(), p)
-    }
-
     /// The surfaces this scan hit (DP vertices of rays with a hit) within `r` of `q`, in ray
     /// order.
     pub fn hits_within(&self, q: Vec2, r: f32) -> Vec<Vec2> {
@@ -467,7 +462,7 @@ mod tests {
         assert!(open.ranges.iter().all(|r| *r == 6.0));
         assert!((0..k).all(|i| !open.is_hit(i)));
         // The room's walls are its boundary: (1.5, 0.5) is 0.5 from the right wall.
-        assert!((scan.boundary_distance(Vec2::new(1.5, 0.5)) - 0.5).abs() < 1e-3);
+        assert!((boundary_distance(&scan.dp_points(), Vec2::new(1.5, 0.5)) - 0.5).abs() < 1e-3);
         // The surfaces hit within a radius of a point.
         let near = scan.hits_within(Vec2::new(1.5, 0.0), 0.6);
         assert!(!near.is_empty() && near.iter().all(|p| (p.x - 2.0).abs() < 1e-3));

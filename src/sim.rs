@@ -381,18 +381,7 @@ impl Simulation {
         // moving was sensed in the leg (a mover's blockade passes; the revisits it caused are
         // no trap). The rest of the leg routes through the map, and this displacement is
         // planned again so.
-        if self.routing.is_none()
-            && !self.leg_saw_mover
-            && p.reading == crate::world::Reading::Sum
-            && planner::memory::trapped(
-                p.escape,
-                d.chosen_candidate().is_some_and(|c| c.terms.revisited),
-                d.escape_steps,
-                p.escape_growth,
-                d.search_radius,
-                p.virtual_radius(),
-            )
-        {
+        if self.finds_trapped(&d) {
             let started = web_time::Instant::now();
             // Everything sensed so far (other legs' scans too: obstacles stay), and this scan.
             let mut routing = Routing::new(ObstacleMap::after(&self.world, &self.displacements));
@@ -413,6 +402,25 @@ impl Simulation {
         }
         d.planning_time_s += memory_s;
         d
+    }
+
+    /// Whether plan `d` finds the robot trapped: the escape rule is spent and every safe choice
+    /// is a revisit ([`planner::memory::trapped`]), in a leg that does not route yet, where
+    /// nothing moving was sensed (a mover's blockade passes; the revisits it caused are no
+    /// trap), under this project's reading of F.
+    fn finds_trapped(&self, d: &Displacement) -> bool {
+        let p = &self.world.planner;
+        self.routing.is_none()
+            && !self.leg_saw_mover
+            && p.reading == crate::world::Reading::Sum
+            && planner::memory::trapped(
+                p.escape,
+                d.chosen_candidate().is_some_and(|c| c.terms.revisited),
+                d.escape_steps,
+                p.escape_growth,
+                d.search_radius,
+                p.virtual_radius(),
+            )
     }
 
     /// Ends the run after a contact; true when it goes on.
@@ -551,7 +559,7 @@ impl Simulation {
         let started = web_time::Instant::now();
         let exit = ahead
             .as_ref()
-            .and_then(|a| self.exit_corner(d, a, line_from, target));
+            .and_then(|a| self.exit_corner(d, a, (line_from, target), &limits));
         if let Some(a) = &mut ahead {
             a.planning_time_s += started.elapsed().as_secs_f64();
         }
@@ -617,8 +625,7 @@ impl Simulation {
             d.heading
         };
         let seen = scan.seen_from(target, heading);
-        let params = *p;
-        let near = (target, params.virtual_radius());
+        let near = (target, p.virtual_radius());
         let route = self.routing.as_mut().map(|r| {
             r.add_scan(&scan, &movers);
             r.route(goal, near)
@@ -635,28 +642,17 @@ impl Simulation {
             goal_index: self.goal_index,
             earlier_positions: &earlier,
             // Every surface sensed within r_pv of u_lo(m): what a scan there would mostly see.
-            obstacle_points: Some(scan.hits_within(target, params.virtual_radius())),
+            obstacle_points: Some(scan.hits_within(target, p.virtual_radius())),
             scan: seen,
             movers: &[],
             limits: reference_limits(&self.world),
             route,
         };
         let prepare_s = started.elapsed().as_secs_f64();
-        let mut a = planner::plan(self.kind, input, &params, &self.world.robot);
+        let mut a = planner::plan(self.kind, input, p, &self.world.robot);
         a.planning_time_s += prepare_s;
         a.planned_from = Some(here);
-        let trapped = self.routing.is_none()
-            && !self.leg_saw_mover
-            && p.reading == crate::world::Reading::Sum
-            && planner::memory::trapped(
-                p.escape,
-                a.chosen_candidate().is_some_and(|c| c.terms.revisited),
-                a.escape_steps,
-                p.escape_growth,
-                a.search_radius,
-                params.virtual_radius(),
-            );
-        if trapped {
+        if self.finds_trapped(&a) {
             self.dropped_planning_s += a.planning_time_s;
             return None;
         }
@@ -673,8 +669,8 @@ impl Simulation {
         &self,
         d: &Displacement,
         ahead: &Displacement,
-        line_from: (f64, f64),
-        target: Vec2,
+        (line_from, target): ((f64, f64), Vec2),
+        limits: &ContinuousLimits,
     ) -> Option<Corner> {
         let next = ahead.local_objective()?;
         let t = (target.x as f64, target.y as f64);
@@ -685,18 +681,27 @@ impl Simulation {
         if incoming < 1e-6 || outgoing < 1e-6 {
             return None;
         }
-        let limits = continuous_limits(&self.world);
         let radius = self.world.robot.radius as f64;
         let keep = radius + self.world.planner.margin(self.world.robot.radius) as f64;
         let max_tangent = incoming.min(0.5 * outgoing);
         // The body on the arc inside a scan's DP: R from its boundary, and the allowance B's
         // body check makes for a surface between two rays (2 d gamma at distance d).
         let r = self.world.robot.radius;
-        let polygons = [d.scan.dp_points(), ahead.scan.dp_points()];
+        let scans = [&d.scan, &ahead.scan];
+        // Each DP's vertices, and their offsets from its origin (the inside test's form),
+        // once for every sample of every tangent length tried.
+        let polygons = scans.map(|scan| scan.dp_points());
+        let offsets: Vec<Vec<Vec2>> = polygons
+            .iter()
+            .zip(scans)
+            .map(|(points, scan)| points.iter().map(|p| *p - scan.origin).collect())
+            .collect();
         let inside = |i: usize, q: Vec2| {
-            let scan = [&d.scan, &ahead.scan][i];
-            let allowance = 2.0 * scan.gamma * (q.distance(scan.origin) + r);
-            scan.contains(q) && crate::sensing::boundary_distance(&polygons[i], q) >= r + allowance
+            let scan = scans[i];
+            let off = q - scan.origin;
+            let allowance = 2.0 * scan.gamma * (off.length() + r);
+            crate::sensing::dp_contains(&offsets[i], scan.theta0, off, off.y.atan2(off.x))
+                && crate::sensing::boundary_distance(&polygons[i], q) >= r + allowance
         };
         let clear = |c: &Corner| {
             let mut nearest = f64::INFINITY;
@@ -721,7 +726,7 @@ impl Simulation {
             heading_out,
             max_tangent,
             stop_cap(max_tangent),
-            &limits,
+            limits,
             &clear,
         )?;
         let speed = c.speed.min(stop_cap(c.tangent));

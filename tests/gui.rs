@@ -472,13 +472,19 @@ fn polygon_and_start_tools_edit_the_world() {
     );
 }
 
-#[test]
-fn unsaved_changes_are_guarded_on_new() {
+/// The app on S1 with one unsaved edit (an obstacle removed), and the world it then has.
+fn with_an_unsaved_edit() -> (Harness<'static, DpnaApp>, dpna::world::World) {
     let mut h = harness(app(), false);
     h.run();
     let mut w = h.state().world.clone();
     w.obstacles.pop();
     assert!(h.state_mut().apply_edit(w.clone(), None));
+    (h, w)
+}
+
+#[test]
+fn unsaved_changes_are_guarded_on_new() {
+    let (mut h, w) = with_an_unsaved_edit();
     h.state_mut().request(dpna::app::Pending::New);
     h.run();
     assert!(h.state().pending.is_some(), "asks first");
@@ -497,11 +503,7 @@ fn unsaved_changes_are_guarded_on_new() {
 /// edits and their unsaved marker stay (and a close still asks first).
 #[test]
 fn discard_then_cancel_keeps_the_unsaved_changes() {
-    let mut h = harness(app(), false);
-    h.run();
-    let mut w = h.state().world.clone();
-    w.obstacles.pop();
-    assert!(h.state_mut().apply_edit(w.clone(), None));
+    let (mut h, w) = with_an_unsaved_edit();
     h.state_mut().request(dpna::app::Pending::OpenDialog);
     h.run();
     assert!(h.state().pending.is_some(), "asks first");
