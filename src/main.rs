@@ -355,7 +355,9 @@ fn within_budget(world: &dpna::world::World, path: &Path) -> Result<()> {
 }
 
 fn parse_planner(s: &str) -> Result<PlannerKind, String> {
-    PlannerKind::parse(s).ok_or_else(|| format!("unknown planner `{s}` (expected dpna or dpna-ga)"))
+    PlannerKind::parse(s).ok_or_else(|| {
+        format!("unknown planner `{s}` (expected dpna, dpna-ga, apf, vfh, dwa or bug2)")
+    })
 }
 
 fn main() -> ExitCode {

@@ -21,6 +21,7 @@ use crate::control::{
     ControlOutput, Pose, Reference, ReferenceLimits, ReferenceState, SlidingModeController,
     TrackingError, rk4_step,
 };
+use crate::planner::classic::{self, ClassicMemory, Kinematics};
 use crate::planner::memory::ObstacleMap;
 use crate::planner::{self, Displacement, Evasion, MotionEnd, PlanInput, PlannerKind, SensedMover};
 use crate::sensing::SensorWorld;
@@ -172,6 +173,8 @@ pub struct Simulation {
     /// Planner time of look-ahead plans that were dropped (a stop came instead), s: it counts
     /// in the next displacement's planning time.
     dropped_planning_s: f64,
+    /// A classic planner's memory within the leg ([`classic`]).
+    classic: ClassicMemory,
 }
 
 fn vec(p: Pose) -> Vec2 {
@@ -237,7 +240,7 @@ impl Simulation {
             k2: c.k2 as f64,
             phi: c.boundary_layer as f64,
             phi_angle: c.boundary_layer_angle as f64,
-            kappa: lateral_scale(&world),
+            kappa: lateral_scale(&world, kind),
             wheel_base: world.robot.wheel_base as f64,
             max_wheel_speed: world.robot.max_wheel_speed as f64,
         };
@@ -271,6 +274,7 @@ impl Simulation {
             ahead: None,
             entry: None,
             dropped_planning_s: 0.0,
+            classic: ClassicMemory::default(),
         }
     }
 
@@ -302,10 +306,14 @@ impl Simulation {
             self.leg_saw_mover = false;
             self.drop_ahead();
             self.entry = None;
+            self.classic = ClassicMemory::default();
         }
         if self.displacements.len() >= self.world.planner.max_displacements as usize {
             self.status = Some(RunStatus::MaxDisplacements);
             return false;
+        }
+        if let Some(which) = self.kind.classic() {
+            return self.step_classic(which);
         }
         let mut d = match self.ahead.take() {
             Some(d) => d,
@@ -338,6 +346,103 @@ impl Simulation {
             self.leg_positions.push(d.position);
         }
         self.waypoints.push(arrival);
+        self.displacements.push(d);
+        self.after_motion(end)
+    }
+
+    /// One control period of a classic planner: scan here, command (v, w), track that arc
+    /// for the period (or, with nothing to command, end stuck, or hold while something
+    /// moves near).
+    fn step_classic(&mut self, which: classic::Classic) -> bool {
+        let p = self.world.planner;
+        let here = vec(self.pose);
+        let t = self.time();
+        let heading = self.pose.alpha as f32;
+        let dt = self.world.controller.dt as f64;
+        let movers = self.sensors.movers(here, t, dt, p.max_range);
+        let scan = self.sensors.scan(here, heading, t, p.rays(), p.max_range);
+        let started = web_time::Instant::now();
+        let goal = self.world.goals[self.goal_index];
+        let points = scan.obstacle_points(p.virtual_radius());
+        let last = self
+            .trajectory
+            .last()
+            .map(|s| s.control)
+            .unwrap_or_default();
+        let kinematics = classic_kinematics(&self.world);
+        let input = classic::ClassicInput {
+            position: here,
+            heading,
+            now: classic::Command {
+                v: last.v as f32,
+                w: last.w as f32,
+            },
+            goal,
+            scan: &scan,
+            points: &points,
+            kinematics,
+        };
+        let step = classic::step(which, &input, &p, &mut self.classic);
+        let end = step
+            .command
+            .map(|c| classic::drive(here, heading, c, kinematics.period).0);
+        let candidates: Vec<planner::Candidate> = end
+            .map(|e| planner::Candidate {
+                point: e,
+                terms: planner::Terms::of_motion(e, goal, &points),
+            })
+            .into_iter()
+            .collect();
+        let mut d = Displacement {
+            index: self.displacements.len(),
+            time: t,
+            position: here,
+            heading,
+            goal,
+            goal_index: self.goal_index,
+            virtual_radius: p.virtual_radius(),
+            obstacle_points: points,
+            search_radius: p.search_radius,
+            escape_steps: 0,
+            route: Vec::new(),
+            routed: false,
+            earlier_positions: Vec::new(),
+            chosen: end.map(|_| 0),
+            candidates,
+            safety: planner::SafetyTable::unconstrained(),
+            ga: None,
+            planning_time_s: started.elapsed().as_secs_f64(),
+            movers,
+            prediction_horizon: 0.0,
+            evasion: Evasion::None,
+            motion_end: MotionEnd::NotDriven,
+            arrival: None,
+            planned_from: None,
+            classic: Some(step),
+            scan,
+        };
+        self.reference_start = None;
+        let command = d.classic.as_ref().and_then(|s| s.command);
+        let end = match command {
+            Some(c) => {
+                let twist = Twist {
+                    from: self.pose,
+                    command: c,
+                    period: kinematics.period as f64,
+                    goal,
+                };
+                self.track(&Track::Twist(twist), d.index as u32, &[]).0
+            }
+            None if self.world.moving_obstacles.is_empty() || d.movers.is_empty() => {
+                self.displacements.push(d);
+                self.status = Some(RunStatus::Stuck);
+                return false;
+            }
+            None => self.hold(0.5, d.index as u32, &[]),
+        };
+        d.motion_end = end;
+        d.arrival = Some(vec(self.pose));
+        self.waypoints.push(vec(self.pose));
         self.displacements.push(d);
         self.after_motion(end)
     }
@@ -511,6 +616,12 @@ impl Simulation {
             let here = vec(self.pose);
             if self.record(reference_pose, out, index) {
                 return (MotionEnd::Collided, here);
+            }
+            // A classic period ends where the goal is reached.
+            if let Track::Twist(twist) = reference
+                && here.distance(twist.goal) <= xi as f32
+            {
+                return (MotionEnd::Arrived, here);
             }
             // The world's budget caps every displacement (validation keeps it small).
             if local_step >= self.steps_cap {
@@ -854,14 +965,34 @@ pub fn continuous_limits(world: &World) -> ContinuousLimits {
     }
 }
 
-/// kappa of the controller in `world`: the world's `lateral_scale`, raised in continuous motion
-/// where the cruise would take the discrete lateral loop's gain v^2/kappa beyond 1/(4 dt) (the
+/// The limits a classic planner commands within in `world`: those of continuous motion
+/// ([`continuous_limits`]), the safety margin and the control period Δt_c.
+pub fn classic_kinematics(world: &World) -> Kinematics {
+    let limits = continuous_limits(world);
+    Kinematics {
+        cruise: limits.cruise as f32,
+        accel: limits.accel as f32,
+        wheel_base: world.robot.wheel_base,
+        radius: world.robot.radius,
+        margin: world.planner.margin(world.robot.radius),
+        period: world.planner.classic_period,
+    }
+}
+
+/// kappa of the controller in `world` under planner `kind`: the world's `lateral_scale`, raised
+/// in continuous motion (which the classic planners drive in) where the cruise would take the discrete lateral loop's gain v^2/kappa beyond 1/(4 dt) (the
 /// bound `dpna check` advises for v_r; a world tuned for its v_r would otherwise steer too
 /// hard at the cruise).
-pub fn lateral_scale(world: &World) -> f64 {
+pub fn lateral_scale(world: &World, kind: PlannerKind) -> f64 {
     let c = &world.controller;
     let kappa = c.lateral_scale as f64;
-    match c.motion {
+    // The classics drive at continuous motion's cruise.
+    let motion = if kind.classic().is_some() {
+        Motion::Continuous
+    } else {
+        c.motion
+    };
+    match motion {
         Motion::Stop => kappa,
         Motion::Continuous => {
             let v = continuous_limits(world).cruise;
@@ -882,11 +1013,48 @@ fn segment_clearance(points: &[Vec2], a: (f64, f64), b: (f64, f64)) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The reference a displacement tracks: stop mode's turn-then-drive, or continuous motion's
-/// blended path.
+/// A classic planner's period: the arc of a constant (v, w) from the robot's pose.
+struct Twist {
+    from: Pose,
+    command: classic::Command,
+    period: f64,
+    /// The leg's goal: the period ends where it is reached.
+    goal: Vec2,
+}
+
+impl Twist {
+    fn at(&self, tau: f64) -> ReferenceState {
+        let (v, w) = (self.command.v as f64, self.command.w as f64);
+        let alpha = self.from.alpha + w * tau;
+        let (x, y) = if w.abs() < 1e-9 {
+            (
+                self.from.x + v * tau * self.from.alpha.cos(),
+                self.from.y + v * tau * self.from.alpha.sin(),
+            )
+        } else {
+            let r = v / w;
+            (
+                self.from.x + r * (alpha.sin() - self.from.alpha.sin()),
+                self.from.y + r * (self.from.alpha.cos() - alpha.cos()),
+            )
+        };
+        ReferenceState {
+            x,
+            y,
+            alpha,
+            v,
+            dv: 0.0,
+            w,
+        }
+    }
+}
+
+/// The reference a displacement tracks: stop mode's turn-then-drive, continuous motion's
+/// blended path, or a classic planner's arc.
 enum Track {
     Stop(Reference),
     Through(BlendedReference),
+    Twist(Twist),
 }
 
 impl Track {
@@ -894,6 +1062,7 @@ impl Track {
         match self {
             Track::Stop(r) => r.at(tau),
             Track::Through(r) => r.at(tau),
+            Track::Twist(r) => r.at(tau),
         }
     }
 
@@ -901,6 +1070,7 @@ impl Track {
         match self {
             Track::Stop(r) => r.duration(),
             Track::Through(r) => r.duration(),
+            Track::Twist(r) => r.period,
         }
     }
 
@@ -908,6 +1078,10 @@ impl Track {
         match self {
             Track::Stop(r) => r.target(),
             Track::Through(r) => r.target(),
+            Track::Twist(r) => {
+                let end = r.at(r.period);
+                (end.x, end.y)
+            }
         }
     }
 
@@ -915,6 +1089,7 @@ impl Track {
         match self {
             Track::Stop(_) => true,
             Track::Through(r) => r.stops(),
+            Track::Twist(_) => false,
         }
     }
 }

@@ -190,7 +190,7 @@ pub const ACTIONS: &[ActionSpec] = &[
     ),
     spec(
         Action::SwitchPlanner,
-        "Switch planner DPNA / DPNA-GA",
+        "Next planner (DPNA, DPNA-GA, APF, VFH, DWA, Bug2)",
         &[key(Key::D)],
         Some(Menu::View),
     ),
@@ -386,10 +386,12 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
         Action::Next => app.go_to_displacement(app.timeline.displacement + 1),
         Action::Last => app.go_to_displacement(usize::MAX),
         Action::Play => app.toggle_play(),
-        Action::SwitchPlanner => app.set_planner(match app.planner {
-            PlannerKind::Dpna => PlannerKind::DpnaGa,
-            PlannerKind::DpnaGa => PlannerKind::Dpna,
-        }),
+        Action::SwitchPlanner => {
+            // The next planner in the list, round.
+            let all = PlannerKind::ALL;
+            let i = all.iter().position(|k| *k == app.planner).unwrap_or(0);
+            app.set_planner(all[(i + 1) % all.len()]);
+        }
         Action::ClosePolygon => view::close_polygon(app),
         Action::Escape => {
             // The key is ours before the menus see it: close them here.

@@ -293,7 +293,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                     c_.k2,
                     c_.boundary_layer,
                     c_.boundary_layer_angle,
-                    crate::sim::lateral_scale(world) as f32,
+                    crate::sim::lateral_scale(world, crate::planner::PlannerKind::Dpna) as f32,
                     world.robot.wheel_base,
                     d.motion_end
                 ),

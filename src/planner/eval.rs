@@ -60,6 +60,31 @@ pub struct Terms {
 }
 
 impl Terms {
+    /// The terms a classic planner's period records for where its arc ends, `end`: d^of and
+    /// d^O to `points` (the rest of F is DPNA's and stays 0; F is d^of).
+    pub fn of_motion(end: Vec2, goal: Vec2, points: &[Vec2]) -> Self {
+        let d_of = end.distance(goal);
+        Terms {
+            d_of,
+            d_o: points
+                .iter()
+                .map(|o| o.distance(end))
+                .fold(f32::INFINITY, f32::min),
+            repulsion: 0.0,
+            revisit: 0.0,
+            b: 0.0,
+            f: d_of,
+            outside_dp: false,
+            unsafe_path: false,
+            revisited: false,
+            visits: 0,
+            moving_conflict: false,
+            mover_clearance: f32::INFINITY,
+            time_to_contact: f32::INFINITY,
+            d_route: f32::INFINITY,
+        }
+    }
+
     /// d_route, when the displacement routes.
     pub fn route(&self) -> Option<f32> {
         self.d_route.is_finite().then_some(self.d_route)
@@ -88,6 +113,15 @@ pub const MOVER_MARGIN: f32 = 0.5;
 pub const FREE: f32 = 1.0e30;
 
 impl SafetyTable {
+    /// A table that constrains nothing (one bin, free): what a classic planner's period
+    /// records.
+    pub fn unconstrained() -> Self {
+        SafetyTable {
+            bins: 1,
+            free_len: vec![FREE],
+        }
+    }
+
     /// Bin of world angle `phi` ([`safety_bin`]).
     pub fn bin(&self, phi: f32) -> usize {
         safety_bin(phi, self.bins)

@@ -1,4 +1,5 @@
-//! Local planners: DPNA (the paper, section III) and DPNA-GA (ref. \[17\], the baseline).
+//! Local planners: DPNA (the paper, section III) and DPNA-GA (ref. \[17\], the baseline), and
+//! the classic reactive planners a lecture compares them with ([`classic`]).
 //!
 //! Both share one displacement pipeline: scan -> delimiting polygon DP (eq. 3-4) -> virtual
 //! polygon r_pv and obstacle points u^O (eq. 5-6) -> candidate points in the r_d disk (eq. 7-8)
@@ -6,6 +7,7 @@
 //! differ only in how candidates are produced: DPNA evaluates N fixed sample points, DPNA-GA
 //! evolves a population. Each call returns a full [`Displacement`] record.
 
+pub mod classic;
 mod dpna;
 pub mod eval;
 mod ga;
@@ -21,7 +23,7 @@ use crate::world::{PlannerParams, RobotParams};
 use glam::Vec2;
 use serde::Serialize;
 
-/// Which planner picks the local objective.
+/// Which planner picks the local objective (or, for the classics, the command).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlannerKind {
@@ -30,23 +32,68 @@ pub enum PlannerKind {
     Dpna,
     /// The genetic-algorithm baseline of ref. \[17\].
     DpnaGa,
+    /// The artificial potential field ([`classic::apf`]).
+    Apf,
+    /// The vector field histogram ([`classic::vfh`]).
+    Vfh,
+    /// The dynamic window approach ([`classic::dwa`]).
+    Dwa,
+    /// Bug2 ([`classic::bug2`]).
+    Bug2,
 }
 
 impl PlannerKind {
-    /// The name used on the command line and in JSON (`dpna`, `dpna-ga`).
+    /// Every planner, in the order the bench and the app list them.
+    pub const ALL: [PlannerKind; 6] = [
+        PlannerKind::Dpna,
+        PlannerKind::DpnaGa,
+        PlannerKind::Apf,
+        PlannerKind::Vfh,
+        PlannerKind::Dwa,
+        PlannerKind::Bug2,
+    ];
+
+    /// The name used on the command line and in JSON (`dpna`, `dpna-ga`, `apf`, `vfh`, `dwa`,
+    /// `bug2`).
     pub fn name(self) -> &'static str {
         match self {
             PlannerKind::Dpna => "dpna",
             PlannerKind::DpnaGa => "dpna-ga",
+            PlannerKind::Apf => "apf",
+            PlannerKind::Vfh => "vfh",
+            PlannerKind::Dwa => "dwa",
+            PlannerKind::Bug2 => "bug2",
         }
     }
 
-    /// Parses `dpna` / `dpna-ga`.
+    /// The name on screen ("DPNA-GA", "APF").
+    pub fn label(self) -> &'static str {
+        match self {
+            PlannerKind::Dpna => "DPNA",
+            PlannerKind::DpnaGa => "DPNA-GA",
+            PlannerKind::Apf => "APF",
+            PlannerKind::Vfh => "VFH",
+            PlannerKind::Dwa => "DWA",
+            PlannerKind::Bug2 => "Bug2",
+        }
+    }
+
+    /// Parses a [`Self::name`] (`ga` also stands for `dpna-ga`).
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "dpna" => Some(PlannerKind::Dpna),
-            "dpna-ga" | "ga" => Some(PlannerKind::DpnaGa),
-            _ => None,
+        if s == "ga" {
+            return Some(PlannerKind::DpnaGa);
+        }
+        Self::ALL.into_iter().find(|k| k.name() == s)
+    }
+
+    /// The classic planner this is, None for DPNA and DPNA-GA.
+    pub fn classic(self) -> Option<classic::Classic> {
+        match self {
+            PlannerKind::Dpna | PlannerKind::DpnaGa => None,
+            PlannerKind::Apf => Some(classic::Classic::Apf),
+            PlannerKind::Vfh => Some(classic::Classic::Vfh),
+            PlannerKind::Dwa => Some(classic::Classic::Dwa),
+            PlannerKind::Bug2 => Some(classic::Classic::Bug2),
         }
     }
 }
@@ -150,6 +197,9 @@ pub struct Displacement {
     /// continuous motion plans displacement m from u_lo(m-1) while the robot drives there
     /// (the scan is [`crate::sensing::Scan::seen_from`] u_R(m)). None: planned at u_R(m).
     pub planned_from: Option<Vec2>,
+    /// A classic planner's control period ([`classic`]): its command and internals. Its
+    /// local objective (the one candidate) is where the commanded arc ends.
+    pub classic: Option<classic::ClassicStep>,
 }
 
 impl Displacement {
@@ -243,7 +293,13 @@ pub fn plan(
         ))
         .with_route(input.route.clone());
         let (candidates, chosen, ga) = match kind {
-            PlannerKind::Dpna => {
+            // The classics command a motion per period ([`classic::step`], driven by the
+            // simulation); asked for candidates, they get DPNA's.
+            PlannerKind::Dpna
+            | PlannerKind::Apf
+            | PlannerKind::Vfh
+            | PlannerKind::Dwa
+            | PlannerKind::Bug2 => {
                 let (c, i) = dpna::choose(&evaluator, n, params, input.index);
                 (c, i, None)
             }
@@ -301,6 +357,7 @@ pub fn plan(
         motion_end: MotionEnd::NotDriven,
         arrival: None,
         planned_from: None,
+        classic: None,
         scan: input.scan,
     }
 }

@@ -381,6 +381,39 @@ pub struct PlannerParams {
     pub ga_crossover_rate: f32,
     /// DPNA-GA: per-gene mutation probability in [0, 1].
     pub ga_mutation_rate: f32,
+    /// The classic planners ([`crate::planner::classic`]): Δt_c, the control period, s.
+    pub classic_period: f32,
+    /// APF: ζ, the attraction gain.
+    pub apf_attraction: f32,
+    /// APF: η, the repulsion gain.
+    pub apf_repulsion: f32,
+    /// APF: ρ_0, the influence distance beyond the body (world units). Absent: 2 R.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub apf_influence: Option<f32>,
+    /// VFH: α, the sector width, degrees.
+    pub vfh_sector: f32,
+    /// VFH: τ, the density threshold of a valley.
+    pub vfh_threshold: f32,
+    /// VFH: l, the smoothing half-width, sectors.
+    pub vfh_smoothing: u32,
+    /// VFH: s_max, the width from which a valley is wide, degrees.
+    pub vfh_wide: f32,
+    /// DWA: T_h, the rollout horizon, s.
+    pub dwa_horizon: f32,
+    /// DWA: n_v, samples of v across the window.
+    pub dwa_v_samples: u32,
+    /// DWA: n_w, samples of w across the window.
+    pub dwa_w_samples: u32,
+    /// DWA: α, the heading weight.
+    pub dwa_heading: f32,
+    /// DWA: β, the clearance weight.
+    pub dwa_clearance: f32,
+    /// DWA: γ, the velocity weight.
+    pub dwa_velocity: f32,
+    /// Bug2: the clearance kept from the boundary while following it (world units). Absent:
+    /// R/2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bug_wall_distance: Option<f32>,
 }
 
 impl Default for PlannerParams {
@@ -407,6 +440,21 @@ impl Default for PlannerParams {
             ga_generations: 30,
             ga_crossover_rate: 0.8,
             ga_mutation_rate: 0.1,
+            classic_period: 0.1,
+            apf_attraction: 1.0,
+            apf_repulsion: 1.0,
+            apf_influence: None,
+            vfh_sector: 5.0,
+            vfh_threshold: 0.5,
+            vfh_smoothing: 2,
+            vfh_wide: 80.0,
+            dwa_horizon: 1.5,
+            dwa_v_samples: 7,
+            dwa_w_samples: 21,
+            dwa_heading: 1.0,
+            dwa_clearance: 1.0,
+            dwa_velocity: 1.0,
+            bug_wall_distance: None,
         }
     }
 }

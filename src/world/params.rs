@@ -52,6 +52,16 @@ pub enum Reader {
     All,
     /// DPNA-GA only (J, H, Rc, Rm).
     Ga,
+    /// Every classic planner (the control period).
+    Classic,
+    /// The potential field only.
+    Apf,
+    /// The vector field histogram only.
+    Vfh,
+    /// The dynamic window approach only.
+    Dwa,
+    /// Bug2 only.
+    Bug2,
 }
 
 /// Where a parameter's value lives, borrowed for reading or writing.
@@ -423,6 +433,18 @@ const WITHIN_SENSOR_RANGE: Coupling = Coupling {
     accepted: |_| "[-d_max, d_max]".to_owned(),
 };
 
+/// Δt_c of at least one control step dt.
+const PERIOD_STEPS: Coupling = Coupling {
+    range: |p| Range::within(p.controller.dt as f64, 1.0),
+    message: |p, v| {
+        format!(
+            "planner classic_period = {} s must be at least the control step dt = {} s",
+            v as f32, p.controller.dt
+        )
+    },
+    accepted: |_| "[dt, 1] s".to_owned(),
+};
+
 /// Every parameter, in the order the world file and the panel list them.
 pub const PARAMS: &[Param] = &[
     param!(Robot.radius: Real, "R", "radius", "units", Range::above(0.0, MAX_COORD), 0.01, All,
@@ -478,6 +500,39 @@ pub const PARAMS: &[Param] = &[
         "DPNA-GA probability of crossover."),
     param!(Planner.ga_mutation_rate: Real, "Rm", "mutation rate", "", Range::within(0.0, 1.0), 0.01, Ga,
         "DPNA-GA per-gene mutation probability."),
+    param!(Planner.classic_period: Real, "Δt_c", "control period", "s", Range::within(0.01, 1.0), 0.01, Classic,
+        "APF, VFH, DWA and Bug2 command (v, w) once per period; each period is one displacement of the run.",
+        coupling = PERIOD_STEPS),
+    param!(Planner.apf_attraction: Real, "ζ", "attraction gain", "", Range::above(0.0, MAX_COORD), 0.05, Apf,
+        "APF: gain of the attractive potential (quadratic within R of the goal, conic beyond)."),
+    param!(Planner.apf_repulsion: Real, "η", "repulsion gain", "", Range::within(0.0, MAX_COORD), 0.05, Apf,
+        "APF: gain of the repulsive potential η(1/ρ − 1/ρ₀)²/2 of each sensed point (ρ in robot radii)."),
+    param!(Planner.apf_influence: OptionalReal, "ρ₀", "influence distance", "units", Range::above(0.0, MAX_COORD), 0.01, Apf,
+        "APF: clearance beyond which a sensed point does not repel; absent: 2 R.",
+        absent = "2 R"),
+    param!(Planner.vfh_sector: Real, "α_s", "sector width", "°", Range::within(1.0, 45.0), 0.5, Vfh,
+        "VFH: width of a sector of the polar histogram."),
+    param!(Planner.vfh_threshold: Real, "τ", "valley threshold", "", Range::above(0.0, 1.0), 0.01, Vfh,
+        "VFH: a sector whose obstacle density (0 to 1, 1 at the body) is below τ is free."),
+    param!(Planner.vfh_smoothing: Count, "l", "smoothing", "sectors", Range::within(0.0, 20.0), 1.0, Vfh,
+        "VFH: half-width of the histogram's smoothing window."),
+    param!(Planner.vfh_wide: Real, "s_max", "wide valley", "°", Range::within(1.0, 360.0), 1.0, Vfh,
+        "VFH: a valley wider than this is steered along s_max/2 inside its border (or at the goal within it)."),
+    param!(Planner.dwa_horizon: Real, "T_h", "horizon", "s", Range::within(0.05, 10.0), 0.05, Dwa,
+        "DWA: how far ahead each (v, w) is rolled out."),
+    param!(Planner.dwa_v_samples: Count, "n_v", "v samples", "", Range::within(1.0, 100.0), 1.0, Dwa,
+        "DWA: samples of v across the dynamic window."),
+    param!(Planner.dwa_w_samples: Count, "n_w", "w samples", "", Range::within(1.0, 100.0), 1.0, Dwa,
+        "DWA: samples of w across the dynamic window."),
+    param!(Planner.dwa_heading: Real, "α_h", "heading weight", "", Range::within(0.0, MAX_COORD), 0.05, Dwa,
+        "DWA: weight of the heading term (the goal's bearing at the arc's end)."),
+    param!(Planner.dwa_clearance: Real, "β", "clearance weight", "", Range::within(0.0, MAX_COORD), 0.05, Dwa,
+        "DWA: weight of the distance to the first collision along the arc."),
+    param!(Planner.dwa_velocity: Real, "γ_v", "velocity weight", "", Range::within(0.0, MAX_COORD), 0.05, Dwa,
+        "DWA: weight of the forward speed."),
+    param!(Planner.bug_wall_distance: OptionalReal, "d_w", "wall distance", "units", Range::above(0.0, MAX_COORD), 0.01, Bug2,
+        "Bug2: clearance kept from the boundary while following it; absent: R/2.",
+        absent = "0.5 R"),
     param!(Controller.k1: Real, "k1", "gain k1", "units/s", Range::above(0.0, MAX_COORD), 0.05, All,
         "Gain on the sliding surface s1 = x_e (eq. 19-21)."),
     param!(Controller.k2: Real, "k2", "gain k2", "rad/s", Range::above(0.0, MAX_COORD), 0.05, All,
