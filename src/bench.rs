@@ -456,18 +456,25 @@ pub struct CompareOptions {
     pub motions: Vec<Motion>,
     /// A run slower than this to the goal (simulated s) fails, as in BARN (100 s).
     pub time_limit_s: Option<f64>,
+    /// The planners to run (empty: DPNA and DPNA-GA).
+    pub planners: Vec<PlannerKind>,
 }
 
-/// Both planners on every world, in every motion mode asked for, sequentially and
+/// The planners asked for on every world, in every motion mode asked for, sequentially and
 /// alternating, after one warm-up run each: the rows of `dpna bench` (with each world's t_opt
-/// and BARN's score) and the summary per planner and motion. `progress` is told each world
-/// (index, name) before it runs.
+/// and BARN's score) and the summary per planner and motion. A classic planner, whose motion
+/// is always continuous ([`sim::Run::motion`]), runs once per world. `progress` is told each
+/// world (index, name) before it runs.
 pub fn compare(
     worlds: &[World],
     options: &CompareOptions,
     progress: &mut dyn FnMut(usize, &str),
 ) -> BenchReport {
-    let kinds = [PlannerKind::Dpna, PlannerKind::DpnaGa];
+    let all = if options.planners.is_empty() {
+        vec![PlannerKind::Dpna, PlannerKind::DpnaGa]
+    } else {
+        options.planners.clone()
+    };
     let mut results = Vec::new();
     for (wi, world) in worlds.iter().enumerate() {
         progress(wi, &world.name);
@@ -477,11 +484,16 @@ pub fn compare(
         } else {
             options.motions.clone()
         };
-        for motion in motions {
+        for (mi, motion) in motions.into_iter().enumerate() {
             let mut w = world.clone();
             w.controller.motion = motion;
-            let mut runs: Vec<Option<sim::Run>> = vec![None, None];
-            let mut times = [Vec::new(), Vec::new()];
+            let kinds: Vec<PlannerKind> = all
+                .iter()
+                .copied()
+                .filter(|k| k.classic().is_none() || mi == 0)
+                .collect();
+            let mut runs: Vec<Option<sim::Run>> = vec![None; kinds.len()];
+            let mut times = vec![Vec::new(); kinds.len()];
             for (i, k) in kinds.iter().enumerate() {
                 runs[i] = Some(sim::simulate(&w, *k));
             }
@@ -840,6 +852,7 @@ mod tests {
             repeats: 1,
             motions: Motion::ALL.to_vec(),
             time_limit_s: None,
+            planners: Vec::new(),
         };
         let r = compare(std::slice::from_ref(&w), &options, &mut |_, _| {});
         let groups: Vec<_> = r.summary.iter().map(|s| (s.planner, s.motion)).collect();
@@ -871,6 +884,41 @@ mod tests {
         for s in &r.summary {
             assert_eq!((s.successes, s.failures.time_limit), (0, 1), "{s:?}");
             assert_eq!(s.mean_score, Some(0.0));
+        }
+    }
+
+    #[test]
+    fn every_planner_runs_once_per_motion_and_the_classics_once_and_all_reach_an_open_goal() {
+        let w = crate::world::parse_world(
+            "name = \"open\"\nstart = { position = [0.0, 0.0], heading_deg = 0.0 }\n\
+             goal = [30.0, 10.0]\n[robot]\nmax_wheel_speed = 20.0\n",
+            "open.toml",
+        )
+        .unwrap();
+        let options = CompareOptions {
+            repeats: 1,
+            motions: Motion::ALL.to_vec(),
+            time_limit_s: None,
+            planners: PlannerKind::ALL.to_vec(),
+        };
+        let r = compare(std::slice::from_ref(&w), &options, &mut |_, _| {});
+        let groups: Vec<_> = r.summary.iter().map(|s| (s.planner, s.motion)).collect();
+        assert_eq!(
+            groups,
+            [
+                ("dpna", "stop"),
+                ("dpna-ga", "stop"),
+                ("apf", "continuous"),
+                ("vfh", "continuous"),
+                ("dwa", "continuous"),
+                ("bug2", "continuous"),
+                ("dpna", "continuous"),
+                ("dpna-ga", "continuous")
+            ]
+        );
+        for row in &r.results {
+            assert_eq!(row.status, "reached", "{row:?}");
+            assert!(row.final_goal_distance <= 0.2, "{row:?}");
         }
     }
 

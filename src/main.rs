@@ -209,6 +209,10 @@ enum Command {
         /// failure (BARN uses 100).
         #[arg(long, value_name = "SECONDS", value_parser = parse_time_limit)]
         time_limit: Option<f64>,
+        /// The planners, comma-separated (dpna, dpna-ga, apf, vfh, dwa, bug2), or `all`;
+        /// default: dpna,dpna-ga.
+        #[arg(long, value_parser = parse_planners, conflicts_with_all = ["sweep", "render"])]
+        planners: Option<Planners>,
     },
 }
 
@@ -318,6 +322,24 @@ fn parse_motions(s: &str) -> Result<Motions, String> {
     Motion::parse(s)
         .map(|m| Motions(vec![m]))
         .ok_or_else(|| format!("unknown motion `{s}` (expected stop, continuous or both)"))
+}
+
+/// `bench --planners`: the planners to run, in the order given.
+#[derive(Debug, Clone)]
+struct Planners(Vec<PlannerKind>);
+
+fn parse_planners(s: &str) -> Result<Planners, String> {
+    if s == "all" {
+        return Ok(Planners(PlannerKind::ALL.to_vec()));
+    }
+    let mut out = Vec::new();
+    for name in s.split(',').map(str::trim) {
+        let k = parse_planner(name)?;
+        if !out.contains(&k) {
+            out.push(k);
+        }
+    }
+    Ok(Planners(out))
 }
 
 fn parse_time_limit(s: &str) -> Result<f64, String> {
@@ -645,6 +667,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             repeats,
             motion,
             time_limit,
+            planners,
             ..
         }) => {
             let paths = if worlds.is_empty() {
@@ -668,6 +691,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 repeats: repeats as usize,
                 motions: motion.map_or_else(Vec::new, |m| m.0),
                 time_limit_s: time_limit,
+                planners: planners.map_or_else(Vec::new, |p| p.0),
             };
             let report = dpna::bench::compare(&loaded, &options, &mut |i, name| {
                 eprintln!("[{}/{n}] {name}", i + 1);

@@ -90,7 +90,7 @@ pub fn plan_report(run: &Run, with_trajectory: bool) -> PlanReport {
     PlanReport {
         world: run.world.name.clone(),
         planner: run.planner.name(),
-        motion: run.world.controller.motion.name(),
+        motion: run.motion().name(),
         status: run.status.name(),
         displacements: run.displacement_count(),
         waypoints: run.waypoints.iter().map(|p| [p.x, p.y]).collect(),
@@ -251,7 +251,7 @@ pub fn bench_row(
         repeats: times_s.len(),
         final_goal_distance: metrics::final_goal_distance(run),
         time_per_displacement_us: med * 1e6 / m as f64,
-        motion: run.world.controller.motion.name(),
+        motion: run.motion().name(),
         t_opt_s,
         time_s,
         time_limit_s,

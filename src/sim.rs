@@ -126,6 +126,16 @@ impl Run {
             .fold(0.0, |a, b| a + b)
     }
 
+    /// How the robot moved: the world's motion for DPNA and DPNA-GA; continuous for a classic
+    /// planner (it commands the wheels every period and never stops at a point).
+    pub fn motion(&self) -> Motion {
+        if self.planner.classic().is_some() {
+            Motion::Continuous
+        } else {
+            self.world.controller.motion
+        }
+    }
+
     /// Time of the last sample, s.
     pub fn duration(&self) -> f64 {
         self.trajectory.last().map_or(0.0, |s| s.t)
