@@ -29,6 +29,7 @@ fn layer_label(l: Layer) -> &'static str {
         Layer::Trajectory => "Tracked trajectory",
         Layer::Endpoints => "Start and goal",
         Layer::Field => "Evaluation field F(x,y)",
+        Layer::Planner => "Classic planner's internals",
         Layer::Legend => "Legend",
     }
 }
@@ -39,9 +40,33 @@ pub(super) fn tools_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let mut k = app.planner;
     ui.horizontal(|ui| {
         ui.selectable_value(&mut k, PlannerKind::Dpna, "DPNA")
-            .on_hover_text("The paper's planner: the candidate of least F (D)");
+            .on_hover_text("The paper's planner: the candidate of least F (D: next planner)");
         ui.selectable_value(&mut k, PlannerKind::DpnaGa, "DPNA-GA")
             .on_hover_text("Baseline of ref. [17]: a genetic algorithm searches the r_d disk (D)");
+    });
+    ui.horizontal(|ui| {
+        let classics = [
+            (
+                PlannerKind::Apf,
+                "Artificial potential field (Khatib 1986): follow -grad U",
+            ),
+            (
+                PlannerKind::Vfh,
+                "Vector field histogram (Borenstein & Koren 1991): steer into a valley",
+            ),
+            (
+                PlannerKind::Dwa,
+                "Dynamic window approach (Fox et al. 1997): the best reachable (v, w)",
+            ),
+            (
+                PlannerKind::Bug2,
+                "Bug2 (Lumelsky & Stepanov 1987): the m-line, then the boundary",
+            ),
+        ];
+        for (kind, help) in classics {
+            ui.selectable_value(&mut k, kind, kind.label())
+                .on_hover_text(format!("{help}; one displacement per control period (D)"));
+        }
     });
     app.set_planner(k);
     ui.separator();

@@ -14,6 +14,7 @@
 
 pub mod callback;
 pub mod camera;
+pub mod classic;
 pub mod draw;
 pub mod egui_paint;
 pub mod field;

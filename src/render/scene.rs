@@ -6,7 +6,7 @@
 
 use super::field::{FieldInputs, FieldLayer, FieldParams, FieldRegion};
 use super::overlay::{Axes, PxToPoints, add_axes, add_legend};
-use super::style::{FillStyle, INK, MarkerStyle, Styles};
+use super::style::{FillStyle, INK, LegendFacts, MarkerStyle, Styles};
 use super::{Anchor, Camera2D, DrawData, LabelPos, Radius, colormap};
 use crate::planner::Displacement;
 use crate::sim::Run;
@@ -54,13 +54,16 @@ pub enum Layer {
     Endpoints,
     /// The evaluation field F(x, y) over the r_d disk.
     Field,
+    /// A classic planner's internals: APF's potential and forces, VFH's polar histogram,
+    /// DWA's rollouts, Bug2's m-line and hit and leave points ([`super::classic`]).
+    Planner,
     /// The legend.
     Legend,
 }
 
 impl Layer {
     /// Every layer, in drawing order of the legend.
-    pub const ALL: [Layer; 19] = [
+    pub const ALL: [Layer; 20] = [
         Layer::Grid,
         Layer::Obstacles,
         Layer::Moving,
@@ -79,6 +82,7 @@ impl Layer {
         Layer::Trajectory,
         Layer::Endpoints,
         Layer::Field,
+        Layer::Planner,
         Layer::Legend,
     ];
 
@@ -103,6 +107,7 @@ impl Layer {
             Layer::Trajectory => "trajectory",
             Layer::Endpoints => "endpoints",
             Layer::Field => "field",
+            Layer::Planner => "planner",
             Layer::Legend => "legend",
         }
     }
@@ -508,12 +513,37 @@ pub fn build_scene(
         }
     }
     let colorbar = d.and_then(|d| {
+        // A classic planner's period has no candidates, F or r_d: its internals instead.
+        let dpna_only = [
+            Layer::History,
+            Layer::Field,
+            Layer::SearchDisk,
+            Layer::Candidates,
+        ];
         for (layer, draw) in displacement_layers {
-            if ctx.on(layer) {
+            if ctx.on(layer) && !(d.classic.is_some() && dpna_only.contains(&layer)) {
                 draw(&ctx, d, &mut dd);
             }
         }
-        colorbar(&ctx, d)
+        match &d.classic {
+            Some(step) => {
+                if !ctx.on(Layer::Planner) {
+                    return None;
+                }
+                let range = super::classic::draw(
+                    &super::classic::Frame {
+                        d,
+                        step,
+                        world: &ctx.run.world,
+                        styles: &ctx.styles,
+                        k: ctx.layout.k,
+                    },
+                    &mut dd,
+                );
+                range.map(|(range, title)| classic_colorbar(&ctx, range, title))
+            }
+            None => colorbar(&ctx, d),
+        }
     });
     for (layer, draw) in path_layers {
         if ctx.on(layer) {
@@ -734,6 +764,19 @@ fn colorbar(ctx: &FrameCtx, d: &Displacement) -> Option<ColorBar> {
     })
 }
 
+/// The colour bar of a classic planner's values (APF's U, DWA's G) spanning `range`.
+fn classic_colorbar(ctx: &FrameCtx, range: [f32; 2], title: &str) -> ColorBar {
+    let (l, k) = (&ctx.layout, ctx.layout.k);
+    ColorBar {
+        rect: [
+            Vec2::new(l.column_x, l.plot_min.y),
+            Vec2::new(l.column_x + 14.0 * k, l.plot_min.y + 230.0 * k),
+        ],
+        range,
+        title: title.to_owned(),
+    }
+}
+
 /// The index of the last trajectory sample at the frame's time, and a stride that keeps a
 /// path under about 4000 points.
 fn path_samples(ctx: &FrameCtx) -> (usize, usize) {
@@ -859,6 +902,18 @@ fn objective(ctx: &FrameCtx, dd: &mut DrawData) {
 fn title(ctx: &FrameCtx, dd: &mut DrawData) {
     let (run, w, l) = (ctx.run, &ctx.run.world, &ctx.layout);
     let text = match (ctx.frame, ctx.d) {
+        (Frame::Displacement(_), Some(d)) if d.classic.is_some() => format!(
+            "{}: {} period m = {} (M = {})   K = {}, L = {}; {}",
+            w.name,
+            run.planner.label(),
+            d.index,
+            run.displacement_count(),
+            d.scan.len(),
+            d.obstacle_count(),
+            d.classic
+                .as_ref()
+                .map_or(String::new(), super::classic::summary)
+        ),
         (Frame::Displacement(_), Some(d)) => format!(
             "{}: displacement m = {} (M = {})   K = {}, L = {}, N = {}, r_d = {}{}",
             w.name,
@@ -896,17 +951,7 @@ fn title(ctx: &FrameCtx, dd: &mut DrawData) {
 /// The legend of the layers on, below the colour bar when there is one.
 fn legend(ctx: &FrameCtx, below_colorbar: bool, size: Vec2, dd: &mut DrawData) {
     let (l, k) = (&ctx.layout, ctx.layout.k);
-    let has_moving = !ctx.run.world.moving_obstacles.is_empty();
-    let entries = ctx.styles.legend(
-        ctx.layers,
-        has_moving,
-        ctx.run.contact.is_some(),
-        ctx.run.displacements.iter().any(|d| d.routed),
-        ctx.run
-            .displacements
-            .iter()
-            .any(|d| d.planned_from.is_some()),
-    );
+    let entries = ctx.styles.legend(ctx.layers, LegendFacts::of(ctx.run));
     let top = if below_colorbar {
         l.plot_min.y + 254.0 * k
     } else {
@@ -946,6 +991,7 @@ pub fn time_frames(run: &Run, fps: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::PlannerKind;
     use crate::render::overlay::Swatch;
     use crate::render::{MarkerShape, Primitive};
 
@@ -996,7 +1042,14 @@ mod tests {
 
     /// Whether `dd` holds a primitive drawn the way `swatch` shows it.
     fn draws(dd: &DrawData, swatch: &Swatch) -> bool {
+        // A swatch in the colour map's middle stands for items coloured by the map (APF's U,
+        // DWA's G): any colour, the rest of the style exact.
+        let mapped = |c: &crate::render::Rgba| c[..3] == colormap(0.6)[..3];
         dd.items.iter().any(|p| match (swatch, p) {
+            (Swatch::Line(s), Primitive::Polyline { stroke, .. }) if mapped(&s.color) => {
+                stroke.width_px == s.width_px && stroke.dash == s.dash
+            }
+            (Swatch::Fill(f, o), Primitive::Polygon { outline, .. }) if mapped(f) => outline == o,
             // A circle (r_pv) is shown as a line sample.
             (Swatch::Line(s), Primitive::Polyline { stroke, .. })
             | (Swatch::Line(s), Primitive::Ring { stroke, .. })
@@ -1062,30 +1115,74 @@ mod tests {
                 .unwrap();
         s1.controller.motion = crate::world::Motion::Continuous;
         let through = crate::sim::simulate(&s1, crate::planner::PlannerKind::Dpna);
+        // Each classic planner on S1 (APF's local minimum: in the U trap, where it stalls).
+        s1.controller.motion = crate::world::Motion::Stop;
+        let u_trap =
+            crate::world::load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/u_trap.toml"))
+                .unwrap();
+        let classic = |k: PlannerKind, w: &World| crate::sim::simulate(w, k);
+        let apf_stalled = classic(PlannerKind::Apf, &u_trap);
+        assert_eq!(apf_stalled.status, crate::sim::RunStatus::Stuck);
+        let classics: Vec<(PlannerKind, crate::sim::Run)> = PlannerKind::ALL
+            .into_iter()
+            .filter(|k| k.classic().is_some())
+            .map(|k| (k, classic(k, &s1)))
+            .collect();
         let size = Vec2::new(640.0, 360.0);
         let rows = Styles::at(layout(size, true).k).legend_rows();
+        let facts = |planner| LegendFacts {
+            moving: true,
+            contact: true,
+            route: true,
+            look_ahead: true,
+            planner,
+        };
+        // Every row is listed for one planner or another when every layer is on; the
+        // candidates' rows only for DPNA, a classic's only for it.
+        let mut listed = std::collections::HashSet::new();
+        for k in PlannerKind::ALL {
+            let legend = Styles::at(1.0).legend(Layers::all(), facts(k));
+            let has = |label: &str| legend.iter().any(|e| e.label == label);
+            assert_eq!(
+                has("candidate u_j, coloured by F"),
+                k.classic().is_none(),
+                "{k:?}"
+            );
+            assert_eq!(
+                has("rollout (v, w), coloured by G"),
+                k == PlannerKind::Dwa,
+                "{k:?}"
+            );
+            listed.extend(legend.into_iter().map(|e| e.label));
+        }
         assert_eq!(
-            Styles::at(1.0)
-                .legend(Layers::all(), true, true, true, true)
-                .len(),
+            listed.len(),
             rows.len(),
-            "every row is listed when every layer is on"
+            "every row is listed for some planner"
         );
         for crate::render::style::LegendRow {
             layer,
             swatch,
             label,
-            ..
+            shown,
         } in rows
         {
+            let planner = match shown {
+                crate::render::style::Shown::WithPlanner(k) => k,
+                _ => PlannerKind::Dpna,
+            };
             let layers = Layers::NONE.with(layer).with(Layer::Legend);
-            let legend = Styles::at(layout(size, true).k).legend(layers, true, true, true, true);
+            let legend = Styles::at(layout(size, true).k).legend(layers, facts(planner));
             assert!(legend.iter().any(|e| e.label == label), "{label} listed");
             // Some displacement's frame draws it (a revisit, a mover's conflict: not every one).
             let run = if layer == Layer::Memory {
                 &nested
             } else if label.contains("on the move") {
                 &through
+            } else if label.contains("local minimum") {
+                &apf_stalled
+            } else if planner != PlannerKind::Dpna {
+                &classics.iter().find(|(k, _)| *k == planner).unwrap().1
             } else {
                 &run
             };

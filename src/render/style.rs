@@ -6,6 +6,7 @@
 use super::overlay::{LegendEntry, Swatch};
 use super::scene::{Layer, Layers};
 use super::{MarkerShape, Rgba, Stroke, colormap};
+use crate::planner::PlannerKind;
 
 const OBSTACLE: Rgba = [0.27, 0.27, 0.29, 1.0];
 const MOVING: Rgba = [0.80, 0.35, 0.10, 0.9];
@@ -60,6 +61,38 @@ pub enum Shown {
     WithRoute,
     /// When a displacement was planned on the move, before u_R(m) (continuous motion).
     WithLookAhead,
+    /// When DPNA or DPNA-GA planned the run (its candidates, F, r_d, revisits).
+    WithCandidates,
+    /// When this classic planner planned the run.
+    WithPlanner(PlannerKind),
+}
+
+/// What a frame's run holds, for the legend: which conditional rows it lists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LegendFacts {
+    /// The world has moving obstacles.
+    pub moving: bool,
+    /// The run collided.
+    pub contact: bool,
+    /// The run routed through the map at some displacement.
+    pub route: bool,
+    /// A displacement was planned on the move.
+    pub look_ahead: bool,
+    /// The planner.
+    pub planner: PlannerKind,
+}
+
+impl LegendFacts {
+    /// The facts of `run`.
+    pub fn of(run: &crate::sim::Run) -> Self {
+        Self {
+            moving: !run.world.moving_obstacles.is_empty(),
+            contact: run.contact.is_some(),
+            route: run.displacements.iter().any(|d| d.routed),
+            look_ahead: run.displacements.iter().any(|d| d.planned_from.is_some()),
+            planner: run.planner,
+        }
+    }
 }
 
 /// One row of the legend.
@@ -145,6 +178,38 @@ pub struct Styles {
     pub start: MarkerStyle,
     /// A goal (its label in the same colour).
     pub goal: MarkerStyle,
+    /// APF: the potential U's heat map (its legend swatch).
+    pub apf_heat: FillStyle,
+    /// APF: the force F at the robot, and -grad U over the sensed disk.
+    pub apf_force: Stroke,
+    /// APF: the attraction F_att at the robot.
+    pub apf_attraction: Stroke,
+    /// APF: the repulsion F_rep at the robot.
+    pub apf_repulsion: Stroke,
+    /// APF: where the field stalls the robot (a local minimum).
+    pub local_minimum: MarkerStyle,
+    /// VFH: a free sector of the polar histogram (density below τ).
+    pub vfh_free: FillStyle,
+    /// VFH: a blocked sector.
+    pub vfh_blocked: FillStyle,
+    /// VFH: the threshold τ on the histogram's scale.
+    pub vfh_threshold: Stroke,
+    /// VFH: the steering direction; DWA: the chosen rollout.
+    pub steer: Stroke,
+    /// VFH: the goal's direction.
+    pub goal_direction: Stroke,
+    /// DWA: an admissible rollout (coloured by its score G when drawn).
+    pub dwa_rollout: Stroke,
+    /// DWA: a rollout that is not admissible.
+    pub dwa_inadmissible: Stroke,
+    /// Bug2: the m-line from the leg's start to the goal.
+    pub m_line: Stroke,
+    /// Bug2: a hit point H.
+    pub hit_point: MarkerStyle,
+    /// Bug2: a leave point.
+    pub leave_point: MarkerStyle,
+    /// Bug2: the boundary point followed.
+    pub followed: MarkerStyle,
 }
 
 impl Styles {
@@ -261,6 +326,55 @@ impl Styles {
                 color: RED,
                 outline: None,
             },
+            apf_heat: FillStyle {
+                fill: colormap(0.6),
+                outline: None,
+            },
+            apf_force: Stroke::solid(2.6 * k, MAGENTA),
+            apf_attraction: Stroke::solid(2.0 * k, ROBOT_GREEN),
+            apf_repulsion: Stroke::solid(2.0 * k, RED),
+            local_minimum: MarkerStyle {
+                shape: MarkerShape::Cross,
+                size: 18.0 * k,
+                legend_size: 12.0 * k,
+                color: MAGENTA,
+                outline: None,
+            },
+            vfh_free: FillStyle {
+                fill: [0.17, 0.63, 0.17, 0.45],
+                outline: None,
+            },
+            vfh_blocked: FillStyle {
+                fill: [0.84, 0.15, 0.16, 0.5],
+                outline: None,
+            },
+            vfh_threshold: Stroke::dashed(1.2 * k, INK, 3.0 * k, 3.0 * k),
+            steer: Stroke::solid(3.0 * k, MAGENTA),
+            goal_direction: Stroke::dashed(1.4 * k, RED, 5.0 * k, 3.0 * k),
+            dwa_rollout: Stroke::solid(1.2 * k, colormap(0.6)),
+            dwa_inadmissible: Stroke::solid(0.8 * k, [0.6, 0.6, 0.6, 0.6]),
+            m_line: Stroke::dashed(1.6 * k, [0.2, 0.2, 0.7, 1.0], 7.0 * k, 4.0 * k),
+            hit_point: MarkerStyle {
+                shape: MarkerShape::Cross,
+                size: 14.0 * k,
+                legend_size: 11.0 * k,
+                color: RD_ORANGE,
+                outline: None,
+            },
+            leave_point: MarkerStyle {
+                shape: MarkerShape::Square,
+                size: 10.0 * k,
+                legend_size: 9.0 * k,
+                color: [0.2, 0.2, 0.7, 1.0],
+                outline: Some((1.0 * k, INK)),
+            },
+            followed: MarkerStyle {
+                shape: MarkerShape::Circle,
+                size: 9.0 * k,
+                legend_size: 8.0 * k,
+                color: RD_ORANGE,
+                outline: Some((1.0 * k, INK)),
+            },
         }
     }
 
@@ -315,25 +429,25 @@ impl Styles {
                 Layer::SearchDisk,
                 Swatch::Ring(self.search_disk),
                 "search disk r_d",
-                Shown::Always,
+                Shown::WithCandidates,
             ),
             row(
                 Layer::Candidates,
                 marker(self.candidate),
                 "candidate u_j, coloured by F",
-                Shown::Always,
+                Shown::WithCandidates,
             ),
             row(
                 Layer::Candidates,
                 marker(self.blocked),
                 "B = inf (outside DP / unsafe)",
-                Shown::Always,
+                Shown::WithCandidates,
             ),
             row(
                 Layer::Candidates,
                 marker(self.revisit),
                 "revisit: C = T",
-                Shown::Always,
+                Shown::WithCandidates,
             ),
             row(
                 Layer::Candidates,
@@ -345,7 +459,7 @@ impl Styles {
                 Layer::Field,
                 fill(self.field_key),
                 "field F(x, y); grey: C = T",
-                Shown::Always,
+                Shown::WithCandidates,
             ),
             row(
                 Layer::Objective,
@@ -357,7 +471,7 @@ impl Styles {
                 Layer::History,
                 Swatch::Ring(self.history),
                 "r_d around earlier u_R(l)",
-                Shown::Always,
+                Shown::WithCandidates,
             ),
             row(
                 Layer::Memory,
@@ -414,30 +528,129 @@ impl Styles {
                 "first contact (collided)",
                 Shown::WithContact,
             ),
+            row(
+                Layer::Planner,
+                fill(self.apf_heat),
+                "potential U = U_att + U_rep",
+                Shown::WithPlanner(PlannerKind::Apf),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.apf_force),
+                "force F = -grad U",
+                Shown::WithPlanner(PlannerKind::Apf),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.apf_attraction),
+                "attraction F_att",
+                Shown::WithPlanner(PlannerKind::Apf),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.apf_repulsion),
+                "repulsion F_rep",
+                Shown::WithPlanner(PlannerKind::Apf),
+            ),
+            row(
+                Layer::Planner,
+                marker(self.local_minimum),
+                "stalled: local minimum",
+                Shown::WithPlanner(PlannerKind::Apf),
+            ),
+            row(
+                Layer::Planner,
+                fill(self.vfh_free),
+                "polar histogram: free sector",
+                Shown::WithPlanner(PlannerKind::Vfh),
+            ),
+            row(
+                Layer::Planner,
+                fill(self.vfh_blocked),
+                "blocked sector (density >= tau)",
+                Shown::WithPlanner(PlannerKind::Vfh),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.vfh_threshold),
+                "threshold tau",
+                Shown::WithPlanner(PlannerKind::Vfh),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.steer),
+                "steering direction",
+                Shown::WithPlanner(PlannerKind::Vfh),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.goal_direction),
+                "goal direction",
+                Shown::WithPlanner(PlannerKind::Vfh),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.dwa_rollout),
+                "rollout (v, w), coloured by G",
+                Shown::WithPlanner(PlannerKind::Dwa),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.dwa_inadmissible),
+                "not admissible (cannot stop)",
+                Shown::WithPlanner(PlannerKind::Dwa),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.steer),
+                "chosen (v, w)",
+                Shown::WithPlanner(PlannerKind::Dwa),
+            ),
+            row(
+                Layer::Planner,
+                Swatch::Line(self.m_line),
+                "m-line (start to goal)",
+                Shown::WithPlanner(PlannerKind::Bug2),
+            ),
+            row(
+                Layer::Planner,
+                marker(self.hit_point),
+                "hit point H",
+                Shown::WithPlanner(PlannerKind::Bug2),
+            ),
+            row(
+                Layer::Planner,
+                marker(self.leave_point),
+                "leave point",
+                Shown::WithPlanner(PlannerKind::Bug2),
+            ),
+            row(
+                Layer::Planner,
+                marker(self.followed),
+                "boundary point followed",
+                Shown::WithPlanner(PlannerKind::Bug2),
+            ),
         ]
     }
 
     /// The legend of a frame that shows `layers`: the rows about moving obstacles only when
     /// the world has some, the contact's only when the run collided, the map's only when the
-    /// run routed through it, the look-ahead's only when it planned on the move.
-    pub fn legend(
-        &self,
-        layers: Layers,
-        has_moving: bool,
-        has_contact: bool,
-        has_route: bool,
-        has_look_ahead: bool,
-    ) -> Vec<LegendEntry> {
+    /// run routed through it, the look-ahead's only when it planned on the move; DPNA's
+    /// candidates, F and r_d for DPNA and DPNA-GA, a classic planner's internals for it.
+    pub fn legend(&self, layers: Layers, facts: LegendFacts) -> Vec<LegendEntry> {
+        let candidates = facts.planner.classic().is_none();
         self.legend_rows()
             .into_iter()
             .filter(|r| {
                 layers.has(r.layer)
                     && match r.shown {
                         Shown::Always => true,
-                        Shown::WithMovers => has_moving,
-                        Shown::WithContact => has_contact,
-                        Shown::WithRoute => has_route,
-                        Shown::WithLookAhead => has_look_ahead,
+                        Shown::WithMovers => facts.moving,
+                        Shown::WithContact => facts.contact,
+                        Shown::WithRoute => facts.route,
+                        Shown::WithLookAhead => facts.look_ahead,
+                        Shown::WithCandidates => candidates,
+                        Shown::WithPlanner(k) => facts.planner == k,
                     }
             })
             .map(|r| LegendEntry {
