@@ -42,12 +42,16 @@ enum Command {
         /// them); default: the world file's `[controller] motion`.
         #[arg(long, value_parser = parse_motion, requires = "world")]
         motion: Option<Motion>,
+        /// The planner to open with: dpna, dpna-ga, apf, vfh, dwa or bug2 (default: the last
+        /// session's).
+        #[arg(long, value_parser = parse_planner)]
+        planner: Option<PlannerKind>,
     },
     /// Plan and track one world; print a summary, or JSON with --json.
     Plan {
         /// World file.
         world: PathBuf,
-        /// dpna or dpna-ga.
+        /// dpna, dpna-ga, apf, vfh, dwa or bug2.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
         /// stop (the paper: rest at every local objective) or continuous (drive through
@@ -83,7 +87,7 @@ enum Command {
         /// Comma-separated layers (`all`, `-name` removes one); default depends on --frames.
         #[arg(long, value_parser = parse_layers)]
         layers: Option<dpna::render::scene::Layers>,
-        /// dpna or dpna-ga.
+        /// dpna, dpna-ga, apf, vfh, dwa or bug2.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
         /// stop (the paper: rest at every local objective) or continuous (drive through
@@ -112,7 +116,7 @@ enum Command {
         /// Figure size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
-        /// dpna or dpna-ga.
+        /// dpna, dpna-ga, apf, vfh, dwa or bug2.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
         /// stop (the paper: rest at every local objective) or continuous (drive through
@@ -145,7 +149,7 @@ enum Command {
         /// Comma-separated layers (`all`, `-name` removes one); default depends on --frames.
         #[arg(long, value_parser = parse_layers)]
         layers: Option<dpna::render::scene::Layers>,
-        /// dpna or dpna-ga.
+        /// dpna, dpna-ga, apf, vfh, dwa or bug2.
         #[arg(long, default_value = "dpna", value_parser = parse_planner)]
         planner: PlannerKind,
         /// stop (the paper: rest at every local objective) or continuous (drive through
@@ -418,6 +422,7 @@ fn main() -> ExitCode {
 #[cfg(feature = "gui")]
 fn open_gui(
     world: Option<PathBuf>,
+    planner: Option<PlannerKind>,
     frame_stats: Option<u32>,
     bare: bool,
     motion: Option<Motion>,
@@ -430,7 +435,7 @@ fn open_gui(
         frames: n as usize,
         bare,
     });
-    dpna::app::run_native(opened, stats)
+    dpna::app::run_native(opened, planner, stats)
         .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))?;
     Ok(ExitCode::SUCCESS)
 }
@@ -438,11 +443,12 @@ fn open_gui(
 #[cfg(not(feature = "gui"))]
 fn open_gui(
     world: Option<PathBuf>,
+    planner: Option<PlannerKind>,
     frame_stats: Option<u32>,
     bare: bool,
     motion: Option<Motion>,
 ) -> Result<ExitCode> {
-    let _ = (world, frame_stats, bare, motion);
+    let _ = (world, planner, frame_stats, bare, motion);
     anyhow::bail!(
         "this build has no GUI (feature `gui` off): use `dpna plan WORLD` (see README.md)"
     );
@@ -450,13 +456,14 @@ fn open_gui(
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        None => open_gui(cli.world, None, false, None),
+        None => open_gui(cli.world, None, None, false, None),
         Some(Command::Gui {
             world,
             frame_stats,
             bare,
             motion,
-        }) => open_gui(world.or(cli.world), frame_stats, bare, motion),
+            planner,
+        }) => open_gui(world.or(cli.world), planner, frame_stats, bare, motion),
         Some(Command::Plan {
             world,
             planner,

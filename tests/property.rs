@@ -198,6 +198,39 @@ fn check_run(world: &dpna::world::World, kind: PlannerKind) -> Result<(), TestCa
     Ok(())
 }
 
+/// A classic planner's run: bounded, finite, and honest about contact (collided exactly
+/// when the body overlapped something; reached only clear of everything).
+fn check_classic_run(world: &dpna::world::World, kind: PlannerKind) -> Result<(), TestCaseError> {
+    let run = dpna::sim::simulate(world, kind);
+    prop_assert!(run.displacements.len() <= world.planner.max_displacements as usize + 1);
+    let clearance = common::run_min_clearance(&run);
+    let collided = run.status == dpna::sim::RunStatus::Collided;
+    // The simulation's contact test and this one's round apart by far less than this.
+    let tolerance = 1e-4 * world.robot.radius as f64;
+    if collided {
+        prop_assert!(
+            clearance < tolerance,
+            "{:?}: collided at clearance {}",
+            kind,
+            clearance
+        );
+    } else {
+        prop_assert!(
+            clearance > -tolerance,
+            "{:?}: clearance {} but {:?}",
+            kind,
+            clearance,
+            run.status
+        );
+    }
+    for s in &run.trajectory {
+        prop_assert!(s.pose.x.is_finite() && s.pose.y.is_finite() && s.control.v.is_finite());
+        prop_assert!(s.control.v_right.abs() <= world.robot.max_wheel_speed as f64 + 1e-6);
+        prop_assert!(s.control.v_left.abs() <= world.robot.max_wheel_speed as f64 + 1e-6);
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { max_global_rejects: 100_000, ..common::proptest_config(256) })]
 
@@ -245,6 +278,11 @@ proptest! {
         let mut world = world.expect("a valid world once the obstacles on start or goal are gone");
         check_run(&world, PlannerKind::Dpna)?;
         check_run(&world, PlannerKind::DpnaGa)?;
+        // The classics: one that reaches the goal never touched anything on the way, and one
+        // that touched something says so.
+        for kind in [PlannerKind::Apf, PlannerKind::Vfh, PlannerKind::Dwa, PlannerKind::Bug2] {
+            check_classic_run(&world, kind)?;
+        }
         // The same world driven through the local objectives.
         world.controller.motion = dpna::world::Motion::Continuous;
         if dpna::world::budget::check(&world).is_ok() {

@@ -10,6 +10,7 @@
 //! [`simulate`] (milliseconds for the paper's worlds).
 
 pub mod actions;
+mod classic_teach;
 mod files;
 pub mod history;
 mod panels;
@@ -1042,6 +1043,7 @@ pub fn install_renderer(render_state: &egui_wgpu::RenderState, ctx: &egui::Conte
 #[cfg(not(target_arch = "wasm32"))]
 pub fn run_native(
     opened: Option<(World, PathBuf)>,
+    planner: Option<PlannerKind>,
     frame_stats: Option<FrameStatsOptions>,
 ) -> eframe::Result {
     let mut options = eframe::NativeOptions {
@@ -1084,6 +1086,9 @@ pub fn run_native(
             let mut app = DpnaApp::new(world, path, recovery);
             if let Some(p) = &persisted {
                 app.restore(p);
+            }
+            if let Some(k) = planner {
+                app.set_planner(k);
             }
             app.frame_stats =
                 frame_stats.map(|o| stats::FrameStats::new(o.frames, adapter, o.bare));

@@ -148,6 +148,45 @@ pub(super) fn tools_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
 }
 
 /// Right panel, Inspector tab: the displacement's figures and the best candidates.
+/// The inspector of a classic planner's period: what it sensed, computed and commanded.
+fn classic_inspector(
+    ui: &mut egui::Ui,
+    planner: PlannerKind,
+    d: &crate::planner::Displacement,
+    step: &crate::planner::classic::ClassicStep,
+    show_timings: bool,
+) {
+    ui.heading(format!("{} period m = {}", planner.label(), d.index));
+    egui::Grid::new("classic_grid")
+        .num_columns(2)
+        .show(ui, |ui| {
+            let mut row = |k: &str, v: String| {
+                ui.label(k);
+                ui.monospace(v);
+                ui.end_row();
+            };
+            row("t", format!("{:.2} s", d.time));
+            row("u_R", format!("({:.2}, {:.2})", d.position.x, d.position.y));
+            row("heading α", format!("{:.1}°", d.heading.to_degrees()));
+            row("goal", format!("({:.2}, {:.2})", d.goal.x, d.goal.y));
+            row("K (rays)", d.scan.ranges.len().to_string());
+            row("L (obstacle points)", d.obstacle_points.len().to_string());
+            match step.command {
+                Some(c) => {
+                    row("v", format!("{:.3} units/s", c.v));
+                    row("w", format!("{:.3} rad/s", c.w));
+                }
+                None => row("command", "none (stuck)".to_owned()),
+            }
+            row("motion", format!("{:?}", d.motion_end));
+            if show_timings {
+                row("planning", format!("{:.3} ms", d.planning_time_s * 1e3));
+            }
+        });
+    ui.add_space(6.0);
+    ui.label(crate::render::classic::summary(step));
+}
+
 pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let Some(d) = app.run.displacements.get(app.timeline.displacement) else {
         ui.label("No displacement.");
@@ -155,6 +194,10 @@ pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
     };
     let w = &app.run.world;
     let show_timings = app.show_timings;
+    if let Some(step) = &d.classic {
+        classic_inspector(ui, app.run.planner, d, step, show_timings);
+        return;
+    }
     ui.heading(format!("Displacement m = {}", d.index));
     egui::Grid::new("disp_grid")
         .num_columns(2)

@@ -10,6 +10,9 @@ use crate::world::World;
 
 /// The explanation of displacement `d` of a run of `world`, one paragraph per step.
 pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
+    if let Some(step) = &d.classic {
+        return super::classic_teach::explain(world, d, step);
+    }
     let p = &world.planner;
     let k = d.scan.ranges.len();
     let l = d.obstacle_points.len();
@@ -526,7 +529,14 @@ pub(super) fn teach(app: &DpnaApp, ui: &mut egui::Ui) {
         ui.label("No displacement.");
         return;
     };
-    ui.heading(format!("What happens in displacement m = {}", d.index));
+    match d.classic {
+        Some(_) => ui.heading(format!(
+            "What happens in {}'s period m = {}",
+            app.run.planner.label(),
+            d.index
+        )),
+        None => ui.heading(format!("What happens in displacement m = {}", d.index)),
+    };
     for (title, text) in explain(&app.run.world, d) {
         ui.add_space(4.0);
         ui.label(RichText::new(title).strong());
