@@ -976,7 +976,7 @@ pub fn continuous_limits(world: &World) -> ContinuousLimits {
 }
 
 /// The limits a classic planner commands within in `world`: those of continuous motion
-/// ([`continuous_limits`]), the safety margin and the control period Δt_c.
+/// ([`continuous_limits`]), the safety margin and the control period Δt_c (at least dt).
 pub fn classic_kinematics(world: &World) -> Kinematics {
     let limits = continuous_limits(world);
     Kinematics {
@@ -985,7 +985,8 @@ pub fn classic_kinematics(world: &World) -> Kinematics {
         wheel_base: world.robot.wheel_base,
         radius: world.robot.radius,
         margin: world.planner.margin(world.robot.radius),
-        period: world.planner.classic_period,
+        // At least one control step.
+        period: world.planner.classic_period.max(world.controller.dt),
     }
 }
 

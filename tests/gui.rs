@@ -612,20 +612,24 @@ fn the_parameters_tab_has_a_row_for_every_parameter_of_the_table() {
     h.run();
     let shown =
         |h: &Harness<'static, DpnaApp>, label: &str| h.query_all_by_label(label).next().is_some();
-    for spec in PARAMS {
-        assert_eq!(
-            shown(&h, spec.label),
-            spec.reader == Reader::All,
-            "{} ({})",
-            spec.key,
-            spec.label
-        );
+    // D steps through the planners: each shows what it reads and nothing another one reads.
+    for (i, planner) in dpna::planner::PlannerKind::ALL.into_iter().enumerate() {
+        if i > 0 {
+            h.key_press(Key::D);
+            h.run();
+        }
+        assert_eq!(h.state().planner, planner);
+        for spec in PARAMS {
+            assert_eq!(
+                shown(&h, spec.label),
+                spec.reader.reads_for(planner),
+                "{} ({}) with {planner:?}",
+                spec.key,
+                spec.label
+            );
+        }
     }
-    h.key_press(Key::D);
-    h.run();
-    for spec in PARAMS {
-        assert!(shown(&h, spec.label), "{} with DPNA-GA", spec.key);
-    }
+    assert_eq!(Reader::All, PARAMS[0].reader);
 }
 
 /// A number typed into a parameter is applied when the user presses Enter, as one edit and one

@@ -382,6 +382,18 @@ fn render_leaves_nothing_in_the_temporary_directory_and_no_partial_frame() {
 }
 
 /// Heap bytes a run's trace holds (by length, as the budget counts them).
+/// The vectors of a classic period's record.
+fn classic_bytes(step: &dpna::planner::classic::ClassicStep) -> usize {
+    use dpna::planner::classic::ClassicTrace;
+    match &step.trace {
+        ClassicTrace::Dwa(t) => {
+            t.rollouts.len() * std::mem::size_of::<dpna::planner::classic::dwa::Rollout>()
+        }
+        ClassicTrace::Vfh(t) => (t.primary.len() + t.density.len()) * 4 + t.valleys.len() * 16,
+        ClassicTrace::Apf(_) | ClassicTrace::Bug2(_) => 0,
+    }
+}
+
 fn trace_bytes(run: &Run) -> u64 {
     let samples = run.trajectory.len() * std::mem::size_of::<TrackSample>();
     let records: usize = run
@@ -399,6 +411,7 @@ fn trace_bytes(run: &Run) -> u64 {
                 + d.earlier_positions.len() * 8
                 + d.route.len() * 8
                 + ga
+                + d.classic.as_ref().map_or(0, classic_bytes)
         })
         .sum();
     (samples + records) as u64
@@ -408,6 +421,10 @@ fn trace_bytes(run: &Run) -> u64 {
 fn the_budget_constants_cover_the_real_types() {
     assert!(std::mem::size_of::<TrackSample>() as u64 <= budget::SAMPLE_BYTES);
     assert!(std::mem::size_of::<dpna::planner::Candidate>() as u64 <= budget::CANDIDATE_BYTES);
+    assert!(
+        std::mem::size_of::<dpna::planner::classic::dwa::Rollout>() as u64 <= budget::ROLLOUT_BYTES
+    );
+    assert!(std::mem::size_of::<(usize, usize)>() as u64 + 8 <= budget::SECTOR_BYTES);
     assert!(std::mem::size_of::<dpna::planner::SensedMover>() as u64 <= budget::MOVER_BYTES);
 }
 
@@ -434,7 +451,7 @@ proptest! {
         candidates in 1u32..3000,
         escape_growth in 0u32..=10,
         max_displacements in 1u32..=6,
-        ga in any::<bool>(),
+        planner in 0usize..6,
         ga_population in 2u32..=60,
         ga_generations in 1u32..=60,
     ) {
@@ -450,7 +467,8 @@ proptest! {
             }
         };
         let b = RunBudget::of(&w);
-        let kind = if ga { PlannerKind::DpnaGa } else { PlannerKind::Dpna };
+        // Every planner: DPNA, DPNA-GA and the classics (one period per displacement).
+        let kind = PlannerKind::ALL[planner];
         let run = dpna::sim::simulate(&w, kind);
         prop_assert!(run.displacements.len() <= max_displacements as usize);
         prop_assert!(run.trajectory.len() as u64 <= b.samples);

@@ -541,7 +541,7 @@ fn param_grid(
     ui: &mut egui::Ui,
     heading: &str,
     section: Section,
-    reader: Reader,
+    readers: &[Reader],
     params: &mut Parameters,
 ) -> bool {
     ui.heading(heading);
@@ -550,7 +550,7 @@ fn param_grid(
         .num_columns(3)
         .striped(false)
         .show(ui, |ui| {
-            for spec in params::of(section).filter(|p| p.reader == reader) {
+            for spec in params::of(section).filter(|p| readers.contains(&p.reader)) {
                 changed |= param_row(ui, spec, params);
             }
         });
@@ -562,15 +562,34 @@ fn param_grid(
 /// [`params::PARAMS`], held to the ranges a world file accepts; any change replans at once.
 pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let mut p = app.world.parameters();
-    let mut changed = param_grid(ui, "Planner (DPNA)", Section::Planner, Reader::All, &mut p);
+    let mut changed = param_grid(
+        ui,
+        "Planner (DPNA)",
+        Section::Planner,
+        &[Reader::All],
+        &mut p,
+    );
     if app.planner == PlannerKind::DpnaGa {
-        changed |= param_grid(ui, "DPNA-GA", Section::Planner, Reader::Ga, &mut p);
+        changed |= param_grid(ui, "DPNA-GA", Section::Planner, &[Reader::Ga], &mut p);
+    }
+    if app.planner.classic().is_some() {
+        let own = [Reader::Apf, Reader::Vfh, Reader::Dwa, Reader::Bug2]
+            .into_iter()
+            .find(|r| r.reads_for(app.planner))
+            .unwrap_or(Reader::Classic);
+        changed |= param_grid(
+            ui,
+            app.planner.label(),
+            Section::Planner,
+            &[Reader::Classic, own],
+            &mut p,
+        );
     }
     changed |= param_grid(
         ui,
         "Sliding mode controller",
         Section::Controller,
-        Reader::All,
+        &[Reader::All],
         &mut p,
     );
     for warning in p.controller.loop_warnings() {
@@ -583,7 +602,7 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
         ui,
         "Robot (Khepera II)",
         Section::Robot,
-        Reader::All,
+        &[Reader::All],
         &mut p,
     );
     if changed {

@@ -52,6 +52,12 @@ pub const MOVER_BYTES: u64 = 56;
 /// Bytes a displacement record keeps per scan ray: s_k, at most one obstacle point u^O and
 /// one safety-table bin (the table has max(K, 360) bins).
 pub const RAY_BYTES: u64 = 4 + 8 + 4;
+/// Bytes of one DWA rollout in a classic period's record (`planner::classic::dwa::Rollout`;
+/// `tests/limits.rs` keeps it true).
+pub const ROLLOUT_BYTES: u64 = 16;
+/// Bytes a classic period's record keeps per VFH sector: the primary histogram and the density
+/// (4 each), and at most one valley (16).
+pub const SECTOR_BYTES: u64 = 24;
 /// Bytes of a displacement record without its vectors.
 pub const DISPLACEMENT_BASE_BYTES: u64 = 512;
 
@@ -146,6 +152,9 @@ impl RunBudget {
             + ga * 4
             + (p.ga_generations as u64 + 1) * 4
             + rays.max(360) * RAY_BYTES
+            // A classic planner's period: DWA's rollouts, VFH's sectors (whichever runs).
+            + (p.dwa_v_samples as u64 * p.dwa_w_samples as u64 * ROLLOUT_BYTES)
+                .max(360 * SECTOR_BYTES)
             // Every moving obstacle may be sensed, with its outline.
             + world
                 .moving_obstacles

@@ -45,7 +45,8 @@ impl Section {
     }
 }
 
-/// Who reads a parameter; the panel shows the GA's only while DPNA-GA is the planner.
+/// Who reads a parameter; the panel shows the GA's only while DPNA-GA is the planner, a
+/// classic planner's only while it is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reader {
     /// Both planners (or the robot, or the controller).
@@ -62,6 +63,22 @@ pub enum Reader {
     Dwa,
     /// Bug2 only.
     Bug2,
+}
+
+impl Reader {
+    /// Whether planner `kind` reads a parameter of this reader.
+    pub fn reads_for(self, kind: crate::planner::PlannerKind) -> bool {
+        use crate::planner::PlannerKind as K;
+        match self {
+            Reader::All => true,
+            Reader::Ga => kind == K::DpnaGa,
+            Reader::Classic => kind.classic().is_some(),
+            Reader::Apf => kind == K::Apf,
+            Reader::Vfh => kind == K::Vfh,
+            Reader::Dwa => kind == K::Dwa,
+            Reader::Bug2 => kind == K::Bug2,
+        }
+    }
 }
 
 /// Where a parameter's value lives, borrowed for reading or writing.
@@ -433,18 +450,6 @@ const WITHIN_SENSOR_RANGE: Coupling = Coupling {
     accepted: |_| "[-d_max, d_max]".to_owned(),
 };
 
-/// Δt_c of at least one control step dt.
-const PERIOD_STEPS: Coupling = Coupling {
-    range: |p| Range::within(p.controller.dt as f64, 1.0),
-    message: |p, v| {
-        format!(
-            "planner classic_period = {} s must be at least the control step dt = {} s",
-            v as f32, p.controller.dt
-        )
-    },
-    accepted: |_| "[dt, 1] s".to_owned(),
-};
-
 /// Every parameter, in the order the world file and the panel list them.
 pub const PARAMS: &[Param] = &[
     param!(Robot.radius: Real, "R", "radius", "units", Range::above(0.0, MAX_COORD), 0.01, All,
@@ -501,10 +506,9 @@ pub const PARAMS: &[Param] = &[
     param!(Planner.ga_mutation_rate: Real, "Rm", "mutation rate", "", Range::within(0.0, 1.0), 0.01, Ga,
         "DPNA-GA per-gene mutation probability."),
     param!(Planner.classic_period: Real, "Δt_c", "control period", "s", Range::within(0.01, 1.0), 0.01, Classic,
-        "APF, VFH, DWA and Bug2 command (v, w) once per period; each period is one displacement of the run.",
-        coupling = PERIOD_STEPS),
+        "APF, VFH, DWA and Bug2 command (v, w) once per period (at least one control step dt); each period is one displacement of the run."),
     param!(Planner.apf_attraction: Real, "ζ", "attraction gain", "", Range::above(0.0, MAX_COORD), 0.05, Apf,
-        "APF: gain of the attractive potential (quadratic within R of the goal, conic beyond)."),
+        "APF: gain of the attractive potential (conic; quadratic within ξ of the goal)."),
     param!(Planner.apf_repulsion: Real, "η", "repulsion gain", "", Range::within(0.0, MAX_COORD), 0.05, Apf,
         "APF: gain of the repulsive potential η(1/ρ − 1/ρ₀)²/2 of each sensed point (ρ in robot radii)."),
     param!(Planner.apf_influence: OptionalReal, "ρ₀", "influence distance", "units", Range::above(0.0, MAX_COORD), 0.01, Apf,
@@ -525,7 +529,7 @@ pub const PARAMS: &[Param] = &[
     param!(Planner.dwa_w_samples: Count, "n_w", "w samples", "", Range::within(1.0, 100.0), 1.0, Dwa,
         "DWA: samples of w across the dynamic window."),
     param!(Planner.dwa_heading: Real, "α_h", "heading weight", "", Range::within(0.0, MAX_COORD), 0.05, Dwa,
-        "DWA: weight of the heading term (the goal's bearing at the arc's end)."),
+        "DWA: weight of the heading term (the goal's bearing after one period and braking)."),
     param!(Planner.dwa_clearance: Real, "β", "clearance weight", "", Range::within(0.0, MAX_COORD), 0.05, Dwa,
         "DWA: weight of the distance to the first collision along the arc."),
     param!(Planner.dwa_velocity: Real, "γ_v", "velocity weight", "", Range::within(0.0, MAX_COORD), 0.05, Dwa,
@@ -639,6 +643,8 @@ mod tests {
         let full = PlannerParams {
             safety_margin: Some(0.1),
             moving_safety: Some(1.0),
+            apf_influence: Some(0.5),
+            bug_wall_distance: Some(0.2),
             ..Default::default()
         };
         for (section, mut serde_keys) in [
