@@ -215,7 +215,7 @@ enum Command {
         time_limit: Option<f64>,
         /// The planners, comma-separated (dpna, dpna-ga, apf, vfh, dwa, bug2), or `all`;
         /// default: dpna,dpna-ga.
-        #[arg(long, value_parser = parse_planners, conflicts_with_all = ["sweep", "render"])]
+        #[arg(long, alias = "planner", value_parser = parse_planners, conflicts_with_all = ["sweep", "render"])]
         planners: Option<Planners>,
     },
 }

@@ -1036,23 +1036,19 @@ struct Twist {
 impl Twist {
     fn at(&self, tau: f64) -> ReferenceState {
         let (v, w) = (self.command.v as f64, self.command.w as f64);
-        let alpha = self.from.alpha + w * tau;
-        let (x, y) = if w.abs() < 1e-9 {
-            (
-                self.from.x + v * tau * self.from.alpha.cos(),
-                self.from.y + v * tau * self.from.alpha.sin(),
-            )
+        // The chord form of the arc (exact as w goes to 0, [`classic::drive`]).
+        let half = 0.5 * w * tau;
+        let sinc = if half.abs() < 1e-6 {
+            1.0 - half * half / 6.0
         } else {
-            let r = v / w;
-            (
-                self.from.x + r * (alpha.sin() - self.from.alpha.sin()),
-                self.from.y + r * (self.from.alpha.cos() - alpha.cos()),
-            )
+            half.sin() / half
         };
+        let chord = v * tau * sinc;
+        let along = self.from.alpha + half;
         ReferenceState {
-            x,
-            y,
-            alpha,
+            x: self.from.x + chord * along.cos(),
+            y: self.from.y + chord * along.sin(),
+            alpha: self.from.alpha + w * tau,
             v,
             dv: 0.0,
             w,

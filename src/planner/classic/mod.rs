@@ -147,14 +147,18 @@ pub struct Command {
 }
 
 /// The pose after driving `c` for `t` seconds from `from` heading `heading` (exact arcs).
+///
+/// The chord form, v t sinc(w t / 2) along heading + w t / 2, stays exact as w goes to 0
+/// (the radius form v/w loses every digit of an f32 for a w of 1e-6).
 pub fn drive(from: Vec2, heading: f32, c: Command, t: f32) -> (Vec2, f32) {
-    if c.w.abs() < 1e-6 {
-        return (from + Vec2::from_angle(heading) * c.v * t, heading);
-    }
-    let end = heading + c.w * t;
-    let r = c.v / c.w;
-    let p = from + r * Vec2::new(end.sin() - heading.sin(), heading.cos() - end.cos());
-    (p, end)
+    let half = 0.5 * c.w * t;
+    let sinc = if half.abs() < 1e-3 {
+        1.0 - half * half / 6.0
+    } else {
+        half.sin() / half
+    };
+    let p = from + Vec2::from_angle(heading + half) * (c.v * t * sinc);
+    (p, heading + c.w * t)
 }
 
 /// What one classic planner sees at a control period.
@@ -352,6 +356,10 @@ mod tests {
         let (p, a) = drive(Vec2::ZERO, 0.0, Command { v: 1.0, w: 1.0 }, half_pi);
         assert!((p - Vec2::new(1.0, 1.0)).length() < 1e-5, "{p}");
         assert!((a - half_pi).abs() < 1e-6);
+        // A w of 1e-6 is a straight line, not a standstill (v/w = 1.6e6 would lose it in f32).
+        let (p, _) = drive(Vec2::ZERO, -2.49, Command { v: 1.6, w: 1.07e-6 }, 0.1);
+        let straight = Vec2::from_angle(-2.49) * 0.16;
+        assert!((p - straight).length() < 1e-6, "{p} vs {straight}");
     }
 
     #[test]
