@@ -227,6 +227,7 @@ fn sweep_world(count: usize, cfg: &SweepConfig) -> (World, Vec<Probe>) {
         robot,
         planner: PlannerParams::default(),
         controller: Default::default(),
+        sensing: Default::default(),
         obstacles,
         moving_obstacles: Vec::new(),
     };

@@ -233,6 +233,7 @@ pub struct SensorWorld {
     bvh: Bvh,
     bounds: Option<Bounds>,
     moving: Vec<crate::world::MovingObstacle>,
+    noise: crate::world::SensingParams,
 }
 
 impl SensorWorld {
@@ -253,6 +254,7 @@ impl SensorWorld {
             bvh,
             bounds: world.bounds,
             moving: world.moving_obstacles.clone(),
+            noise: world.sensing,
         }
     }
 
@@ -279,7 +281,11 @@ impl SensorWorld {
     }
 
     /// The scan of eq. 3-4 from `origin`, ray 0 along `heading`, at time `t` (moving
-    /// obstacles where they are then).
+    /// obstacles where they are then), read through the world's sensor noise (`[sensing]`):
+    /// a ray that hits something at d reads min(d + e, d_max), at least 0, e normal with the
+    /// standard deviation `range_noise`, or, with probability `dropout`, d_max (a missed echo);
+    /// a ray that hits nothing reads d_max. The noise is drawn from the seed, the time and the
+    /// origin, so the same seed gives the same run, whatever else scans.
     pub fn scan(&self, origin: Vec2, heading: f32, t: f64, rays: usize, max_range: f32) -> Scan {
         let moving: Vec<Collider> = self
             .moving
@@ -288,10 +294,28 @@ impl SensorWorld {
             .collect();
         let gamma = std::f32::consts::TAU / rays as f32;
         let theta0 = crate::geom::wrap_2pi(heading);
-        let ranges = unit_circle(theta0 as f64, gamma as f64, rays)
+        let mut ranges: Vec<f32> = unit_circle(theta0 as f64, gamma as f64, rays)
             .into_iter()
             .map(|dir| self.cast(&Ray::new(origin, dir), max_range, &moving))
             .collect();
+        let n = &self.noise;
+        if !n.is_exact() {
+            let stream = t.to_bits()
+                ^ (u64::from(origin.x.to_bits()) << 32 | u64::from(origin.y.to_bits()))
+                    .rotate_left(17);
+            let mut rng = crate::rng::Rng::new(n.seed, stream);
+            for s in &mut ranges {
+                // Both draws for every ray, so that one ray's outcome does not shift the rest.
+                let (dropped, e) = (rng.next_f32() < n.dropout, rng.normal() * n.range_noise);
+                if *s < max_range {
+                    *s = if dropped {
+                        max_range
+                    } else {
+                        (*s + e).clamp(0.0, max_range)
+                    };
+                }
+            }
+        }
         Scan {
             origin,
             theta0,
@@ -408,6 +432,55 @@ mod tests {
             "t",
         )
         .unwrap()
+    }
+
+    #[test]
+    fn noisy_ranges_have_the_noise_and_the_dropouts_asked_for() {
+        // Walls 8.5 to 12 away (a box round the origin), d_max 10: most rays hit.
+        let bounds = "bounds = { min = [-8.5, -8.5], max = [8.5, 8.5] }\n";
+        let exact = SensorWorld::new(&world(bounds));
+        let noisy = SensorWorld::new(&world(&format!(
+            "{bounds}[sensing]\nrange_noise = 0.1\ndropout = 0.1\nseed = 5\n"
+        )));
+        let (at, k) = (Vec2::new(0.0, 0.0), 36_000);
+        let truth = exact.scan(at, 0.4, 1.5, k, 10.0);
+        let read = noisy.scan(at, 0.4, 1.5, k, 10.0);
+        let hits = truth.ranges.iter().filter(|t| **t < 10.0).count();
+        let dropped = read
+            .ranges
+            .iter()
+            .zip(&truth.ranges)
+            .filter(|(s, t)| **t < 10.0 && **s == 10.0)
+            .count() as f64
+            / hits as f64;
+        assert!(hits > k / 2);
+        assert!((dropped - 0.1).abs() < 0.01, "dropout {dropped}");
+        let errors: Vec<f64> = read
+            .ranges
+            .iter()
+            .zip(&truth.ranges)
+            .filter(|(s, t)| **s < 10.0 && **t < 9.5)
+            .map(|(s, t)| (*s - *t) as f64)
+            .collect();
+        let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+        let sd =
+            (errors.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / errors.len() as f64).sqrt();
+        assert!(
+            mean.abs() < 0.005 && (sd - 0.1).abs() < 0.005,
+            "mean {mean}, sd {sd}"
+        );
+        // The same seed, time and place read the same; another time reads otherwise.
+        assert_eq!(noisy.scan(at, 0.4, 1.5, k, 10.0).ranges, read.ranges);
+        assert_ne!(noisy.scan(at, 0.4, 1.6, k, 10.0).ranges, read.ranges);
+        // A ray that hits nothing reads d_max, noise or not (errors near d_max are clipped
+        // there, so the statistics above keep to ranges below 9.5).
+        let open = SensorWorld::new(&world("[sensing]\nrange_noise = 0.5\n"));
+        assert!(
+            open.scan(at, 0.0, 0.0, 360, 10.0)
+                .ranges
+                .iter()
+                .all(|s| *s == 10.0)
+        );
     }
 
     #[test]

@@ -588,3 +588,17 @@ fn initial_error_into_obstacle() {
         "the robot's start (start less [controller] initial_x_e, initial_y_e) [8, 5] is inside or touching obstacle #1",
     );
 }
+
+#[test]
+fn sensing_dropout_above_one() {
+    check(
+        "sensing_dropout_above_one",
+        Some(7),
+        "sensing dropout must lie in [0, 1], got 1.5",
+    );
+}
+
+#[test]
+fn sensing_unknown_key() {
+    check("sensing_unknown_key", Some(6), "unknown field `noise`");
+}

@@ -23,6 +23,7 @@ examples!(
     "s1",
     "s1_dynamic",
     "s1_initial_error",
+    "s1_noise",
     "s2a",
     "s2b",
     "s3",

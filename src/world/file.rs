@@ -160,6 +160,11 @@ pub fn world_to_toml(world: &World) -> String {
         s.push('\n');
         s.push_str(&section_toml(&params, section));
     }
+    // Written only when the sensors are noisy: a file without noise stays as it was.
+    if !world.sensing.is_exact() {
+        s.push('\n');
+        s.push_str(&section_toml(&params, Section::Sensing));
+    }
     for o in &world.obstacles {
         let _ = write!(s, "\n[[obstacles]]\n{}\n", shape_line(o));
     }

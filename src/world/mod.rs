@@ -509,6 +509,36 @@ impl Motion {
     }
 }
 
+/// Sensor noise (beyond the paper, off by default): what the scan of eq. 3 reads when the
+/// distance sensors are imperfect ([`crate::sensing::SensorWorld::scan`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensingParams {
+    /// Standard deviation of a ray's range error, world units (0: exact ranges).
+    pub range_noise: f32,
+    /// Probability that a ray returns d_max whatever it hits (a missed echo).
+    pub dropout: f32,
+    /// Seed of the noise: the same seed gives the same run, another seed another run.
+    pub seed: u64,
+}
+
+impl Default for SensingParams {
+    fn default() -> Self {
+        Self {
+            range_noise: 0.0,
+            dropout: 0.0,
+            seed: 1,
+        }
+    }
+}
+
+impl SensingParams {
+    /// Whether the sensors are exact (the paper's, and every world file without `[sensing]`).
+    pub fn is_exact(&self) -> bool {
+        self.range_noise == 0.0 && self.dropout == 0.0
+    }
+}
+
 /// Sliding mode controller parameters (eq. 16-23).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -630,6 +660,8 @@ pub struct World {
     pub planner: PlannerParams,
     /// Sliding mode controller parameters.
     pub controller: ControllerParams,
+    /// Sensor noise (`[sensing]`).
+    pub sensing: SensingParams,
     /// Static obstacles.
     pub obstacles: Vec<Shape>,
     /// Moving obstacles.
@@ -637,12 +669,14 @@ pub struct World {
 }
 
 impl World {
-    /// The robot, planner and controller values, together ([`params::PARAMS`] reads them).
+    /// The robot, planner, controller and sensing values, together ([`params::PARAMS`] reads
+    /// them).
     pub fn parameters(&self) -> Parameters {
         Parameters {
             robot: self.robot,
             planner: self.planner,
             controller: self.controller,
+            sensing: self.sensing,
         }
     }
 
@@ -664,11 +698,12 @@ impl World {
         (start.position - ahead, alpha)
     }
 
-    /// Replaces the robot, planner and controller values.
+    /// Replaces the robot, planner, controller and sensing values.
     pub fn set_parameters(&mut self, p: Parameters) {
         self.robot = p.robot;
         self.planner = p.planner;
         self.controller = p.controller;
+        self.sensing = p.sensing;
     }
 
     /// The final goal.

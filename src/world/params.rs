@@ -8,6 +8,7 @@
 use super::budget::{MAX_CANDIDATES, MAX_COORD, MAX_DISPLACEMENTS, MAX_ESCAPE_GROWTH, MAX_RAYS};
 use super::{
     ControllerParams, Escape, Motion, PlannerParams, Reading, Repulsion, RobotParams, Sampler,
+    SensingParams,
 };
 use std::fmt::Write as _;
 
@@ -21,6 +22,8 @@ pub struct Parameters {
     pub planner: PlannerParams,
     /// `[controller]`.
     pub controller: ControllerParams,
+    /// `[sensing]`.
+    pub sensing: SensingParams,
 }
 
 /// The world-file table a parameter is written in.
@@ -32,6 +35,18 @@ pub enum Section {
     Planner,
     /// `[controller]`: the sliding mode controller.
     Controller,
+    /// `[sensing]`: sensor noise (beyond the paper).
+    Sensing,
+}
+
+impl Section {
+    /// Every section, in the world file's order.
+    pub const ALL: [Section; 4] = [
+        Section::Robot,
+        Section::Planner,
+        Section::Controller,
+        Section::Sensing,
+    ];
 }
 
 impl Section {
@@ -41,6 +56,7 @@ impl Section {
             Section::Robot => "robot",
             Section::Planner => "planner",
             Section::Controller => "controller",
+            Section::Sensing => "sensing",
         }
     }
 }
@@ -404,6 +420,7 @@ macro_rules! param {
     (@table $p:ident, Robot) => { $p.robot };
     (@table $p:ident, Planner) => { $p.planner };
     (@table $p:ident, Controller) => { $p.controller };
+    (@table $p:ident, Sensing) => { $p.sensing };
 }
 
 /// K = n q must lie in [3, MAX_RAYS]: q's range given n.
@@ -561,6 +578,12 @@ pub const PARAMS: &[Param] = &[
         "Initial heading error (eq. 16): the reference's start heading less the robot's, degrees."),
     param!(Controller.motion: Motion, "motion", "motion", "", Range::within(0.0, 1.0), 1.0, All,
         "How the plans are driven: \"stop\" is the paper (the robot rests within ξ of every u_lo, scans, turns on the spot); \"continuous\" plans the next displacement from u_lo(m) while driving there and joins the segments with arcs of bounded curvature, at a cruise speed from the wheel limit (not v_r), slowed where clearance is small."),
+    param!(Sensing.range_noise: Real, "σ_s", "range noise", "units", Range::within(0.0, MAX_COORD), 0.01, All,
+        "Standard deviation of each ray's range error (beyond the paper; 0, the default, reads exact ranges). s_k = min(d_k + e_k, d_max), e_k normal, at least 0."),
+    param!(Sensing.dropout: Real, "p_d", "dropout", "", Range::within(0.0, 1.0), 0.01, All,
+        "Probability that a ray returns d_max whatever it hits (a missed echo); 0, the default, never."),
+    param!(Sensing.seed: Seed, "seed_s", "noise seed", "", Range::within(0.0, MAX_SEED), 1.0, All,
+        "Seed of the sensor noise: the same seed gives the same run, another seed another run."),
 ];
 
 /// The parameters of one table, in order.
@@ -657,6 +680,10 @@ mod tests {
                 Section::Controller,
                 keys(toml::Value::try_from(ControllerParams::default()).unwrap()),
             ),
+            (
+                Section::Sensing,
+                keys(toml::Value::try_from(SensingParams::default()).unwrap()),
+            ),
         ] {
             let mut table: Vec<String> = of(section).map(|p| p.key.to_owned()).collect();
             table.sort();
@@ -741,14 +768,15 @@ mod tests {
         p.planner.safety_margin = Some(0.25);
         p.planner.sampler = Sampler::Uniform;
         p.controller.dt = 0.005;
-        let text = [Section::Robot, Section::Planner, Section::Controller]
-            .map(|s| section_toml(&p, s))
-            .join("\n");
+        p.sensing.range_noise = 0.3;
+        p.sensing.seed = 7;
+        let text = Section::ALL.map(|s| section_toml(&p, s)).join("\n");
         let v: toml::Table = text.parse().unwrap();
         let back = Parameters {
             robot: v["robot"].clone().try_into().unwrap(),
             planner: v["planner"].clone().try_into().unwrap(),
             controller: v["controller"].clone().try_into().unwrap(),
+            sensing: v["sensing"].clone().try_into().unwrap(),
         };
         assert_eq!(back, p);
     }

@@ -2,7 +2,7 @@
 //! [`Locator`], which turns a byte offset into `file:line:col`. Read by [`super::file`] and
 //! [`super::validate`]; depends on neither.
 
-use super::{ControllerParams, MotionMode, PlannerParams, RobotParams, WorldError};
+use super::{ControllerParams, MotionMode, PlannerParams, RobotParams, SensingParams, WorldError};
 use serde::Deserialize;
 use std::ops::Range;
 use toml::Spanned;
@@ -24,6 +24,7 @@ pub(super) struct RawWorld {
     pub robot: Option<Spanned<RobotParams>>,
     pub planner: Option<Spanned<PlannerParams>>,
     pub controller: Option<Spanned<ControllerParams>>,
+    pub sensing: Option<Spanned<SensingParams>>,
     #[serde(default)]
     pub obstacles: Vec<Spanned<RawShape>>,
     #[serde(default)]

@@ -127,6 +127,7 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
         robot,
         planner,
         controller,
+        sensing,
     } = parameters_of(&raw, loc)?;
     check_counts(&raw, loc)?;
     let obstacles = obstacles_of(&raw, loc)?;
@@ -167,6 +168,7 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
         robot,
         planner,
         controller,
+        sensing,
         obstacles,
         moving_obstacles,
     };
@@ -193,7 +195,8 @@ fn bounds_of(raw: &RawWorld, loc: &Locator) -> Result<Option<Bounds>, WorldError
     })
 }
 
-/// The `[robot]`, `[planner]` and `[controller]` tables (defaults where absent), each value
+/// The `[robot]`, `[planner]`, `[controller]` and `[sensing]` tables (defaults where absent),
+/// each value
 /// in its range of [`super::params::PARAMS`].
 fn parameters_of(raw: &RawWorld, loc: &Locator) -> Result<Parameters, WorldError> {
     let params = Parameters {
@@ -208,6 +211,11 @@ fn parameters_of(raw: &RawWorld, loc: &Locator) -> Result<Parameters, WorldError
             .as_ref()
             .map(|t| *t.get_ref())
             .unwrap_or_default(),
+        sensing: raw
+            .sensing
+            .as_ref()
+            .map(|t| *t.get_ref())
+            .unwrap_or_default(),
     };
     // Only a table the file writes can hold a bad value; the defaults are accepted.
     for (section, span) in [
@@ -217,6 +225,7 @@ fn parameters_of(raw: &RawWorld, loc: &Locator) -> Result<Parameters, WorldError
             Section::Controller,
             raw.controller.as_ref().map(|t| t.span()),
         ),
+        (Section::Sensing, raw.sensing.as_ref().map(|t| t.span())),
     ] {
         if let Some(span) = span
             && let Some((key, message)) = params::check_section(&params, section)
