@@ -739,3 +739,77 @@ fn a_replan_clears_the_selected_candidate_only_when_the_candidates_change() {
     h.run();
     assert_eq!(h.state().selected_candidate, None, "another sampling");
 }
+
+/// After a change the previous run stays as a ghost: drawn on its layer, its differences in
+/// M, length and time in the status bar; a second step of the same drag keeps the first ghost;
+/// the layer's switch hides both.
+#[test]
+fn the_previous_run_stays_as_a_ghost_with_its_differences() {
+    let mut h = harness(app(), false);
+    settle(&mut h);
+    assert!(h.state().ghost.is_none());
+    let before = h.state().run.clone();
+    // A planner switch: the DPNA run becomes the ghost of the DWA one.
+    h.key_press(Key::D);
+    h.run();
+    h.key_press(Key::D);
+    h.run();
+    h.key_press(Key::D);
+    h.run();
+    h.key_press(Key::D);
+    h.run();
+    assert_eq!(h.state().planner, dpna::planner::PlannerKind::Dwa);
+    let ghost = h.state().ghost.clone().expect("a ghost after the switch");
+    assert_eq!(ghost.planner, dpna::planner::PlannerKind::Vfh);
+    let (run, ghost) = (h.state().run.clone(), ghost);
+    let dm = run.displacement_count() as i64 - ghost.displacement_count() as i64;
+    let dl = dpna::metrics::path_length(&run) - dpna::metrics::path_length(&ghost);
+    let dt = run.duration() - ghost.duration();
+    let expected = format!("vs previous (vfh): M {dm:+}, length {dl:+.2} cm, time {dt:+.2} s");
+    assert_eq!(h.state().compare_text().as_deref(), Some(expected.as_str()));
+    assert!(
+        h.query_by_label_contains(&expected).is_some(),
+        "in the status bar"
+    );
+    // Back to DPNA, then one edit in two steps of the same drag: the ghost is the run before
+    // the drag began.
+    for _ in 0..2 {
+        h.key_press(Key::D);
+        h.run();
+    }
+    assert_eq!(h.state().planner, dpna::planner::PlannerKind::Dpna);
+    assert_eq!(h.state().run.waypoints, before.waypoints);
+    let mut w = h.state().world.clone();
+    w.goals[0].x -= 1.0;
+    assert!(h.state_mut().apply_edit(w.clone(), Some("goal")));
+    w.goals[0].x -= 1.0;
+    assert!(h.state_mut().apply_edit(w, Some("goal")));
+    h.run();
+    let ghost = h.state().ghost.clone().unwrap();
+    assert_eq!(ghost.waypoints, before.waypoints, "the run before the drag");
+    let scene = |h: &Harness<'static, DpnaApp>| {
+        let a = h.state();
+        dpna::render::scene::build_compared_scene(
+            &a.run,
+            a.ghost.as_ref(),
+            a.scene_frame(),
+            a.layers,
+            glam::Vec2::new(800.0, 600.0),
+            None,
+        )
+    };
+    let ghost_style = dpna::render::style::Styles::at(1.0).ghost_path;
+    let drawn = |h: &Harness<'static, DpnaApp>| {
+        scene(h).data.items.iter().any(|p| {
+            matches!(p, dpna::render::Primitive::Polyline { stroke, .. }
+                if stroke.color == ghost_style.color)
+        })
+    };
+    assert!(drawn(&h), "the ghost's path is drawn");
+    // The layer's switch hides it and its differences.
+    let layers = h.state().layers.without(dpna::render::scene::Layer::Ghost);
+    h.state_mut().layers = layers;
+    h.run();
+    assert!(!drawn(&h));
+    assert!(h.state().compare_text().is_none());
+}

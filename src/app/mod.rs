@@ -231,6 +231,9 @@ pub struct DpnaApp {
     pub planner: PlannerKind,
     /// The current run of `world` with `planner`.
     pub run: Run,
+    /// The run before the last edit, parameter change, planner switch, undo or redo: drawn
+    /// as a ghost on the `ghost` layer to compare with, its differences in the status bar.
+    pub ghost: Option<Run>,
     /// Layers drawn in the view.
     pub layers: Layers,
     /// Show measured wall-clock times (planning ms). Snapshot tests turn it off: timings
@@ -319,6 +322,7 @@ impl DpnaApp {
             dirty: false,
             planner,
             run,
+            ghost: None,
             layers: Layers::displacement_default(),
             show_timings: true,
             timeline: Timeline::default(),
@@ -540,6 +544,11 @@ impl DpnaApp {
                 if w == self.world {
                     return true;
                 }
+                // A new edit (not the next step of the same drag or typed value): the run so
+                // far becomes the ghost.
+                if coalesce.is_none() || coalesce != self.history.coalescing() {
+                    self.ghost = Some(self.run.clone());
+                }
                 self.history.push(&self.world, coalesce);
                 self.world = w;
                 self.dirty = true;
@@ -574,6 +583,7 @@ impl DpnaApp {
     }
 
     fn after_history(&mut self) {
+        self.ghost = Some(self.run.clone());
         self.dirty = true;
         self.error = None;
         self.replan();
@@ -627,6 +637,7 @@ impl DpnaApp {
     /// Selects a planner and replans.
     pub fn set_planner(&mut self, k: PlannerKind) {
         if k != self.planner {
+            self.ghost = Some(self.run.clone());
             self.planner = k;
             self.replan();
         }
@@ -805,6 +816,7 @@ impl DpnaApp {
         self.path = path;
         self.dirty = false;
         self.history.clear();
+        self.ghost = None;
         self.polygon.clear();
         self.selected_obstacle = None;
         self.selected_candidate = None;
@@ -908,6 +920,27 @@ impl DpnaApp {
         }
     }
 
+    /// The differences from the ghost (the run before the last change), while the ghost
+    /// layer is on: "vs previous: M +2, length -1.30 cm, time +0.40 s".
+    pub fn compare_text(&self) -> Option<String> {
+        let ghost = self.ghost.as_ref()?;
+        if !self.layers.has(Layer::Ghost) {
+            return None;
+        }
+        let units = self.world.units.as_deref().unwrap_or("units");
+        let dm = self.run.displacement_count() as i64 - ghost.displacement_count() as i64;
+        let dl = crate::metrics::path_length(&self.run) - crate::metrics::path_length(ghost);
+        let dt = self.run.duration() - ghost.duration();
+        let planner = if ghost.planner != self.run.planner {
+            format!(" ({})", ghost.planner.name())
+        } else {
+            String::new()
+        };
+        Some(format!(
+            "vs previous{planner}: M {dm:+}, length {dl:+.2} {units}, time {dt:+.2} s"
+        ))
+    }
+
     fn status_bar(&mut self, ui: &mut egui::Ui) {
         let mut cancel = false;
         egui::Panel::bottom("status")
@@ -942,11 +975,13 @@ impl DpnaApp {
                             String::new()
                         };
                         ui.label(format!(
-                            "{} · {} · M = {} · {:.2} s{timing}",
+                            "{} · {} · M = {} · {:.2} s{timing}{}",
                             self.run.planner.name(),
                             self.run.status.name(),
                             self.run.displacement_count(),
                             self.run.duration(),
+                            self.compare_text()
+                                .map_or(String::new(), |t| format!(" · {t}")),
                         ));
                     }
                     ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {

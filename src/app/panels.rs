@@ -30,6 +30,7 @@ fn layer_label(l: Layer) -> &'static str {
         Layer::Endpoints => "Start and goal",
         Layer::Field => "Evaluation field F(x,y)",
         Layer::Planner => "Classic planner's internals",
+        Layer::Ghost => "Previous run (compare)",
         Layer::Legend => "Legend",
     }
 }
@@ -602,6 +603,13 @@ pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
         ui,
         "Robot (Khepera II)",
         Section::Robot,
+        &[Reader::All],
+        &mut p,
+    );
+    changed |= param_grid(
+        ui,
+        "Sensor noise (beyond the paper)",
+        Section::Sensing,
         &[Reader::All],
         &mut p,
     );

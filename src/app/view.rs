@@ -13,7 +13,7 @@ use super::{DpnaApp, FrameMode, Gesture, Tool};
 use crate::render::Camera2D;
 use crate::render::callback::SceneCallback;
 use crate::render::overlay::{self, PxToPoints};
-use crate::render::scene::{Layer, build_scene, fit_camera};
+use crate::render::scene::{Layer, build_compared_scene, fit_camera};
 use crate::world::Shape;
 
 /// Pick radius for candidates and handles, in points.
@@ -178,7 +178,14 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
 
     // Draw: background, the scene through the shared renderer, then egui overlays.
     let painter = ui.painter_at(rect);
-    let mut scene = build_scene(&app.run, app.scene_frame(), app.layers, size_px, Some(cam));
+    let mut scene = build_compared_scene(
+        &app.run,
+        app.ghost.as_ref(),
+        app.scene_frame(),
+        app.layers,
+        size_px,
+        Some(cam),
+    );
     // The white background is drawn by the scene renderer, opaque, not as an egui rectangle:
     // egui's shader costs several times ours per pixel on a software rasterizer.
     scene.data.background = Some([1.0; 4]);

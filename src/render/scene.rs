@@ -57,13 +57,16 @@ pub enum Layer {
     /// A classic planner's internals: APF's potential and forces, VFH's polar histogram,
     /// DWA's rollouts, Bug2's m-line and hit and leave points ([`super::classic`]).
     Planner,
+    /// The run to compare with (the app's previous run): its tracked path and waypoints,
+    /// pale, under this run's ([`build_compared_scene`]).
+    Ghost,
     /// The legend.
     Legend,
 }
 
 impl Layer {
     /// Every layer, in drawing order of the legend.
-    pub const ALL: [Layer; 20] = [
+    pub const ALL: [Layer; 21] = [
         Layer::Grid,
         Layer::Obstacles,
         Layer::Moving,
@@ -83,6 +86,7 @@ impl Layer {
         Layer::Endpoints,
         Layer::Field,
         Layer::Planner,
+        Layer::Ghost,
         Layer::Legend,
     ];
 
@@ -108,6 +112,7 @@ impl Layer {
             Layer::Endpoints => "endpoints",
             Layer::Field => "field",
             Layer::Planner => "planner",
+            Layer::Ghost => "ghost",
             Layer::Legend => "legend",
         }
     }
@@ -419,6 +424,8 @@ struct FrameCtx<'a> {
     styles: Styles,
     /// The displacement whose record the frame shows.
     d: Option<&'a Displacement>,
+    /// The run to compare with, drawn as a ghost.
+    ghost: Option<&'a Run>,
     /// The robot's position and heading, and the time, at the frame.
     robot: Vec2,
     heading: f32,
@@ -464,6 +471,19 @@ pub fn build_scene(
     size: Vec2,
     camera: Option<Camera2D>,
 ) -> Scene {
+    build_compared_scene(run, None, frame, layers, size, camera)
+}
+
+/// [`build_scene`] with `ghost`, a run to compare with (the app's run before the last edit),
+/// drawn on the [`Layer::Ghost`] layer under this run's path.
+pub fn build_compared_scene(
+    run: &Run,
+    ghost: Option<&Run>,
+    frame: Frame,
+    layers: Layers,
+    size: Vec2,
+    camera: Option<Camera2D>,
+) -> Scene {
     let layout = layout(size, layers.has(Layer::Legend));
     let (d, robot, heading, time) = frame_state(run, frame);
     let ctx = FrameCtx {
@@ -474,6 +494,7 @@ pub fn build_scene(
         camera: camera.unwrap_or_else(|| fit_camera(run, layers, size)),
         layout,
         d,
+        ghost,
         robot,
         heading,
         time,
@@ -498,7 +519,8 @@ pub fn build_scene(
         (Layer::Candidates, candidates),
         (Layer::ObstaclePoints, obstacle_points),
     ];
-    let path_layers: [(Layer, DrawLayer); 7] = [
+    let path_layers: [(Layer, DrawLayer); 8] = [
+        (Layer::Ghost, ghost_run),
         (Layer::Reference, reference),
         (Layer::Trajectory, trajectory),
         (Layer::Waypoints, waypoints),
@@ -784,6 +806,25 @@ fn path_samples(ctx: &FrameCtx) -> (usize, usize) {
     (last, (last / 4000).max(1))
 }
 
+/// The run to compare with: its whole tracked path and its waypoints, pale.
+fn ghost_run(ctx: &FrameCtx, dd: &mut DrawData) {
+    let Some(g) = ctx.ghost else { return };
+    let stride = (g.trajectory.len() / 4000).max(1);
+    let pts: Vec<Vec2> = g
+        .trajectory
+        .iter()
+        .step_by(stride)
+        .map(|s| Vec2::new(s.pose.x as f32, s.pose.y as f32))
+        .collect();
+    if pts.len() >= 2 {
+        dd.polyline(&pts, ctx.styles.ghost_path);
+    }
+    let r = Radius::Px(0.8 * ctx.styles.waypoint_radius);
+    for q in &g.waypoints {
+        dd.ring(*q, r, ctx.styles.ghost_waypoint);
+    }
+}
+
 /// The SMC reference up to the frame's time.
 fn reference(ctx: &FrameCtx, dd: &mut DrawData) {
     let (last, stride) = path_samples(ctx);
@@ -951,7 +992,13 @@ fn title(ctx: &FrameCtx, dd: &mut DrawData) {
 /// The legend of the layers on, below the colour bar when there is one.
 fn legend(ctx: &FrameCtx, below_colorbar: bool, size: Vec2, dd: &mut DrawData) {
     let (l, k) = (&ctx.layout, ctx.layout.k);
-    let entries = ctx.styles.legend(ctx.layers, LegendFacts::of(ctx.run));
+    let entries = ctx.styles.legend(
+        ctx.layers,
+        LegendFacts {
+            ghost: ctx.ghost.is_some(),
+            ..LegendFacts::of(ctx.run)
+        },
+    );
     let top = if below_colorbar {
         l.plot_min.y + 254.0 * k
     } else {
@@ -1136,6 +1183,7 @@ mod tests {
             route: true,
             look_ahead: true,
             planner,
+            ghost: true,
         };
         // Every row is listed for one planner or another when every layer is on; the
         // candidates' rows only for DPNA, a classic's only for it.
@@ -1186,8 +1234,11 @@ mod tests {
             } else {
                 &run
             };
+            // The ghost's rows need a run to compare with: S1's, beside the U trap's.
+            let ghost = (layer == Layer::Ghost).then_some(&classics[0].1);
             let drawn_somewhere = (0..run.displacements.len()).any(|m| {
-                let scene = build_scene(run, Frame::Displacement(m), layers, size, None);
+                let scene =
+                    build_compared_scene(run, ghost, Frame::Displacement(m), layers, size, None);
                 // The legend's own swatches are primitives too: look only before them.
                 let mut drawn = scene.data;
                 let legend_start = drawn

@@ -65,6 +65,8 @@ pub enum Shown {
     WithCandidates,
     /// When this classic planner planned the run.
     WithPlanner(PlannerKind),
+    /// When there is a run to compare with (the app's previous run).
+    WithGhost,
 }
 
 /// What a frame's run holds, for the legend: which conditional rows it lists.
@@ -80,6 +82,8 @@ pub struct LegendFacts {
     pub look_ahead: bool,
     /// The planner.
     pub planner: PlannerKind,
+    /// A run to compare with is drawn.
+    pub ghost: bool,
 }
 
 impl LegendFacts {
@@ -91,6 +95,7 @@ impl LegendFacts {
             route: run.displacements.iter().any(|d| d.routed),
             look_ahead: run.displacements.iter().any(|d| d.planned_from.is_some()),
             planner: run.planner,
+            ghost: false,
         }
     }
 }
@@ -210,6 +215,10 @@ pub struct Styles {
     pub leave_point: MarkerStyle,
     /// Bug2: the boundary point followed.
     pub followed: MarkerStyle,
+    /// The run to compare with: its tracked path.
+    pub ghost_path: Stroke,
+    /// The run to compare with: its waypoints.
+    pub ghost_waypoint: Stroke,
 }
 
 impl Styles {
@@ -375,6 +384,8 @@ impl Styles {
                 color: RD_ORANGE,
                 outline: Some((1.0 * k, INK)),
             },
+            ghost_path: Stroke::dashed(2.4 * k, [0.45, 0.55, 0.85, 0.55], 6.0 * k, 3.0 * k),
+            ghost_waypoint: Stroke::solid(1.2 * k, [0.45, 0.55, 0.85, 0.6]),
         }
     }
 
@@ -529,6 +540,18 @@ impl Styles {
                 Shown::WithContact,
             ),
             row(
+                Layer::Ghost,
+                Swatch::Line(self.ghost_path),
+                "previous run (compare)",
+                Shown::WithGhost,
+            ),
+            row(
+                Layer::Ghost,
+                Swatch::Ring(self.ghost_waypoint),
+                "its waypoints",
+                Shown::WithGhost,
+            ),
+            row(
                 Layer::Planner,
                 fill(self.apf_heat),
                 "potential U = U_att + U_rep",
@@ -651,6 +674,7 @@ impl Styles {
                         Shown::WithLookAhead => facts.look_ahead,
                         Shown::WithCandidates => candidates,
                         Shown::WithPlanner(k) => facts.planner == k,
+                        Shown::WithGhost => facts.ghost,
                     }
             })
             .map(|r| LegendEntry {
