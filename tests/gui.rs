@@ -789,13 +789,15 @@ fn the_previous_run_stays_as_a_ghost_with_its_differences() {
     assert_eq!(ghost.waypoints, before.waypoints, "the run before the drag");
     let scene = |h: &Harness<'static, DpnaApp>| {
         let a = h.state();
-        dpna::render::scene::build_compared_scene(
+        dpna::render::scene::build_scene_with(
             &a.run,
-            a.ghost.as_ref(),
             a.scene_frame(),
             a.layers,
             glam::Vec2::new(800.0, 600.0),
-            None,
+            &dpna::render::scene::SceneOptions {
+                ghost: a.ghost.as_ref(),
+                ..Default::default()
+            },
         )
     };
     let ghost_style = dpna::render::style::Styles::at(1.0).ghost_path;
@@ -812,4 +814,54 @@ fn the_previous_run_stays_as_a_ghost_with_its_differences() {
     h.run();
     assert!(!drawn(&h));
     assert!(h.state().compare_text().is_none());
+}
+
+/// The projector scale: Ctrl+= enlarges every text, the map's included, Ctrl+- shrinks it,
+/// Ctrl+0 resets it; F1 lists the keys; the theme switches from the View menu's action.
+#[test]
+fn the_projector_scale_enlarges_the_window_and_the_maps_text() {
+    let mut h = harness(app(), false);
+    settle(&mut h);
+    let font = |h: &Harness<'static, DpnaApp>| {
+        let a = h.state();
+        dpna::render::scene::build_scene_with(
+            &a.run,
+            a.scene_frame(),
+            a.layers,
+            glam::Vec2::new(1280.0, 720.0),
+            &dpna::render::scene::SceneOptions {
+                text_scale: a.ui_scale,
+                ..Default::default()
+            },
+        )
+        .font_px
+    };
+    let (f0, z0) = (font(&h), h.ctx.zoom_factor());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Equals);
+    h.run();
+    h.run();
+    assert!((h.state().ui_scale - 1.25).abs() < 1e-6);
+    assert!(
+        (h.ctx.zoom_factor() - 1.25 * z0).abs() < 1e-4,
+        "egui's texts"
+    );
+    assert!((font(&h) - 1.25 * f0).abs() < 1e-3, "the map's text");
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Minus);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Minus);
+    h.run();
+    assert!((h.state().ui_scale - 0.8).abs() < 1e-6);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Num0);
+    h.run();
+    assert_eq!(h.state().ui_scale, 1.0);
+    // F1 lists them.
+    h.key_press(Key::F1);
+    h.run();
+    assert!(h.query_by_label_contains("Larger text").is_some());
+    // The theme.
+    assert!(h.state().dark);
+    let ctx = h.ctx.clone();
+    dpna::app::actions::perform(h.state_mut(), &ctx, dpna::app::actions::Action::ToggleTheme);
+    h.run();
+    assert!(!h.state().dark);
+    assert_eq!(h.ctx.theme(), egui::Theme::Light);
 }

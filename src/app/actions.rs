@@ -48,8 +48,16 @@ pub enum Action {
     Last,
     /// Play or pause the tracked motion.
     Play,
-    /// Switch the planner, DPNA <-> DPNA-GA.
+    /// Switch to the next planner (DPNA, DPNA-GA, APF, VFH, DWA, Bug2).
     SwitchPlanner,
+    /// Enlarge every text, the map's included (the projector scale).
+    ZoomIn,
+    /// Shrink every text.
+    ZoomOut,
+    /// Every text at its size.
+    ZoomReset,
+    /// Switch between the dark and the light theme.
+    ToggleTheme,
     /// Close the polygon being drawn.
     ClosePolygon,
     /// Cancel drawing, clear the selection, close the shortcut list.
@@ -192,6 +200,30 @@ pub const ACTIONS: &[ActionSpec] = &[
         Action::SwitchPlanner,
         "Next planner (DPNA, DPNA-GA, APF, VFH, DWA, Bug2)",
         &[key(Key::D)],
+        Some(Menu::View),
+    ),
+    spec(
+        Action::ZoomIn,
+        "Larger text (projector)",
+        &[cmd(Key::Equals), cmd(Key::Plus)],
+        Some(Menu::View),
+    ),
+    spec(
+        Action::ZoomOut,
+        "Smaller text",
+        &[cmd(Key::Minus)],
+        Some(Menu::View),
+    ),
+    spec(
+        Action::ZoomReset,
+        "Text at its size",
+        &[cmd(Key::Num0)],
+        Some(Menu::View),
+    ),
+    spec(
+        Action::ToggleTheme,
+        "Light / dark theme",
+        &[],
         Some(Menu::View),
     ),
     spec(Action::First, "First displacement", &[key(Key::Home)], None),
@@ -392,6 +424,20 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
             let i = all.iter().position(|k| *k == app.planner).unwrap_or(0);
             app.set_planner(all[(i + 1) % all.len()]);
         }
+        // The map's margins and legend grow with the text: fit the world again.
+        Action::ZoomIn => {
+            app.ui_scale = super::clamp_scale(app.ui_scale * 1.25);
+            app.fit_request = true;
+        }
+        Action::ZoomOut => {
+            app.ui_scale = super::clamp_scale(app.ui_scale / 1.25);
+            app.fit_request = true;
+        }
+        Action::ZoomReset => {
+            app.ui_scale = 1.0;
+            app.fit_request = true;
+        }
+        Action::ToggleTheme => app.dark = !app.dark,
         Action::ClosePolygon => view::close_polygon(app),
         Action::Escape => {
             // The key is ours before the menus see it: close them here.

@@ -172,6 +172,14 @@ pub struct Persisted {
     /// In a browser: the displacement shown, reopened with that world (a link's own `m`
     /// wins).
     pub last_displacement: Option<usize>,
+    /// Every layer this version knew when it saved `layers`: a layer added since is shown
+    /// as its default says (empty: saved before this list, by a version without the planner
+    /// and ghost layers).
+    pub known_layers: Vec<String>,
+    /// The projector scale of every text, the map's included ([`DpnaApp::ui_scale`]).
+    pub ui_scale: f32,
+    /// The dark theme (else the light one).
+    pub dark: bool,
 }
 
 impl Default for Persisted {
@@ -188,7 +196,19 @@ impl Default for Persisted {
             last_world: None,
             last_world_dirty: false,
             last_displacement: None,
+            known_layers: Vec::new(),
+            ui_scale: 1.0,
+            dark: true,
         }
+    }
+}
+
+/// A projector scale within 0.5 to 3 (1 when not a number).
+pub(crate) fn clamp_scale(s: f32) -> f32 {
+    if s.is_finite() {
+        s.clamp(0.5, 3.0)
+    } else {
+        1.0
     }
 }
 
@@ -231,6 +251,12 @@ pub struct DpnaApp {
     pub planner: PlannerKind,
     /// The current run of `world` with `planner`.
     pub run: Run,
+    /// The projector scale: every text of the window and of the map (axes, labels, legend)
+    /// at this multiple of its size (Ctrl+= / Ctrl+- / Ctrl+0), from 0.5 to 3.
+    pub ui_scale: f32,
+    /// The dark theme of the window (else the light one); the map is drawn light in both,
+    /// as its exports are.
+    pub dark: bool,
     /// The run before the last edit, parameter change, planner switch, undo or redo: drawn
     /// as a ghost on the `ghost` layer to compare with, its differences in the status bar.
     pub ghost: Option<Run>,
@@ -322,6 +348,8 @@ impl DpnaApp {
             dirty: false,
             planner,
             run,
+            ui_scale: 1.0,
+            dark: true,
             ghost: None,
             layers: Layers::displacement_default(),
             show_timings: true,
@@ -391,6 +419,21 @@ impl DpnaApp {
     /// Applies what was persisted last time.
     pub fn restore(&mut self, p: &Persisted) {
         self.layers = layers_from_names(&p.layers);
+        // Layers added since the settings were saved: as their default says.
+        let new_since = |l: &Layer| {
+            if p.known_layers.is_empty() {
+                matches!(l, Layer::Planner | Layer::Ghost)
+            } else {
+                !p.known_layers.iter().any(|n| n == l.name())
+            }
+        };
+        for l in Layer::ALL.iter().filter(|l| new_since(l)) {
+            if Layers::displacement_default().has(*l) {
+                self.layers = self.layers.with(*l);
+            }
+        }
+        self.ui_scale = clamp_scale(p.ui_scale);
+        self.dark = p.dark;
         if let Some(k) = PlannerKind::parse(&p.planner)
             && k != self.planner
         {
@@ -408,6 +451,9 @@ impl DpnaApp {
     pub fn persisted(&self) -> Persisted {
         Persisted {
             layers: layer_names(self.layers),
+            known_layers: layer_names(Layers::all()),
+            ui_scale: self.ui_scale,
+            dark: self.dark,
             last_path: self.path.clone(),
             planner: self.planner.name().to_owned(),
             speed: self.timeline.speed,
@@ -665,6 +711,20 @@ impl DpnaApp {
         files::poll_export(self);
         if self.replanning() || self.exporting() {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
+        }
+        // The projector scale and the theme: egui's own zoom keys are ours (they scale the
+        // map's text too, and F1 lists them).
+        ctx.options_mut(|o| o.zoom_with_keyboard = false);
+        if (ctx.zoom_factor() - self.ui_scale).abs() > 1e-4 {
+            ctx.set_zoom_factor(self.ui_scale);
+        }
+        let theme = if self.dark {
+            egui::Theme::Dark
+        } else {
+            egui::Theme::Light
+        };
+        if ctx.theme() != theme {
+            ctx.set_theme(theme);
         }
         self.handle_keys(&ctx);
         if self.timeline.playing {

@@ -13,7 +13,7 @@ use super::{DpnaApp, FrameMode, Gesture, Tool};
 use crate::render::Camera2D;
 use crate::render::callback::SceneCallback;
 use crate::render::overlay::{self, PxToPoints};
-use crate::render::scene::{Layer, build_compared_scene, fit_camera};
+use crate::render::scene::{Layer, SceneOptions, build_scene_with, fit_camera_scaled};
 use crate::world::Shape;
 
 /// Pick radius for candidates and handles, in points.
@@ -143,7 +143,7 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
             viewport: size_px,
             ..c
         },
-        _ => fit_camera(&app.run, app.layers, size_px),
+        _ => fit_camera_scaled(&app.run, app.layers, size_px, app.ui_scale),
     };
     app.fit_request = false;
 
@@ -178,13 +178,16 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
 
     // Draw: background, the scene through the shared renderer, then egui overlays.
     let painter = ui.painter_at(rect);
-    let mut scene = build_compared_scene(
+    let mut scene = build_scene_with(
         &app.run,
-        app.ghost.as_ref(),
         app.scene_frame(),
         app.layers,
         size_px,
-        Some(cam),
+        &SceneOptions {
+            camera: Some(cam),
+            ghost: app.ghost.as_ref(),
+            text_scale: app.ui_scale,
+        },
     );
     // The white background is drawn by the scene renderer, opaque, not as an egui rectangle:
     // egui's shader costs several times ours per pixel on a software rasterizer.

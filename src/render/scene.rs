@@ -281,8 +281,8 @@ struct Layout {
     column_w: f32,
 }
 
-fn layout(size: Vec2, legend: bool) -> Layout {
-    let k = (size.y / 720.0).clamp(0.4, 3.0);
+fn layout(size: Vec2, legend: bool, text_scale: f32) -> Layout {
+    let k = (size.y / 720.0).clamp(0.4, 3.0) * text_scale.clamp(0.25, 4.0);
     let font = (13.0 * k).max(9.0);
     let column_w = if legend { font * 0.92 * 18.5 } else { 0.0 };
     let plot_min = Vec2::new(64.0, 44.0) * k;
@@ -303,7 +303,13 @@ fn layout(size: Vec2, legend: bool) -> Layout {
 /// The camera that fits `run`'s world into a frame of `size` px with `layers` (leaves room for
 /// the legend column when it is on).
 pub fn fit_camera(run: &Run, layers: Layers, size: Vec2) -> Camera2D {
-    let l = layout(size, layers.has(Layer::Legend));
+    fit_camera_scaled(run, layers, size, 1.0)
+}
+
+/// [`fit_camera`] for a frame whose text is `text_scale` times its size (the app's projector
+/// scale: the margins and the legend column grow with it).
+pub fn fit_camera_scaled(run: &Run, layers: Layers, size: Vec2, text_scale: f32) -> Camera2D {
+    let l = layout(size, layers.has(Layer::Legend), text_scale);
     let (lo, hi) = world_box(run);
     Camera2D::fit_into(lo, hi, size, l.plot_min, l.plot_max)
 }
@@ -471,27 +477,57 @@ pub fn build_scene(
     size: Vec2,
     camera: Option<Camera2D>,
 ) -> Scene {
-    build_compared_scene(run, None, frame, layers, size, camera)
+    build_scene_with(
+        run,
+        frame,
+        layers,
+        size,
+        &SceneOptions {
+            camera,
+            ..SceneOptions::default()
+        },
+    )
 }
 
-/// [`build_scene`] with `ghost`, a run to compare with (the app's run before the last edit),
-/// drawn on the [`Layer::Ghost`] layer under this run's path.
-pub fn build_compared_scene(
+/// What a frame may add to [`build_scene`]'s: the app's view passes all three.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneOptions<'a> {
+    /// The camera (None: fit the world into the plot area).
+    pub camera: Option<Camera2D>,
+    /// A run to compare with (the app's run before the last edit), drawn on the
+    /// [`Layer::Ghost`] layer under this run's path.
+    pub ghost: Option<&'a Run>,
+    /// Every text, line and marker at this multiple of its size (the app's projector scale).
+    pub text_scale: f32,
+}
+
+impl Default for SceneOptions<'_> {
+    fn default() -> Self {
+        Self {
+            camera: None,
+            ghost: None,
+            text_scale: 1.0,
+        }
+    }
+}
+
+/// [`build_scene`] with `options`.
+pub fn build_scene_with(
     run: &Run,
-    ghost: Option<&Run>,
     frame: Frame,
     layers: Layers,
     size: Vec2,
-    camera: Option<Camera2D>,
+    options: &SceneOptions,
 ) -> Scene {
-    let layout = layout(size, layers.has(Layer::Legend));
+    let (camera, ghost) = (options.camera, options.ghost);
+    let layout = layout(size, layers.has(Layer::Legend), options.text_scale);
     let (d, robot, heading, time) = frame_state(run, frame);
     let ctx = FrameCtx {
         run,
         frame,
         layers,
         styles: Styles::at(layout.k),
-        camera: camera.unwrap_or_else(|| fit_camera(run, layers, size)),
+        camera: camera.unwrap_or_else(|| fit_camera_scaled(run, layers, size, options.text_scale)),
         layout,
         d,
         ghost,
@@ -574,7 +610,7 @@ pub fn build_compared_scene(
     }
     dd.no_clip();
     if ctx.on(Layer::Grid) {
-        title(&ctx, &mut dd);
+        title(&ctx, size, &mut dd);
     }
     if ctx.on(Layer::Legend) {
         legend(&ctx, colorbar.is_some(), size, &mut dd);
@@ -940,7 +976,7 @@ fn objective(ctx: &FrameCtx, dd: &mut DrawData) {
 }
 
 /// The title line: the displacement's figures, or the time.
-fn title(ctx: &FrameCtx, dd: &mut DrawData) {
+fn title(ctx: &FrameCtx, size: Vec2, dd: &mut DrawData) {
     let (run, w, l) = (ctx.run, &ctx.run.world, &ctx.layout);
     let text = match (ctx.frame, ctx.d) {
         (Frame::Displacement(_), Some(d)) if d.classic.is_some() => format!(
@@ -978,12 +1014,27 @@ fn title(ctx: &FrameCtx, dd: &mut DrawData) {
             run.planner.name()
         ),
     };
-    // Near the top edge: the y axis's title sits above the plot's corner below it, and a
-    // title wider than the plot would run into it lower down.
+    // Near the top edge, centred on the plot, but right of the y axis's title (centred on the
+    // plot's left edge, which small frames' fonts bring up to this line) and within the frame:
+    // moved right, or set smaller, as far as it must (about half an em a character).
+    let units = ctx.run.world.units.as_deref().unwrap_or("");
+    let y_title = if units.is_empty() {
+        1
+    } else {
+        units.chars().count() + 4
+    };
+    let left = l.plot_min.x + 0.5 * (0.55 * l.font * y_title as f32) + 0.5 * l.font;
+    let right = size.x - 4.0 * l.k;
+    let chars = text.chars().count().max(1) as f32;
+    let font = (l.font * 1.2).min((right - left) / (0.5 * chars));
+    let half = 0.25 * font * chars;
+    let centre = ((l.plot_min.x + l.plot_max.x) * 0.5)
+        .max(left + half)
+        .min(right - half);
     dd.label(
-        LabelPos::Screen(Vec2::new((l.plot_min.x + l.plot_max.x) * 0.5, 4.0 * l.k)),
+        LabelPos::Screen(Vec2::new(centre, 4.0 * l.k)),
         &text,
-        l.font * 1.2,
+        font.max(6.0),
         INK,
         Anchor::CenterTop,
     );
@@ -1176,7 +1227,7 @@ mod tests {
             .map(|k| (k, classic(k, &s1)))
             .collect();
         let size = Vec2::new(640.0, 360.0);
-        let rows = Styles::at(layout(size, true).k).legend_rows();
+        let rows = Styles::at(layout(size, true, 1.0).k).legend_rows();
         let facts = |planner| LegendFacts {
             moving: true,
             contact: true,
@@ -1220,7 +1271,7 @@ mod tests {
                 _ => PlannerKind::Dpna,
             };
             let layers = Layers::NONE.with(layer).with(Layer::Legend);
-            let legend = Styles::at(layout(size, true).k).legend(layers, facts(planner));
+            let legend = Styles::at(layout(size, true, 1.0).k).legend(layers, facts(planner));
             assert!(legend.iter().any(|e| e.label == label), "{label} listed");
             // Some displacement's frame draws it (a revisit, a mover's conflict: not every one).
             let run = if layer == Layer::Memory {
@@ -1237,8 +1288,11 @@ mod tests {
             // The ghost's rows need a run to compare with: S1's, beside the U trap's.
             let ghost = (layer == Layer::Ghost).then_some(&classics[0].1);
             let drawn_somewhere = (0..run.displacements.len()).any(|m| {
-                let scene =
-                    build_compared_scene(run, ghost, Frame::Displacement(m), layers, size, None);
+                let options = SceneOptions {
+                    ghost,
+                    ..SceneOptions::default()
+                };
+                let scene = build_scene_with(run, Frame::Displacement(m), layers, size, &options);
                 // The legend's own swatches are primitives too: look only before them.
                 let mut drawn = scene.data;
                 let legend_start = drawn
