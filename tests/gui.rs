@@ -865,3 +865,62 @@ fn the_projector_scale_enlarges_the_window_and_the_maps_text() {
     assert!(!h.state().dark);
     assert_eq!(h.ctx.theme(), egui::Theme::Light);
 }
+
+/// Predict mode: K hides u_lo and the F colours; a click on the chosen point is a hit of F
+/// rank 1, the choice shows after it and the score counts; at the next displacement the
+/// choice is hidden again, and a click far from it is a miss with its rank and reason.
+#[test]
+fn predict_mode_hides_the_choice_until_a_click_and_scores_it() {
+    let mut h = harness(app(), false);
+    settle(&mut h);
+    h.key_press(Key::K);
+    h.run();
+    assert!(h.state().predict_hides());
+    let shown = h.state().shown_layers();
+    assert!(!shown.has(dpna::render::scene::Layer::Objective));
+    assert!(!shown.has(dpna::render::scene::Layer::Candidates));
+    assert!(
+        h.query_by_label_contains("Where will the robot go next?")
+            .is_some()
+    );
+    let ctx = h.ctx.clone();
+    let d = h.state().run.displacements[0].clone();
+    let at = h
+        .state()
+        .world_to_screen(&ctx, d.local_objective().unwrap())
+        .unwrap();
+    click(&mut h, at);
+    assert!(!h.state().predict_hides(), "revealed after the guess");
+    let g = h.state().predict.as_ref().unwrap().at(0).unwrap().clone();
+    assert!(g.hit && g.candidate == d.chosen.unwrap(), "{g:?}");
+    assert!(
+        h.query_all_by_label_contains("1 of 1 hits")
+            .next()
+            .is_some()
+    );
+    assert!(
+        h.state()
+            .shown_layers()
+            .has(dpna::render::scene::Layer::Objective)
+    );
+    // The next displacement: hidden again; a guess far behind the robot.
+    h.key_press(Key::ArrowRight);
+    h.run();
+    assert!(h.state().predict_hides());
+    let d = h.state().run.displacements[1].clone();
+    let behind = d.position - (d.local_objective().unwrap() - d.position);
+    let at = h.state().world_to_screen(&ctx, behind).unwrap();
+    click(&mut h, at);
+    let g = h.state().predict.as_ref().unwrap().at(1).unwrap().clone();
+    assert!(!g.hit && g.rank > 1, "{g:?}");
+    assert_eq!(h.state().predict.as_ref().unwrap().score().0, 1);
+    assert!(
+        h.query_all_by_label_contains("1 of 2 hits")
+            .next()
+            .is_some()
+    );
+    // K again: off, everything shown.
+    h.key_press(Key::K);
+    h.run();
+    assert!(h.state().predict.is_none() && !h.state().predict_hides());
+}

@@ -58,6 +58,8 @@ pub enum Action {
     ZoomReset,
     /// Switch between the dark and the light theme.
     ToggleTheme,
+    /// Predict mode on or off: hide each choice until the user clicks a guess.
+    TogglePredict,
     /// Close the polygon being drawn.
     ClosePolygon,
     /// Cancel drawing, clear the selection, close the shortcut list.
@@ -218,6 +220,12 @@ pub const ACTIONS: &[ActionSpec] = &[
         Action::ZoomReset,
         "Text at its size",
         &[cmd(Key::Num0)],
+        Some(Menu::View),
+    ),
+    spec(
+        Action::TogglePredict,
+        "Predict mode (guess each u_lo, then see it)",
+        &[key(Key::K)],
         Some(Menu::View),
     ),
     spec(
@@ -438,6 +446,13 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
             app.fit_request = true;
         }
         Action::ToggleTheme => app.dark = !app.dark,
+        Action::TogglePredict => {
+            app.predict = match app.predict {
+                Some(_) => None,
+                None => Some(super::predict::Predict::default()),
+            };
+            app.selected_candidate = None;
+        }
         Action::ClosePolygon => view::close_polygon(app),
         Action::Escape => {
             // The key is ours before the menus see it: close them here.

@@ -15,6 +15,7 @@ mod files;
 pub mod history;
 mod panels;
 mod plots;
+pub mod predict;
 mod stats;
 pub use stats::FrameStatsOptions;
 mod teach;
@@ -257,6 +258,8 @@ pub struct DpnaApp {
     /// The dark theme of the window (else the light one); the map is drawn light in both,
     /// as its exports are.
     pub dark: bool,
+    /// Predict mode, when on: the guesses so far ([`predict`]).
+    pub predict: Option<predict::Predict>,
     /// The run before the last edit, parameter change, planner switch, undo or redo: drawn
     /// as a ghost on the `ghost` layer to compare with, its differences in the status bar.
     pub ghost: Option<Run>,
@@ -348,6 +351,7 @@ impl DpnaApp {
             dirty: false,
             planner,
             run,
+            predict: None,
             ui_scale: 1.0,
             dark: true,
             ghost: None,
@@ -489,6 +493,10 @@ impl DpnaApp {
                 .selected_candidate
                 .and_then(|i| point_of(&self.run, m, i).map(|p| (i, p)));
             self.run = run;
+            // Guesses belong to the run they were made on.
+            if let Some(p) = &mut self.predict {
+                *p = predict::Predict::default();
+            }
             self.clamp_timeline();
             // A selection stays only while the new run has the same candidate there.
             let same = selected.is_some_and(|(i, p)| {
@@ -980,6 +988,54 @@ impl DpnaApp {
         }
     }
 
+    /// Whether predict mode hides the choice of the displacement on screen: it is on, the
+    /// view shows a displacement with a choice, and no guess was made there yet.
+    pub fn predict_hides(&self) -> bool {
+        let m = self.timeline.displacement;
+        self.predict.as_ref().is_some_and(|p| p.at(m).is_none())
+            && self.timeline.mode == FrameMode::Displacements
+            && self
+                .run
+                .displacements
+                .get(m)
+                .is_some_and(|d| d.chosen.is_some())
+    }
+
+    /// The layers the view draws: [`Self::layers`], less u_lo(m), the candidates, the field
+    /// and the ghost while predict mode hides the choice.
+    pub fn shown_layers(&self) -> Layers {
+        if self.predict_hides() {
+            self.layers
+                .without(Layer::Objective)
+                .without(Layer::Candidates)
+                .without(Layer::Field)
+                .without(Layer::Ghost)
+        } else {
+            self.layers
+        }
+    }
+
+    /// Predict mode's guess `p` (a world point) for the displacement on screen; true when it
+    /// was taken (predict mode hid the choice there).
+    pub fn predict_at(&mut self, p: Vec2) -> bool {
+        if !self.predict_hides() {
+            return false;
+        }
+        let m = self.timeline.displacement;
+        match (self.predict.as_mut(), self.run.displacements.get(m)) {
+            // The candidates lie in the r_d disk: a click far outside it is no guess.
+            (Some(_), Some(d)) if p.distance(d.position) > 1.25 * d.search_radius => {
+                self.info = Some("predict: click inside the orange r_d disk".to_owned());
+                false
+            }
+            (Some(pr), Some(d)) => {
+                self.info = None;
+                pr.guess(d, p).is_some()
+            }
+            _ => false,
+        }
+    }
+
     /// The differences from the ghost (the run before the last change), while the ghost
     /// layer is on: "vs previous: M +2, length -1.30 cm, time +0.40 s".
     pub fn compare_text(&self) -> Option<String> {
@@ -1035,13 +1091,16 @@ impl DpnaApp {
                             String::new()
                         };
                         ui.label(format!(
-                            "{} · {} · M = {} · {:.2} s{timing}{}",
+                            "{} · {} · M = {} · {:.2} s{timing}{}{}",
                             self.run.planner.name(),
                             self.run.status.name(),
                             self.run.displacement_count(),
                             self.run.duration(),
                             self.compare_text()
                                 .map_or(String::new(), |t| format!(" · {t}")),
+                            self.predict
+                                .as_ref()
+                                .map_or(String::new(), |p| format!(" · {}", p.summary())),
                         ));
                     }
                     ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {

@@ -188,7 +188,41 @@ fn classic_inspector(
     ui.label(crate::render::classic::summary(step));
 }
 
+/// Predict mode's part of the inspector: the prompt while the choice is hidden (true: show
+/// nothing else), else the guess at this displacement against the choice, and the score.
+fn predict_section(app: &DpnaApp, ui: &mut egui::Ui) -> bool {
+    let Some(p) = &app.predict else {
+        return false;
+    };
+    let m = app.timeline.displacement;
+    if app.predict_hides() {
+        ui.heading(format!("Predict: displacement m = {m}"));
+        ui.label(
+            "Where will the robot go next? Click the point you think the planner chooses as              u_lo(m); its candidates and F are hidden until you do.",
+        );
+        ui.label(p.summary());
+        return true;
+    }
+    if let Some(g) = p.at(m) {
+        ui.label(RichText::new("Your prediction").strong());
+        ui.label(format!(
+            "{} candidate #{} ranks {} of {} by F.",
+            if g.hit { "Hit:" } else { "Your point's" },
+            g.candidate,
+            g.rank,
+            g.of
+        ));
+        ui.label(&g.why);
+        ui.label(p.summary());
+        ui.separator();
+    }
+    false
+}
+
 pub(super) fn inspector(app: &mut DpnaApp, ui: &mut egui::Ui) {
+    if predict_section(app, ui) {
+        return;
+    }
     let Some(d) = app.run.displacements.get(app.timeline.displacement) else {
         ui.label("No displacement.");
         return;

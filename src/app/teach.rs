@@ -525,6 +525,14 @@ pub fn other_reading_text(world: &World, d: &Displacement) -> String {
 
 /// Right panel, Teach tab.
 pub(super) fn teach(app: &DpnaApp, ui: &mut egui::Ui) {
+    if app.predict_hides() {
+        ui.heading("Predict first");
+        ui.label(
+            "Predict mode is on: click where you think the robot goes next; this page then \
+             explains the planner's choice.",
+        );
+        return;
+    }
     let Some(d) = app.run.displacements.get(app.timeline.displacement) else {
         ui.label("No displacement.");
         return;

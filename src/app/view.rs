@@ -181,7 +181,7 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let mut scene = build_scene_with(
         &app.run,
         app.scene_frame(),
-        app.layers,
+        app.shown_layers(),
         size_px,
         &SceneOptions {
             camera: Some(cam),
@@ -259,6 +259,12 @@ fn handle_tool(app: &mut DpnaApp, response: &egui::Response, map: ViewMap) {
     let pos = response.interact_pointer_pos();
     let near = |w: Vec2, p: Pos2| map.pt(w).distance(p) <= PICK_PT * 1.6;
     match app.tool {
+        // Predict mode: a click where the choice is hidden is a guess.
+        _ if primary_click && app.predict_hides() => {
+            if let Some(p) = pos {
+                app.predict_at(map.world(p));
+            }
+        }
         Tool::Select => {
             if response.drag_started_by(PointerButton::Primary)
                 && let Some(p) = pos
