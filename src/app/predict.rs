@@ -118,14 +118,14 @@ fn difference(d: &Displacement, i: usize) -> String {
     }
     let terms = [
         (
-            "the attraction d^of (distance to the goal)",
+            "The attraction d^of (distance to the goal)",
             g.attraction() - c.attraction(),
         ),
         (
-            "the repulsion α/d^O (nearness to sensed obstacles)",
+            "The repulsion α/d^O (nearness to sensed obstacles)",
             g.repulsion - c.repulsion,
         ),
-        ("the revisit penalty α·C", g.revisit - c.revisit),
+        ("The revisit penalty α·C", g.revisit - c.revisit),
     ];
     if (g.f - c.f).abs() <= 1e-4 * c.f.abs().max(1.0) {
         return format!(

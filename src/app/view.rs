@@ -205,6 +205,32 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
     overlay::paint_labels(&painter, &labels, &cam, to_points);
     scene.paint_overlay(&painter, to_points);
     paint_overlays(app, &painter, map, pointer);
+    // Predict mode: the guess at this displacement, and the candidate it stands for.
+    if let Some(g) = app
+        .predict
+        .as_ref()
+        .and_then(|p| p.at(app.timeline.displacement))
+        && app.timeline.mode == FrameMode::Displacements
+    {
+        let color = egui::Color32::from_rgb(230, 120, 0);
+        let at = map.pt(g.point);
+        painter.circle_stroke(at, 7.0, egui::Stroke::new(2.0, color));
+        if let Some(c) = app
+            .run
+            .displacements
+            .get(app.timeline.displacement)
+            .and_then(|d| d.candidates.get(g.candidate))
+        {
+            painter.line_segment([at, map.pt(c.point)], egui::Stroke::new(1.5, color));
+        }
+        painter.text(
+            at + egui::vec2(9.0, -9.0),
+            egui::Align2::LEFT_BOTTOM,
+            "your guess",
+            egui::FontId::proportional(13.0),
+            color,
+        );
+    }
 
     if let Some(i) = app.hovered_candidate
         && let Some(c) = app
