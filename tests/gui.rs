@@ -924,3 +924,33 @@ fn predict_mode_hides_the_choice_until_a_click_and_scores_it() {
     h.run();
     assert!(h.state().predict.is_none() && !h.state().predict_hides());
 }
+
+/// Reset in the Parameters tab restores the world's own values (as opened, not the table's
+/// cm defaults) as one undo step.
+#[test]
+fn reset_restores_the_worlds_own_parameters_as_one_undo_step() {
+    // S4 is in metres: the table's defaults (cm) would be nonsense there.
+    let s4 =
+        dpna::world::load_world(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s4.toml")).unwrap();
+    let mut a = DpnaApp::new(s4.clone(), None, None);
+    a.replan_wait = std::time::Duration::from_secs(120);
+    let mut h = harness(a, false);
+    h.state_mut().tab = dpna::app::SideTab::Parameters;
+    h.run();
+    let mut w = h.state().world.clone();
+    w.planner.candidates = 123;
+    w.planner.search_radius = 0.3;
+    assert!(h.state_mut().apply_edit(w, None));
+    h.run();
+    h.get_by_label("Reset to the world's values").click();
+    h.run();
+    assert_eq!(h.state().world.parameters(), s4.parameters());
+    assert_eq!(
+        h.state().world.planner.max_range,
+        1.2,
+        "S4's own d_max, in m"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().world.planner.candidates, 123);
+}

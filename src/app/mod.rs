@@ -258,6 +258,9 @@ pub struct DpnaApp {
     /// The dark theme of the window (else the light one); the map is drawn light in both,
     /// as its exports are.
     pub dark: bool,
+    /// The world's parameters as it was opened (or made): what the Parameters tab's reset
+    /// restores.
+    pub opened_parameters: crate::world::Parameters,
     /// Predict mode, when on: the guesses so far ([`predict`]).
     pub predict: Option<predict::Predict>,
     /// The run before the last edit, parameter change, planner switch, undo or redo: drawn
@@ -346,6 +349,7 @@ impl DpnaApp {
             .and_then(|p| std::fs::read_to_string(p).ok())
             .and_then(|t| parse_world(&t, "recovery").ok());
         let mut app = Self {
+            opened_parameters: world.parameters(),
             world,
             path,
             dirty: false,
@@ -880,6 +884,7 @@ impl DpnaApp {
     /// this frame, or after a long replan in a later one.
     fn load_at(&mut self, world: World, path: Option<PathBuf>, m: Option<usize>) {
         self.show_after_replan = m;
+        self.opened_parameters = world.parameters();
         self.world = world;
         self.path = path;
         self.dirty = false;

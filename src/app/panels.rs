@@ -596,6 +596,25 @@ fn param_grid(
 /// Right panel, Parameters tab: every planner, controller and robot value of
 /// [`params::PARAMS`], held to the ranges a world file accepts; any change replans at once.
 pub(super) fn parameters(app: &mut DpnaApp, ui: &mut egui::Ui) {
+    // The world's own values (as opened), not the table's defaults, which are the Khepera's
+    // in cm: a world in m or mm would get nonsense.
+    let opened = app.opened_parameters;
+    let reset = ui
+        .add_enabled(
+            app.world.parameters() != opened,
+            egui::Button::new("Reset to the world's values"),
+        )
+        .on_hover_text(
+            "Every parameter back to what the world had when it was opened (one undo step)",
+        )
+        .clicked();
+    if reset {
+        let mut w = app.world.clone();
+        w.set_parameters(opened);
+        app.end_edit();
+        app.apply_edit(w, None);
+    }
+    ui.add_space(4.0);
     let mut p = app.world.parameters();
     let mut changed = param_grid(
         ui,
