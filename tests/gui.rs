@@ -321,6 +321,43 @@ fn export_view_png_and_run_gif_from_the_app() {
         "no temporary files left"
     );
 
+    // The export options: the view at 2x, and a GIF of another size and rate.
+    let png2 = dir.join("view2.png");
+    h.state_mut().export_settings.png_scale = 2;
+    h.state_mut().export_png(png2.clone());
+    assert!(
+        h.state_mut()
+            .wait_for_export(std::time::Duration::from_secs(120))
+    );
+    let img2 = image::open(&png2).expect("a PNG").to_rgba8();
+    assert_eq!(img2.dimensions(), (2 * img.width(), 2 * img.height()));
+    let small = dir.join("small.gif");
+    h.state_mut().export_settings.gif_size = (640, 360);
+    h.state_mut().export_settings.gif_fps = 5;
+    h.state_mut().export_gif(small.clone());
+    assert!(
+        h.state_mut()
+            .wait_for_export(std::time::Duration::from_secs(600))
+    );
+    assert_eq!(h.state().error, None);
+    let decoder =
+        image::codecs::gif::GifDecoder::new(std::io::Cursor::new(std::fs::read(&small).unwrap()))
+            .unwrap();
+    assert_eq!(image::ImageDecoder::dimensions(&decoder), (640, 360));
+    let frames = image::AnimationDecoder::into_frames(decoder).count();
+    let expect = (h.state().run.duration() * 5.0).floor() as usize;
+    assert!(
+        frames.abs_diff(expect) <= 2,
+        "{frames} frames at 5/s, about {expect}"
+    );
+    for f in [&png2, &small] {
+        std::fs::remove_file(f).unwrap();
+    }
+    // The default folder is the user's, not the repository's worlds/.
+    let default = dpna::app::export_dir();
+    assert!(!default.ends_with("worlds"), "{default:?}");
+    assert!(default.is_dir());
+
     // A path that cannot be written is refused before any work, with a message (no panic,
     // no export started); so is a directory given as the file.
     for bad in [dir.join("missing-dir").join("x.png"), dir.clone()] {

@@ -148,7 +148,8 @@ pub(super) fn write_recovery(app: &DpnaApp) {
 }
 
 #[cfg(not(target_arch = "wasm32"))]
-/// A default export path beside the world file (or in the working directory), with `ext`.
+/// A default export path, named after the world file, with `ext`, in [`export_dir`] (not
+/// beside the world: the shipped worlds' folder is the repository's).
 pub(super) fn export_default(app: &DpnaApp, ext: &str) -> String {
     let stem = app
         .path
@@ -156,26 +157,56 @@ pub(super) fn export_default(app: &DpnaApp, ext: &str) -> String {
         .and_then(|p| p.file_stem())
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "dpna".into());
-    let dir = app.path.as_ref().and_then(|p| p.parent());
-    let name = format!("{stem}.{ext}");
-    match dir {
-        Some(d) if !d.as_os_str().is_empty() => d.join(name).display().to_string(),
-        _ => name,
+    export_dir()
+        .join(format!("{stem}.{ext}"))
+        .display()
+        .to_string()
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+/// Where exports go by default: the user's Pictures folder when there is one, else the home
+/// folder, else the working directory.
+pub fn export_dir() -> PathBuf {
+    let home = std::env::var_os("HOME")
+        .map(PathBuf::from)
+        .filter(|h| h.is_dir());
+    match home {
+        Some(h) if h.join("Pictures").is_dir() => h.join("Pictures"),
+        Some(h) => h,
+        None => PathBuf::from("."),
     }
 }
 
-/// The view as on screen (frame, layers, camera) as a scene for an export, and its size in
-/// px; an error when the view has not been drawn yet.
-fn view_scene(app: &DpnaApp) -> Result<(crate::render::scene::Scene, u32, u32), String> {
-    let Some(camera) = app.camera else {
+/// The view as on screen (frame, layers as shown, camera, the ghost, the projector scale) as
+/// a scene for an export at `scale` times its size, and that size in px; an error when the
+/// view has not been drawn yet. The same picture at 2x or 4x: the camera and every line,
+/// marker and text scale together.
+fn view_scene(
+    app: &DpnaApp,
+    scale: u32,
+) -> Result<(crate::render::scene::Scene, u32, u32), String> {
+    use crate::render::scene::{SceneOptions, build_scene_with, frame_scale};
+    let Some(view) = app.camera else {
         return Err("nothing to export yet: the view has not been drawn".into());
     };
-    let scene = crate::render::scene::build_scene(
+    let s = scale.clamp(1, 4) as f32;
+    let camera = crate::render::Camera2D {
+        scale: view.scale * s,
+        viewport: view.viewport * s,
+        ..view
+    };
+    // The frame's own scale stops at 3: the rest goes into the text scale.
+    let text_scale = app.ui_scale * frame_scale(view.viewport) * s / frame_scale(camera.viewport);
+    let scene = build_scene_with(
         &app.run,
         app.scene_frame(),
-        app.layers,
+        app.shown_layers(),
         camera.viewport,
-        Some(camera),
+        &SceneOptions {
+            camera: Some(camera),
+            ghost: app.ghost.as_ref(),
+            text_scale,
+        },
     );
     let (w, h) = (
         camera.viewport.x.round().max(1.0) as u32,
@@ -184,11 +215,34 @@ fn view_scene(app: &DpnaApp) -> Result<(crate::render::scene::Scene, u32, u32), 
     Ok((scene, w, h))
 }
 
-/// Size of exported GIF frames, px.
-pub const GIF_SIZE: (u32, u32) = (960, 540);
+/// What File > Export asks besides the path: the PNG's scale, the GIF's size, rate and layers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExportSettings {
+    /// The PNG at 1x, 2x or 4x the view's size.
+    pub png_scale: u32,
+    /// The GIF's frame size, px.
+    pub gif_size: (u32, u32),
+    /// The GIF's frames per second.
+    pub gif_fps: u32,
+    /// The GIF with the view's layers (else the motion's default layers).
+    pub gif_view_layers: bool,
+}
 
-/// Frames per second of exported GIFs (`dpna render --frames time --gif`'s default).
-const GIF_FPS: f64 = 10.0;
+impl Default for ExportSettings {
+    fn default() -> Self {
+        Self {
+            png_scale: 1,
+            gif_size: (960, 540),
+            gif_fps: 10,
+            gif_view_layers: false,
+        }
+    }
+}
+
+/// The GIF sizes File > Export run offers.
+pub const GIF_SIZES: [(u32, u32); 4] = [(640, 360), (960, 540), (1280, 720), (1920, 1080)];
+/// The GIF rates it offers, frames per second.
+pub const GIF_RATES: [u32; 4] = [5, 10, 20, 30];
 
 /// Exports the view as on screen (frame, layers, camera, size) to a PNG, on a background
 /// thread through the headless renderer; in a browser, a frame at a time on the page's
@@ -199,7 +253,7 @@ pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
         app.error = Some(format!("cannot export: {e}"));
         return;
     }
-    let (scene, w, h) = match view_scene(app) {
+    let (scene, w, h) = match view_scene(app, app.export_settings.png_scale) {
         Ok(v) => v,
         Err(e) => {
             app.error = Some(e);
@@ -238,7 +292,8 @@ pub fn export_png(app: &mut DpnaApp, path: PathBuf) {
     }
 }
 
-/// Exports the run's SMC motion as an animated GIF (10 frames/s, `dpna render --frames time
+/// Exports the run's SMC motion as an animated GIF ([`ExportSettings`]: its size, frames per
+/// second and layers, by default 960x540 at 10 frames/s with `dpna render --frames time
 /// --gif`'s layers), on a background thread through the headless renderer; in a browser, a
 /// frame at a time on the page's device, then a download (`path` is its name).
 pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
@@ -246,10 +301,10 @@ pub fn export_gif(app: &mut DpnaApp, path: PathBuf) {
     match crate::export::SteppedExport::gif(
         app.run.clone(),
         crate::render::scene::FrameMode::Time,
-        GIF_FPS,
-        None,
-        GIF_SIZE.0,
-        GIF_SIZE.1,
+        app.export_settings.gif_fps as f64,
+        app.export_settings.gif_view_layers.then_some(app.layers),
+        app.export_settings.gif_size.0,
+        app.export_settings.gif_size.1,
     ) {
         Ok(task) => super::web::start_export(app, task, path.display().to_string(), "image/gif"),
         Err(e) => app.error = Some(format!("cannot export: {e}")),
@@ -267,16 +322,18 @@ fn export_gif_native(app: &mut DpnaApp, path: PathBuf) {
         return;
     }
     let run = app.run.clone();
+    let settings = app.export_settings;
+    let layers = settings.gif_view_layers.then_some(app.layers);
     let label = format!("exporting {}", path.display());
     app.export = Some(ExportJob::spawn(label, true, move |progress: &Progress| {
         use std::sync::atomic::Ordering::Relaxed;
         let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let opts = ExportOptions {
-            width: GIF_SIZE.0,
-            height: GIF_SIZE.1,
+            width: settings.gif_size.0,
+            height: settings.gif_size.1,
             mode: FrameMode::Time,
-            fps: GIF_FPS,
-            layers: None,
+            fps: settings.gif_fps as f64,
+            layers,
             out_dir: None,
             gif: Some(path.clone()),
             cancel: Some(cancel.clone()),
@@ -358,6 +415,53 @@ fn browse(purpose: PathPurpose, current: &str) -> Option<PathBuf> {
     }
 }
 
+/// The path dialog's export options: the PNG's scale of the view, the GIF's size, rate and
+/// layers.
+fn export_options(
+    ui: &mut egui::Ui,
+    purpose: PathPurpose,
+    s: &mut ExportSettings,
+    view: Option<crate::render::Camera2D>,
+) {
+    match purpose {
+        PathPurpose::ExportPng => {
+            ui.horizontal(|ui| {
+                ui.label("Size:");
+                for k in [1, 2, 4] {
+                    let px = view.map_or(String::new(), |c| {
+                        format!(
+                            " ({}x{})",
+                            (c.viewport.x * k as f32).round(),
+                            (c.viewport.y * k as f32).round()
+                        )
+                    });
+                    ui.selectable_value(&mut s.png_scale, k, format!("{k}x the view{px}"));
+                }
+            });
+            ui.small("The view's frame, layers and camera, as on screen.");
+        }
+        PathPurpose::ExportGif => {
+            ui.horizontal(|ui| {
+                ui.label("Size:");
+                for size in GIF_SIZES {
+                    ui.selectable_value(&mut s.gif_size, size, format!("{}x{}", size.0, size.1));
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("Frames per second:");
+                for fps in GIF_RATES {
+                    ui.selectable_value(&mut s.gif_fps, fps, fps.to_string());
+                }
+            });
+            ui.checkbox(
+                &mut s.gif_view_layers,
+                "The view's layers (else the motion's: world, robot, paths, DP and objective)",
+            );
+        }
+        PathPurpose::Open | PathPurpose::Save => {}
+    }
+}
+
 /// The modal dialogs: unsaved changes, the path dialog, the recovery offer.
 pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
     if let Some(action) = app.pending.clone() {
@@ -416,12 +520,31 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
                     done = Some(Some(PathBuf::from(text.trim())));
                 }
                 #[cfg(not(target_arch = "wasm32"))]
-                if ui.button("Browse…").clicked()
-                    && let Some(p) = browse(purpose, &text)
-                {
-                    text = p.display().to_string();
+                if ui.button("Browse…").clicked() {
+                    let asked = web_time::Instant::now();
+                    match browse(purpose, &text) {
+                        Some(p) => {
+                            text = p.display().to_string();
+                            app.path_note = None;
+                        }
+                        // Back at once, with nothing: no dialog could open (no desktop
+                        // portal, as under a bare X server), not a user's cancel.
+                        None if asked.elapsed() < std::time::Duration::from_millis(300) => {
+                            app.path_note = Some(
+                                "No file dialog is available here (no desktop portal): type \
+                                 the path in the field."
+                                    .to_owned(),
+                            );
+                        }
+                        None => {}
+                    }
                 }
             });
+            #[cfg(not(target_arch = "wasm32"))]
+            if let Some(note) = &app.path_note {
+                ui.colored_label(egui::Color32::from_rgb(230, 160, 40), note);
+            }
+            export_options(ui, purpose, &mut app.export_settings, app.camera);
             ui.horizontal(|ui| {
                 let verb = match purpose {
                     PathPurpose::Open => "Open",
@@ -436,6 +559,12 @@ pub(super) fn dialogs(app: &mut DpnaApp, ctx: &egui::Context) {
                 }
             });
         });
+        if done.is_some() {
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                app.path_note = None;
+            }
+        }
         match done {
             Some(Some(p)) => {
                 app.path_dialog = None;

@@ -39,7 +39,7 @@ use crate::render::scene::{Frame, FrameMode, Layer, Layers};
 use crate::sim::{Run, Simulation, replan_from, simulate};
 use crate::world::{World, WorldError, parse_world, world_to_toml};
 
-pub use files::recovery_path;
+pub use files::{ExportSettings, export_dir, recovery_path};
 pub use timeline::decisive_displacements;
 
 /// The built-in default world (the paper's S1).
@@ -261,6 +261,11 @@ pub struct DpnaApp {
     /// The world's parameters as it was opened (or made): what the Parameters tab's reset
     /// restores.
     pub opened_parameters: crate::world::Parameters,
+    /// File > Export's options (the PNG's scale, the GIF's size, rate and layers).
+    pub export_settings: files::ExportSettings,
+    /// Under the path dialog's field: why Browse… did nothing (no file dialog here).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub(crate) path_note: Option<String>,
     /// Predict mode, when on: the guesses so far ([`predict`]).
     pub predict: Option<predict::Predict>,
     /// The run before the last edit, parameter change, planner switch, undo or redo: drawn
@@ -355,6 +360,9 @@ impl DpnaApp {
             dirty: false,
             planner,
             run,
+            export_settings: files::ExportSettings::default(),
+            #[cfg(not(target_arch = "wasm32"))]
+            path_note: None,
             predict: None,
             ui_scale: 1.0,
             dark: true,

@@ -282,7 +282,7 @@ struct Layout {
 }
 
 fn layout(size: Vec2, legend: bool, text_scale: f32) -> Layout {
-    let k = (size.y / 720.0).clamp(0.4, 3.0) * text_scale.clamp(0.25, 4.0);
+    let k = frame_scale(size) * text_scale.clamp(0.25, 4.0);
     let font = (13.0 * k).max(9.0);
     let column_w = if legend { font * 0.92 * 18.5 } else { 0.0 };
     let plot_min = Vec2::new(64.0, 44.0) * k;
@@ -298,6 +298,12 @@ fn layout(size: Vec2, legend: bool, text_scale: f32) -> Layout {
         column_x: plot_max.x + 18.0 * k,
         column_w,
     }
+}
+
+/// The scale of a frame's lines, markers and text for a frame `size` px tall, before any
+/// projector scale: 1 at 720 px, within 0.4 and 3.
+pub fn frame_scale(size: Vec2) -> f32 {
+    (size.y / 720.0).clamp(0.4, 3.0)
 }
 
 /// The camera that fits `run`'s world into a frame of `size` px with `layers` (leaves room for
