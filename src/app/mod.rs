@@ -39,7 +39,9 @@ use crate::render::scene::{Frame, FrameMode, Layer, Layers};
 use crate::sim::{Run, Simulation, replan_from, simulate};
 use crate::world::{World, WorldError, parse_world, world_to_toml};
 
-pub use files::{ExportSettings, export_dir, recovery_path};
+#[cfg(not(target_arch = "wasm32"))]
+pub use files::export_dir;
+pub use files::{ExportSettings, recovery_path};
 pub use timeline::decisive_displacements;
 
 /// The built-in default world (the paper's S1).

@@ -23,6 +23,12 @@ pub struct Frame<'a> {
     pub styles: &'a super::style::Styles,
     /// The frame's scale.
     pub k: f32,
+    /// The camera (insets are placed in screen px through it).
+    pub camera: &'a super::Camera2D,
+    /// The plot area's top-left corner, screen px (where an inset goes).
+    pub corner: Vec2,
+    /// The frame's font size, px.
+    pub font: f32,
 }
 
 /// Draws `f`'s internals; returns the colour bar's range and title when the drawing is
@@ -228,8 +234,75 @@ fn draw_dwa(f: &Frame, t: &dwa::DwaTrace, dd: &mut DrawData) -> Option<([f32; 2]
     if let Some(i) = t.chosen {
         dd.polyline(&t.arc(i, d.position, d.heading, 24), st.steer);
     }
+    draw_window(f, t, [lo, hi], dd);
     lo.is_finite()
         .then_some(([lo, hi], "G = a heading + b dist + g velocity"))
+}
+
+/// DWA's velocity space as an inset in the plot's top-left corner: w across, v up, round the
+/// dynamic window (dashed; the inset spans it and as much again, within the limits v in
+/// [0, V] and |w| <= w_max, drawn solid where they show), each sampled pair coloured by G
+/// like its arc (grey: not admissible), the chosen one ringed.
+fn draw_window(f: &Frame, t: &dwa::DwaTrace, [lo, hi]: [f32; 2], dd: &mut DrawData) {
+    let (k, cam) = (f.k, f.camera);
+    let (v_max, w_max) = (t.limits.0.max(1e-6), t.limits.1.max(1e-6));
+    let [v_lo, v_hi, w_lo, w_hi] = t.window;
+    // The span shown: the window and half its size again on each side, within the limits.
+    let (dv, dw) = (
+        (v_hi - v_lo).max(0.05 * v_max),
+        (w_hi - w_lo).max(0.05 * w_max),
+    );
+    let (v0, v1) = ((v_lo - 0.5 * dv).max(0.0), (v_hi + 0.5 * dv).min(v_max));
+    let (w0, w1) = ((w_lo - 0.5 * dw).max(-w_max), (w_hi + 0.5 * dw).min(w_max));
+    let size = Vec2::new(150.0, 110.0) * k;
+    let top_left = f.corner + Vec2::new(8.0, 8.0) * k + Vec2::new(0.0, f.font * 1.3);
+    // Screen px to world, and a (w, v) pair to screen px.
+    let world = |px: Vec2| cam.screen_to_world(px);
+    let at = |w: f32, v: f32| {
+        top_left
+            + Vec2::new(
+                (w - w0) / (w1 - w0).max(1e-9) * size.x,
+                (1.0 - (v - v0) / (v1 - v0).max(1e-9)) * size.y,
+            )
+    };
+    let rect = |a: Vec2, b: Vec2| {
+        let (p, q) = (world(a), world(b));
+        (p.min(q), p.max(q))
+    };
+    let (bg_lo, bg_hi) = rect(top_left, top_left + size);
+    let frame = super::Stroke::solid(1.0 * k, super::style::INK);
+    dd.rect(bg_lo, bg_hi, [1.0, 1.0, 1.0, 0.92], Some(frame));
+    let corners = [
+        world(at(w_lo, v_lo)),
+        world(at(w_hi, v_lo)),
+        world(at(w_hi, v_hi)),
+        world(at(w_lo, v_hi)),
+    ];
+    dd.closed_polyline(&corners, f.styles.vfh_threshold);
+    let span = (hi - lo).max(1e-6);
+    for (i, r) in t.rollouts.iter().enumerate() {
+        let p = world(at(r.command.w, r.command.v));
+        let color = if r.score.is_finite() {
+            colormap((r.score - lo) / span)
+        } else {
+            [0.6, 0.6, 0.6, 0.8]
+        };
+        dd.marker(p, super::MarkerShape::Circle, 5.0 * k, color, None);
+        if t.chosen == Some(i) {
+            let m = f.styles.steer;
+            dd.ring(p, Radius::Px(5.0 * k), m);
+        }
+    }
+    dd.label(
+        super::LabelPos::Screen(top_left - Vec2::new(0.0, 2.0 * k)),
+        format!(
+            "dynamic window: v {:.2} to {:.2} (up), w {:.2} to {:.2}",
+            v_lo, v_hi, w_lo, w_hi
+        ),
+        f.font * 0.8,
+        super::style::INK,
+        super::Anchor::LeftBottom,
+    );
 }
 
 /// Bug2: the m-line, H and the leave point, and the boundary point followed (with the line

@@ -58,7 +58,7 @@ pub enum Layer {
     /// DWA's rollouts, Bug2's m-line and hit and leave points ([`super::classic`]).
     Planner,
     /// The run to compare with (the app's previous run): its tracked path and waypoints,
-    /// pale, under this run's ([`build_compared_scene`]).
+    /// pale, under this run's ([`SceneOptions::ghost`]).
     Ghost,
     /// The legend.
     Legend,
@@ -601,6 +601,9 @@ pub fn build_scene_with(
                         world: &ctx.run.world,
                         styles: &ctx.styles,
                         k: ctx.layout.k,
+                        camera: &ctx.camera,
+                        corner: ctx.layout.plot_min,
+                        font: ctx.layout.font,
                     },
                     &mut dd,
                 );

@@ -49,6 +49,8 @@ pub struct DwaTrace {
     pub chosen: Option<usize>,
     /// T_h, s.
     pub horizon: f32,
+    /// The velocity space the window lies in: v up to .0, |w| up to .1.
+    pub limits: (f32, f32),
 }
 
 impl DwaTrace {
@@ -152,6 +154,7 @@ pub fn step(input: &ClassicInput<'_>, params: &PlannerParams) -> (Option<Command
         rollouts,
         chosen,
         horizon,
+        limits: (k.cruise, k.max_turn_rate()),
     };
     (command, trace)
 }
