@@ -230,6 +230,7 @@ fn sweep_world(count: usize, cfg: &SweepConfig) -> (World, Vec<Probe>) {
         sensing: Default::default(),
         obstacles,
         moving_obstacles: Vec::new(),
+        lesson: None,
     };
     (world, probes)
 }

@@ -307,6 +307,60 @@ fn parse_fps(s: &str) -> Result<f64, String> {
     Ok(f)
 }
 
+/// A lesson's layers: its list, checked against the renderer's names, or the displacement
+/// default.
+fn lesson_layers(lesson: &dpna::world::Lesson) -> Result<dpna::render::scene::Layers, String> {
+    match &lesson.layers {
+        Some(list) => {
+            dpna::render::scene::Layers::parse(list).map_err(|e| format!("[lesson] layers: {e}"))
+        }
+        None => Ok(dpna::render::scene::Layers::displacement_default()),
+    }
+}
+
+/// `dpna render LESSON --out DIR`: the lesson's view as DIR/view.png.
+fn render_lesson(
+    w: &dpna::world::World,
+    lesson: &dpna::world::Lesson,
+    planner: PlannerKind,
+    out: &std::path::Path,
+    size: (u32, u32),
+    format: FigureFormat,
+) -> Result<ExitCode> {
+    if format == FigureFormat::Svg {
+        return Err(BadInput("a lesson renders its view as PNG (--format png)".into()).into());
+    }
+    let layers = lesson_layers(lesson).map_err(BadInput)?;
+    dpna::export::check_dir_output(out).map_err(|e| BadInput(e.to_string()))?;
+    let kind = lesson
+        .planner
+        .as_deref()
+        .and_then(PlannerKind::parse)
+        .unwrap_or(planner);
+    let run = dpna::sim::simulate(w, kind);
+    let scene = dpna::render::scene::lesson_scene(
+        &run,
+        lesson,
+        layers,
+        glam::Vec2::new(size.0 as f32, size.1 as f32),
+    );
+    let mut renderer = dpna::headless::HeadlessRenderer::new()?;
+    let img = renderer.render_scene(&scene, size.0, size.1)?;
+    let path = out.join("view.png");
+    dpna::atomic_file::write(&path, &dpna::headless::encode_png(&img)?)
+        .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+    eprintln!(
+        "wrote {} (the lesson's view: displacement {} of {}, {} notes)",
+        path.display(),
+        lesson
+            .displacement
+            .min(run.displacements.len().saturating_sub(1)),
+        run.world.name,
+        lesson.notes.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 fn parse_layers(s: &str) -> Result<dpna::render::scene::Layers, String> {
     dpna::render::scene::Layers::parse(s)
 }
@@ -500,6 +554,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 .into());
             }
             let w = load_with(&world, motion)?;
+            // A lesson renders its view: its displacement, layers, camera and notes.
+            if let Some(lesson) = w.lesson.clone() {
+                return render_lesson(&w, &lesson, planner, &out, size, format);
+            }
             let opts = dpna::export::ExportOptions {
                 width: size.0,
                 height: size.1,
@@ -607,6 +665,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let mut bad = 0;
             for path in &worlds {
                 match load_world(path) {
+                    Ok(w) if w.lesson.as_ref().is_some_and(|l| lesson_layers(l).is_err()) => {
+                        let e = w.lesson.as_ref().map(lesson_layers).and_then(Result::err);
+                        eprintln!("error: {}: {}", path.display(), e.unwrap_or_default());
+                        bad += 1;
+                    }
                     Ok(w) => {
                         eprintln!(
                             "ok: {} ({}: {} obstacles, {} moving)",

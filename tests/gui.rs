@@ -991,3 +991,38 @@ fn reset_restores_the_worlds_own_parameters_as_one_undo_step() {
     h.run();
     assert_eq!(h.state().world.planner.candidates, 123);
 }
+
+/// A lesson opens on its view (displacement, layers, planner, notes) and a view saved as a
+/// lesson reads back the same.
+#[test]
+fn a_lesson_opens_on_its_view_and_the_view_saves_as_a_lesson() {
+    use dpna::render::scene::{Layer, Layers};
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/lessons/u_trap_revisit.toml"
+    );
+    let w = dpna::world::load_world(path).unwrap();
+    let l = w.lesson.clone().unwrap();
+    let mut h = harness(app(), false);
+    settle(&mut h);
+    h.state_mut().load(w, Some(path.into()));
+    h.run();
+    h.run();
+    assert_eq!(h.state().timeline.displacement, l.displacement);
+    assert!(!h.state().layers.has(Layer::Rays) && h.state().layers.has(Layer::Candidates));
+    assert_eq!(h.state().notes(), l.notes.as_slice());
+    let saved = h.state().lesson_of_view();
+    let back = dpna::world::parse_world(&dpna::world::world_to_toml(&saved), "saved.toml").unwrap();
+    let bl = back.lesson.expect("a lesson");
+    assert_eq!((bl.displacement, &bl.notes), (l.displacement, &l.notes));
+    assert_eq!(
+        Layers::parse(bl.layers.as_deref().unwrap()).unwrap(),
+        h.state().layers
+    );
+    assert_eq!(bl.planner.as_deref(), Some("dpna"));
+    assert!(bl.view.is_some());
+    // A plain world opened after it has no notes.
+    h.state_mut().load(DpnaApp::default_world(), None);
+    h.run();
+    assert!(h.state().notes().is_empty());
+}

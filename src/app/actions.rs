@@ -18,6 +18,9 @@ pub enum Action {
     Save,
     /// Save the world under a new name.
     SaveAs,
+    /// Save the world as a lesson of the view on screen (its displacement, layers, camera,
+    /// planner, predict mode and notes).
+    SaveLesson,
     /// Export the view as a PNG.
     ExportPng,
     /// Export the run's motion as a GIF.
@@ -171,6 +174,7 @@ pub const ACTIONS: &[ActionSpec] = &[
         &[cmd_shift(Key::E)],
         Some(Menu::File),
     ),
+    spec(Action::SaveLesson, "Save as lesson…", &[], Some(Menu::File)),
     spec(Action::CopyLink, "Copy link", &[], Some(Menu::File)),
     spec(Action::Quit, "Quit", &[], Some(Menu::File)),
     spec(Action::Undo, "Undo", &[cmd(Key::Z)], Some(Menu::Edit)),
@@ -400,6 +404,16 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
         // A browser has no paths: Save As is a download, like Save.
         Action::SaveAs if cfg!(target_arch = "wasm32") => files::save(app),
         Action::SaveAs => app.path_dialog = Some((app.default_path_text(), PathPurpose::Save)),
+        // The view goes into the world's [lesson] table; then it is saved as any world.
+        Action::SaveLesson => {
+            app.world.lesson = app.lesson_of_view().lesson;
+            app.dirty = true;
+            if cfg!(target_arch = "wasm32") {
+                files::save(app);
+            } else {
+                app.path_dialog = Some((app.default_path_text(), PathPurpose::Save));
+            }
+        }
         // A browser has no paths: an export is a download.
         #[cfg(target_arch = "wasm32")]
         Action::ExportPng => app.export_png(files::download_name(app, "png").into()),

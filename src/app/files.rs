@@ -206,6 +206,7 @@ fn view_scene(
             camera: Some(camera),
             ghost: app.ghost.as_ref(),
             text_scale,
+            notes: app.notes(),
         },
     );
     let (w, h) = (

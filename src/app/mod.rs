@@ -263,6 +263,10 @@ pub struct DpnaApp {
     /// The world's parameters as it was opened (or made): what the Parameters tab's reset
     /// restores.
     pub opened_parameters: crate::world::Parameters,
+    /// Notes pinned to world points (a lesson's), drawn with the view and exported with it.
+    pub pinned_notes: Vec<crate::world::Note>,
+    /// A lesson's view box, to show at the next frame.
+    pub(crate) pending_view: Option<crate::world::Bounds>,
     /// File > Export's options (the PNG's scale, the GIF's size, rate and layers).
     pub export_settings: files::ExportSettings,
     /// Under the path dialog's field: why Browse… did nothing (no file dialog here).
@@ -363,6 +367,8 @@ impl DpnaApp {
             planner,
             run,
             export_settings: files::ExportSettings::default(),
+            pinned_notes: Vec::new(),
+            pending_view: None,
             #[cfg(not(target_arch = "wasm32"))]
             path_note: None,
             predict: None,
@@ -909,6 +915,8 @@ impl DpnaApp {
         };
         self.error = None;
         self.fit_request = true;
+        let opened = self.world.clone();
+        self.apply_lesson(&opened);
         self.replan();
         files::clear_recovery(self);
     }
@@ -1028,6 +1036,61 @@ impl DpnaApp {
         } else {
             self.layers
         }
+    }
+
+    /// The notes pinned to the view (a lesson's).
+    pub fn notes(&self) -> &[crate::world::Note] {
+        &self.pinned_notes
+    }
+
+    /// Opens on a lesson's view when `world` is a lesson ([`crate::world::Lesson`]): its
+    /// displacement, layers, view box, planner, predict mode and notes. A plain world clears
+    /// the notes.
+    fn apply_lesson(&mut self, world: &World) {
+        let Some(l) = &world.lesson else {
+            self.pinned_notes.clear();
+            return;
+        };
+        self.show_after_replan = Some(self.show_after_replan.unwrap_or(l.displacement));
+        if let Some(list) = &l.layers {
+            match Layers::parse(list) {
+                Ok(layers) => self.layers = layers,
+                Err(e) => self.error = Some(format!("the lesson's layers: {e}")),
+            }
+        }
+        if let Some(k) = l.planner.as_deref().and_then(PlannerKind::parse) {
+            self.planner = k;
+        }
+        self.predict = l.predict.then(predict::Predict::default);
+        self.pinned_notes = l.notes.clone();
+        self.pending_view = l.view;
+    }
+
+    /// The world as a lesson of the view on screen: the world, its parameters, the
+    /// displacement, the layers, the world box seen, the planner, predict mode and the notes.
+    pub fn lesson_of_view(&self) -> World {
+        let mut w = self.world.clone();
+        let view = self.camera.map(|c| {
+            let (a, b) = (c.screen_to_world(Vec2::ZERO), c.screen_to_world(c.viewport));
+            crate::world::Bounds {
+                min: a.min(b),
+                max: a.max(b),
+            }
+        });
+        let names: Vec<&str> = Layer::ALL
+            .iter()
+            .filter(|l| self.layers.has(**l))
+            .map(|l| l.name())
+            .collect();
+        w.lesson = Some(crate::world::Lesson {
+            displacement: self.timeline.displacement,
+            layers: Some(names.join(",")),
+            view,
+            planner: Some(self.planner.name().to_owned()),
+            predict: self.predict.is_some(),
+            notes: self.pinned_notes.clone(),
+        });
+        w
     }
 
     /// Predict mode's guess `p` (a world point) for the displacement on screen; true when it

@@ -138,8 +138,12 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let ppp = ui.ctx().pixels_per_point();
     let size_px = Vec2::new(rect.width() * ppp, rect.height() * ppp).max(Vec2::ONE);
 
-    let mut cam = match app.camera {
-        Some(c) if !app.fit_request => Camera2D {
+    let mut cam = match (app.camera, app.pending_view.take()) {
+        // A lesson's view box, once.
+        (_, Some(b)) => {
+            crate::render::scene::fit_camera_to(b.min, b.max, app.layers, size_px, app.ui_scale)
+        }
+        (Some(c), None) if !app.fit_request => Camera2D {
             viewport: size_px,
             ..c
         },
@@ -187,6 +191,7 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
             camera: Some(cam),
             ghost: app.ghost.as_ref(),
             text_scale: app.ui_scale,
+            notes: app.notes(),
         },
     );
     // The white background is drawn by the scene renderer, opaque, not as an egui rectangle:

@@ -505,6 +505,8 @@ pub struct SceneOptions<'a> {
     pub ghost: Option<&'a Run>,
     /// Every text, line and marker at this multiple of its size (the app's projector scale).
     pub text_scale: f32,
+    /// Notes pinned to world points (a lesson's), drawn with the view whatever the layers.
+    pub notes: &'a [crate::world::Note],
 }
 
 impl Default for SceneOptions<'_> {
@@ -513,6 +515,7 @@ impl Default for SceneOptions<'_> {
             camera: None,
             ghost: None,
             text_scale: 1.0,
+            notes: &[],
         }
     }
 }
@@ -617,6 +620,7 @@ pub fn build_scene_with(
             draw(&ctx, &mut dd);
         }
     }
+    notes(&ctx, options.notes, &mut dd);
     dd.no_clip();
     if ctx.on(Layer::Grid) {
         title(&ctx, size, &mut dd);
@@ -849,6 +853,50 @@ fn classic_colorbar(ctx: &FrameCtx, range: [f32; 2], title: &str) -> ColorBar {
 fn path_samples(ctx: &FrameCtx) -> (usize, usize) {
     let last = ctx.run.sample_index_at(ctx.time);
     (last, (last / 4000).max(1))
+}
+
+/// A lesson's notes: a pin at each point and its text beside it.
+fn notes(ctx: &FrameCtx, notes: &[crate::world::Note], dd: &mut DrawData) {
+    let (k, font) = (ctx.layout.k, ctx.layout.font);
+    let pin = [0.85, 0.45, 0.0, 1.0];
+    for n in notes {
+        dd.marker(
+            n.at,
+            super::MarkerShape::Square,
+            8.0 * k,
+            pin,
+            Some((1.0 * k, INK)),
+        );
+        let at = ctx.camera.world_to_screen(n.at) + Vec2::new(7.0, -5.0) * k;
+        dd.label(LabelPos::Screen(at), &n.text, font, INK, Anchor::LeftBottom);
+    }
+}
+
+/// The camera that shows the world box `lo`..`hi` in a frame of `size` px with `layers` (a
+/// lesson's view).
+pub fn fit_camera_to(lo: Vec2, hi: Vec2, layers: Layers, size: Vec2, text_scale: f32) -> Camera2D {
+    let l = layout(size, layers.has(Layer::Legend), text_scale);
+    Camera2D::fit_into(lo, hi, size, l.plot_min, l.plot_max)
+}
+
+/// A lesson's view of `run` ([`crate::world::Lesson`]): its displacement with `layers`, its
+/// view box (or the whole world), its notes, in a frame of `size` px: what `dpna render
+/// LESSON` writes.
+pub fn lesson_scene(run: &Run, lesson: &crate::world::Lesson, layers: Layers, size: Vec2) -> Scene {
+    let camera = lesson
+        .view
+        .map(|v| fit_camera_to(v.min, v.max, layers, size, 1.0));
+    build_scene_with(
+        run,
+        Frame::Displacement(lesson.displacement),
+        layers,
+        size,
+        &SceneOptions {
+            camera,
+            notes: &lesson.notes,
+            ..SceneOptions::default()
+        },
+    )
 }
 
 /// The run to compare with: its whole tracked path and its waypoints, pale.

@@ -105,6 +105,32 @@ pub fn save_world(world: &World, path: impl AsRef<Path>) -> std::io::Result<()> 
     crate::atomic_file::write(path.as_ref(), world_to_toml(world).as_bytes())
 }
 
+/// A lesson's `[lesson]` table (and its notes), for [`world_to_toml`].
+fn lesson_toml(l: &super::Lesson) -> String {
+    let mut s = format!("\n[lesson]\ndisplacement = {}\n", l.displacement);
+    if let Some(layers) = &l.layers {
+        let _ = writeln!(s, "layers = {}", quoted(layers));
+    }
+    if let Some(v) = l.view {
+        let _ = writeln!(s, "view = {{ min = {}, max = {} }}", pt(v.min), pt(v.max));
+    }
+    if let Some(p) = &l.planner {
+        let _ = writeln!(s, "planner = {}", quoted(p));
+    }
+    if l.predict {
+        s.push_str("predict = true\n");
+    }
+    for n in &l.notes {
+        let _ = write!(
+            s,
+            "\n[[lesson.notes]]\nat = {}\ntext = {}\n",
+            pt(n.at),
+            quoted(&n.text)
+        );
+    }
+    s
+}
+
 fn pt(p: Vec2) -> String {
     format!("[{}, {}]", num(p.x), num(p.y))
 }
@@ -167,6 +193,9 @@ pub fn world_to_toml(world: &World) -> String {
     }
     for o in &world.obstacles {
         let _ = write!(s, "\n[[obstacles]]\n{}\n", shape_line(o));
+    }
+    if let Some(l) = &world.lesson {
+        s.push_str(&lesson_toml(l));
     }
     for m in &world.moving_obstacles {
         let mode = match m.mode {

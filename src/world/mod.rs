@@ -161,6 +161,39 @@ impl MovingObstacle {
     }
 }
 
+/// A note pinned to a world point in a lesson ([`Lesson::notes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Note {
+    /// Where it is pinned.
+    pub at: Vec2,
+    /// What it says.
+    pub text: String,
+}
+
+/// A lesson's view (`[lesson]` in a world file, beyond the world itself): what `dpna render
+/// LESSON` renders and the app opens on. DESIGN.md section 7's lesson files.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Lesson {
+    /// The displacement shown, m.
+    pub displacement: usize,
+    /// The layers, as `--layers` writes them (`"all,-rays"`); None: the displacement default.
+    /// Checked against the layer names where they are known (`dpna check`, the renderer).
+    pub layers: Option<String>,
+    /// The world box shown (None: the whole world).
+    pub view: Option<Bounds>,
+    /// The planner's name (`dpna`, `dwa`, ...; None: DPNA).
+    pub planner: Option<String>,
+    /// Open in predict mode.
+    pub predict: bool,
+    /// Notes pinned to world points, drawn with the view and exported with it.
+    pub notes: Vec<Note>,
+}
+
+/// Most notes one lesson may pin.
+pub const MAX_NOTES: usize = 100;
+/// Most characters of one note.
+pub const MAX_NOTE_CHARS: usize = 500;
+
 /// Rectangular bounds of the world; when present they are walls the sensors see.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
@@ -666,6 +699,8 @@ pub struct World {
     pub obstacles: Vec<Shape>,
     /// Moving obstacles.
     pub moving_obstacles: Vec<MovingObstacle>,
+    /// The view of a lesson file (`[lesson]`); None for a plain world file.
+    pub lesson: Option<Lesson>,
 }
 
 impl World {

@@ -29,6 +29,30 @@ pub(super) struct RawWorld {
     pub obstacles: Vec<Spanned<RawShape>>,
     #[serde(default)]
     pub moving_obstacles: Vec<Spanned<RawMoving>>,
+    pub lesson: Option<Spanned<RawLesson>>,
+}
+
+/// `[lesson]`: a lesson's view.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawLesson {
+    #[serde(default)]
+    pub displacement: u32,
+    pub layers: Option<String>,
+    pub view: Option<RawBounds>,
+    pub planner: Option<String>,
+    #[serde(default)]
+    pub predict: bool,
+    #[serde(default)]
+    pub notes: Vec<RawNote>,
+}
+
+/// `[[lesson.notes]]`: `at = [x, y]`, `text = "..."`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawNote {
+    pub at: RawPoint,
+    pub text: String,
 }
 
 /// `bounds = { min = [..], max = [..] }`.

@@ -158,6 +158,7 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
     for (g, span) in &goals {
         places.check(*g, "goal", span, false)?;
     }
+    let lesson = lesson_of(&raw, &planner, loc)?;
     let world = World {
         name,
         description: raw.description.clone(),
@@ -171,6 +172,7 @@ pub(super) fn validate(raw: RawWorld, loc: &Locator) -> Result<World, WorldError
         sensing,
         obstacles,
         moving_obstacles,
+        lesson,
     };
     check_budget(&world, &raw, loc)?;
     Ok(world)
@@ -193,6 +195,92 @@ fn bounds_of(raw: &RawWorld, loc: &Locator) -> Result<Option<Bounds>, WorldError
         }
         None => None,
     })
+}
+
+/// `[lesson]`, when the file has one: a displacement within M_max, a view box with min < max,
+/// a known planner, at most [`super::MAX_NOTES`] notes of [`super::MAX_NOTE_CHARS`]
+/// characters at finite points. (The layer names are the renderer's: `dpna check` and the
+/// renderer check them.)
+fn lesson_of(
+    raw: &RawWorld,
+    planner: &crate::world::PlannerParams,
+    loc: &Locator,
+) -> Result<Option<super::Lesson>, WorldError> {
+    let Some(l) = &raw.lesson else {
+        return Ok(None);
+    };
+    let span = l.span();
+    let r = l.get_ref();
+    if r.displacement >= planner.max_displacements {
+        return Err(loc.at(
+            span,
+            format!(
+                "lesson displacement {} is beyond the run: at most max_displacements - 1 = {}",
+                r.displacement,
+                planner.max_displacements - 1
+            ),
+        ));
+    }
+    let view = match &r.view {
+        Some(b) => {
+            let min = point(&b.min, "lesson view min", loc, &span)?;
+            let max = point(&b.max, "lesson view max", loc, &span)?;
+            if min.x >= max.x || min.y >= max.y {
+                return Err(loc.at(
+                    span,
+                    format!("lesson view is inverted or empty: need min < max on both axes (got min {min}, max {max})"),
+                ));
+            }
+            Some(Bounds { min, max })
+        }
+        None => None,
+    };
+    if let Some(p) = &r.planner
+        && crate::planner::PlannerKind::parse(p).is_none()
+    {
+        return Err(loc.at(
+            span,
+            format!(
+                "lesson planner `{p}` is unknown (expected dpna, dpna-ga, apf, vfh, dwa or bug2)"
+            ),
+        ));
+    }
+    if r.notes.len() > super::MAX_NOTES {
+        return Err(loc.at(
+            span,
+            format!(
+                "too many lesson notes: {} (at most {})",
+                r.notes.len(),
+                super::MAX_NOTES
+            ),
+        ));
+    }
+    let mut notes = Vec::new();
+    for (i, n) in r.notes.iter().enumerate() {
+        let at = point(&n.at, &format!("lesson note #{}", i + 1), loc, &span)?;
+        if n.text.chars().count() > super::MAX_NOTE_CHARS {
+            return Err(loc.at(
+                span,
+                format!(
+                    "lesson note #{} is longer than {} characters",
+                    i + 1,
+                    super::MAX_NOTE_CHARS
+                ),
+            ));
+        }
+        notes.push(super::Note {
+            at,
+            text: n.text.clone(),
+        });
+    }
+    Ok(Some(super::Lesson {
+        displacement: r.displacement as usize,
+        layers: r.layers.clone(),
+        view,
+        planner: r.planner.clone(),
+        predict: r.predict,
+        notes,
+    }))
 }
 
 /// The `[robot]`, `[planner]`, `[controller]` and `[sensing]` tables (defaults where absent),
