@@ -1,6 +1,7 @@
 //! Time plots of the tracked run ([`crate::curves::time_plots`]: the paper's Figs. 13 and 15,
 //! the sliding surfaces, V = y_e^2/2, speeds and headings), with a cursor at the timeline's
-//! time. A row of toggles picks which plots share the panel.
+//! time, shared with it: a click in a plot moves the timeline there. A plot's title names
+//! its quantities and units on hover. A row of toggles picks which plots share the panel.
 
 use egui_plot::{Legend, Line, Plot, VLine};
 
@@ -45,7 +46,9 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
         ui.weak("No plot picked: click a name above.");
         return;
     }
-    let (run, t) = (&app.run, app.timeline.time);
+    let t = app.timeline.time;
+    let mut seek = None;
+    let run = &app.run;
     let link = egui::Id::unique("plots_x");
     let w = (ui.available_width() - 8.0 * shown.len() as f32) / shown.len() as f32;
     let h = (ui.available_height() - 20.0).max(60.0);
@@ -54,7 +57,7 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
             ui.vertical(|ui| {
                 ui.label(egui::RichText::new(plot.title).small().strong())
                     .on_hover_text(&plot.y_label);
-                Plot::new(plot.id)
+                let shown = Plot::new(plot.id)
                     .width(w)
                     .height(h)
                     .legend(Legend::default())
@@ -70,8 +73,18 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
                         }
                         // The time cursor: the unnamed vertical line (not in the legend).
                         p.vline(VLine::new("", t));
+                        p.pointer_coordinate()
                     });
+                // A click (not a drag) moves the timeline to its time.
+                if shown.response.clicked() {
+                    seek = shown.inner.map(|c| c.x);
+                }
             });
         }
     });
+    if let Some(t) = seek {
+        let t = t.clamp(0.0, app.run.duration());
+        app.timeline.playing = false;
+        app.timeline.seek(&app.run, t);
+    }
 }
