@@ -170,6 +170,7 @@ pub(super) fn timeline_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
                 if r.changed() {
                     app.go_to_displacement(m);
                 }
+                mark_decisions(app, ui, &r, n);
                 if let Some(m) = decisions_menu(app, ui) {
                     app.go_to_displacement(m);
                 }
@@ -235,6 +236,32 @@ pub fn decisive_displacements(run: &Run) -> Vec<(usize, &'static str)> {
             }
         })
         .collect()
+}
+
+/// Marks on the displacement slider's rail (no value shown: the rail is the slider's width):
+/// an orange tick under every decisive displacement ([`decisive_displacements`]), so a
+/// lecturer sees where the robot turns back before opening the Decisions menu.
+fn mark_decisions(app: &DpnaApp, ui: &egui::Ui, slider: &egui::Response, n: usize) {
+    if n < 2 {
+        return;
+    }
+    let rect = slider.rect;
+    let width = ui.spacing().slider_width.min(rect.width());
+    // The handle's centre runs between half a handle from each end of the rail.
+    let handle = rect.height() / 2.5;
+    let (x0, x1) = (rect.left() + handle, rect.left() + width - handle);
+    let painter = ui.painter();
+    let color = egui::Color32::from_rgb(230, 120, 0);
+    for (m, _) in decisive_displacements(&app.run) {
+        let x = x0 + (x1 - x0) * m as f32 / (n - 1) as f32;
+        painter.line_segment(
+            [
+                egui::pos2(x, rect.bottom() - 3.0),
+                egui::pos2(x, rect.bottom() + 1.0),
+            ],
+            egui::Stroke::new(2.0, color),
+        );
+    }
 }
 
 /// The Decisions menu: every decisive displacement, each a jump there. Returns the one
