@@ -161,6 +161,26 @@ mod tests {
     }
 
     #[test]
+    fn lengths_are_in_robot_radii_and_the_attraction_is_linear_within_d_star() {
+        // R = 2, d* = 0.5 R: the same field as R = 1 at twice the distances.
+        let f = Field {
+            radius: 2.0,
+            quadratic: 0.5,
+            ..field()
+        };
+        // The goal 8 away (4 R): conic, magnitude zeta. A point 4 away (2 R, clearance
+        // (4 - 2) / 2 = 1 R): 0.5 w eta / 1 = 0.25.
+        let (att, rep) = f.forces(Vec2::ZERO, Vec2::new(8.0, 0.0), &[Vec2::new(0.0, 4.0)]);
+        assert!((att - Vec2::new(1.0, 0.0)).length() < 1e-6, "{att}");
+        assert!((rep - Vec2::new(0.0, -0.25)).length() < 1e-6, "{rep}");
+        // The goal 0.5 away: 0.25 R, half of d*: half of zeta.
+        let (att, _) = f.forces(Vec2::ZERO, Vec2::new(0.5, 0.0), &[]);
+        assert!((att - Vec2::new(0.5, 0.0)).length() < 1e-6, "{att}");
+        // And U: 0.25 R from the goal, zeta d^2 / (2 d*) = 0.0625.
+        assert!((f.potential(Vec2::ZERO, Vec2::new(0.5, 0.0), &[]) - 0.0625).abs() < 1e-6);
+    }
+
+    #[test]
     fn the_force_is_minus_the_potential_gradient() {
         let f = field();
         let points = [Vec2::new(1.0, 2.2), Vec2::new(2.5, -1.9)];
