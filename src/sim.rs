@@ -365,12 +365,7 @@ impl Simulation {
     /// moves near).
     fn step_classic(&mut self, which: classic::Classic) -> bool {
         let p = self.world.planner;
-        let here = vec(self.pose);
-        let t = self.time();
-        let heading = self.pose.alpha as f32;
-        let dt = self.world.controller.dt as f64;
-        let movers = self.sensors.movers(here, t, dt, p.max_range);
-        let scan = self.sensors.scan(here, heading, t, p.rays(), p.max_range);
+        let (here, t, heading, movers, scan) = self.sense_here();
         let started = web_time::Instant::now();
         let goal = self.world.goals[self.goal_index];
         let points = scan.obstacle_points(p.virtual_radius());
@@ -457,17 +452,23 @@ impl Simulation {
         self.after_motion(end)
     }
 
-    /// Scans where the robot is and plans displacement m from there (with the trap check
-    /// and the map's route, [`planner::memory`]).
-    fn plan_here(&mut self) -> Displacement {
+    /// What the robot senses where it is now: its position, the time, its heading, the moving
+    /// obstacles in range (where they are and how fast they go: the planner predicts them)
+    /// and the scan.
+    fn sense_here(&self) -> (Vec2, f64, f32, Vec<SensedMover>, crate::sensing::Scan) {
         let p = &self.world.planner;
-        let here = vec(self.pose);
-        let t = self.time();
-        let heading = self.pose.alpha as f32;
-        // What moves is sensed where it is and how fast it goes; the planner predicts it.
+        let (here, t, heading) = (vec(self.pose), self.time(), self.pose.alpha as f32);
         let dt = self.world.controller.dt as f64;
         let movers = self.sensors.movers(here, t, dt, p.max_range);
         let scan = self.sensors.scan(here, heading, t, p.rays(), p.max_range);
+        (here, t, heading, movers, scan)
+    }
+
+    /// Scans where the robot is and plans displacement m from there (with the trap check
+    /// and the map's route, [`planner::memory`]).
+    fn plan_here(&mut self) -> Displacement {
+        let (here, t, heading, movers, scan) = self.sense_here();
+        let p = &self.world.planner;
         // The map's upkeep and the route are the planner's work: they count in its time.
         let started = web_time::Instant::now();
         self.leg_saw_mover |= !movers.is_empty();
@@ -1036,19 +1037,11 @@ struct Twist {
 impl Twist {
     fn at(&self, tau: f64) -> ReferenceState {
         let (v, w) = (self.command.v as f64, self.command.w as f64);
-        // The chord form of the arc (exact as w goes to 0, [`classic::drive`]).
-        let half = 0.5 * w * tau;
-        let sinc = if half.abs() < 1e-6 {
-            1.0 - half * half / 6.0
-        } else {
-            half.sin() / half
-        };
-        let chord = v * tau * sinc;
-        let along = self.from.alpha + half;
+        let p = crate::control::arc(self.from, v, w, tau);
         ReferenceState {
-            x: self.from.x + chord * along.cos(),
-            y: self.from.y + chord * along.sin(),
-            alpha: self.from.alpha + w * tau,
+            x: p.x,
+            y: p.y,
+            alpha: p.alpha,
             v,
             dv: 0.0,
             w,

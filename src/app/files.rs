@@ -185,7 +185,7 @@ fn view_scene(
     app: &DpnaApp,
     scale: u32,
 ) -> Result<(crate::render::scene::Scene, u32, u32), String> {
-    use crate::render::scene::{SceneOptions, build_scene_with, frame_scale};
+    use crate::render::scene::{build_scene_with, frame_scale};
     let Some(view) = app.camera else {
         return Err("nothing to export yet: the view has not been drawn".into());
     };
@@ -202,12 +202,7 @@ fn view_scene(
         app.scene_frame(),
         app.shown_layers(),
         camera.viewport,
-        &SceneOptions {
-            camera: Some(camera),
-            ghost: app.ghost.as_ref(),
-            text_scale,
-            notes: app.notes(),
-        },
+        &app.scene_options(camera, text_scale),
     );
     let (w, h) = (
         camera.viewport.x.round().max(1.0) as u32,

@@ -254,6 +254,10 @@ pub struct DpnaApp {
     pub planner: PlannerKind,
     /// The current run of `world` with `planner`.
     pub run: Run,
+    /// The run's displacements a rule beyond F's terms decided
+    /// ([`timeline::decisive_displacements`]), found once per run for the timeline's ticks
+    /// and its Decisions menu.
+    pub(crate) decisions: Vec<(usize, &'static str)>,
     /// The projector scale: every text of the window and of the map (axes, labels, legend)
     /// at this multiple of its size (Ctrl+= / Ctrl+- / Ctrl+0), from 0.5 to 3.
     pub ui_scale: f32,
@@ -355,6 +359,7 @@ impl DpnaApp {
     pub fn new(world: World, path: Option<PathBuf>, recovery_file: Option<PathBuf>) -> Self {
         let planner = PlannerKind::Dpna;
         let run = simulate(&world, planner);
+        let decisions = timeline::decisive_displacements(&run);
         let recovery_offer = recovery_file
             .as_ref()
             .and_then(|p| std::fs::read_to_string(p).ok())
@@ -366,6 +371,7 @@ impl DpnaApp {
             dirty: false,
             planner,
             run,
+            decisions,
             export_settings: files::ExportSettings::default(),
             pinned_notes: Vec::new(),
             pending_view: None,
@@ -513,6 +519,7 @@ impl DpnaApp {
                 .selected_candidate
                 .and_then(|i| point_of(&self.run, m, i).map(|p| (i, p)));
             self.run = run;
+            self.decisions = timeline::decisive_displacements(&self.run);
             // Guesses belong to the run they were made on.
             if let Some(p) = &mut self.predict {
                 *p = predict::Predict::default();
@@ -1038,6 +1045,21 @@ impl DpnaApp {
         }
     }
 
+    /// What the view's scene adds to the run's (the ghost, the projector scale, the notes),
+    /// seen through `camera`: the window and an export of it draw the same.
+    pub(crate) fn scene_options(
+        &self,
+        camera: Camera2D,
+        text_scale: f32,
+    ) -> crate::render::scene::SceneOptions<'_> {
+        crate::render::scene::SceneOptions {
+            camera: Some(camera),
+            ghost: self.ghost.as_ref(),
+            text_scale,
+            notes: &self.pinned_notes,
+        }
+    }
+
     /// The notes pinned to the view (a lesson's).
     pub fn notes(&self) -> &[crate::world::Note] {
         &self.pinned_notes
@@ -1077,14 +1099,9 @@ impl DpnaApp {
                 max: a.max(b),
             }
         });
-        let names: Vec<&str> = Layer::ALL
-            .iter()
-            .filter(|l| self.layers.has(**l))
-            .map(|l| l.name())
-            .collect();
         w.lesson = Some(crate::world::Lesson {
             displacement: self.timeline.displacement,
-            layers: Some(names.join(",")),
+            layers: Some(layer_names(self.layers).join(",")),
             view,
             planner: Some(self.planner.name().to_owned()),
             predict: self.predict.is_some(),

@@ -252,7 +252,7 @@ fn mark_decisions(app: &DpnaApp, ui: &egui::Ui, slider: &egui::Response, n: usiz
     let (x0, x1) = (rect.left() + handle, rect.left() + width - handle);
     let painter = ui.painter();
     let color = egui::Color32::from_rgb(230, 120, 0);
-    for (m, _) in decisive_displacements(&app.run) {
+    for &(m, _) in &app.decisions {
         let x = x0 + (x1 - x0) * m as f32 / (n - 1) as f32;
         painter.line_segment(
             [
@@ -269,11 +269,11 @@ fn mark_decisions(app: &DpnaApp, ui: &egui::Ui, slider: &egui::Response, n: usiz
 fn decisions_menu(app: &DpnaApp, ui: &mut egui::Ui) -> Option<usize> {
     let mut jump = None;
     ui.menu_button("Decisions", |ui| {
-        let events = decisive_displacements(&app.run);
+        let events = &app.decisions;
         if events.is_empty() {
             ui.label("None: every choice was F's own (the attraction, the repulsion, B or the goal in reach).");
         }
-        for (m, what) in events {
+        for &(m, what) in events {
             if ui.button(format!("m = {m}: {what}")).clicked() {
                 jump = Some(m);
                 ui.close();

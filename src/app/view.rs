@@ -13,7 +13,7 @@ use super::{DpnaApp, FrameMode, Gesture, Tool};
 use crate::render::Camera2D;
 use crate::render::callback::SceneCallback;
 use crate::render::overlay::{self, PxToPoints};
-use crate::render::scene::{Layer, SceneOptions, build_scene_with, fit_camera_scaled};
+use crate::render::scene::{Layer, build_scene_with, fit_camera_scaled};
 use crate::world::Shape;
 
 /// Pick radius for candidates and handles, in points.
@@ -187,12 +187,7 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
         app.scene_frame(),
         app.shown_layers(),
         size_px,
-        &SceneOptions {
-            camera: Some(cam),
-            ghost: app.ghost.as_ref(),
-            text_scale: app.ui_scale,
-            notes: app.notes(),
-        },
+        &app.scene_options(cam, app.ui_scale),
     );
     // The white background is drawn by the scene renderer, opaque, not as an egui rectangle:
     // egui's shader costs several times ours per pixel on a software rasterizer.

@@ -19,6 +19,25 @@ pub struct Pose {
     pub alpha: f64,
 }
 
+/// The pose after holding speeds (v, w) for `t` seconds from `from`: an exact arc, in the
+/// chord form v t sinc(w t / 2) along alpha + w t / 2, which stays exact as w goes to 0 (the
+/// radius form v / w loses every digit for a tiny w).
+pub fn arc(from: Pose, v: f64, w: f64, t: f64) -> Pose {
+    let half = 0.5 * w * t;
+    let sinc = if half.abs() < 1e-6 {
+        1.0 - half * half / 6.0
+    } else {
+        half.sin() / half
+    };
+    let chord = v * t * sinc;
+    let along = from.alpha + half;
+    Pose {
+        x: from.x + chord * along.cos(),
+        y: from.y + chord * along.sin(),
+        alpha: from.alpha + w * t,
+    }
+}
+
 /// Eq. 1: the time derivative of the pose for wheel speeds (V_R, V_L) and wheel base L.
 pub fn kinematics(p: Pose, v_right: f64, v_left: f64, wheel_base: f64) -> Pose {
     let v = 0.5 * (v_right + v_left);

@@ -315,9 +315,8 @@ pub fn fit_camera(run: &Run, layers: Layers, size: Vec2) -> Camera2D {
 /// [`fit_camera`] for a frame whose text is `text_scale` times its size (the app's projector
 /// scale: the margins and the legend column grow with it).
 pub fn fit_camera_scaled(run: &Run, layers: Layers, size: Vec2, text_scale: f32) -> Camera2D {
-    let l = layout(size, layers.has(Layer::Legend), text_scale);
     let (lo, hi) = world_box(run);
-    Camera2D::fit_into(lo, hi, size, l.plot_min, l.plot_max)
+    fit_camera_to(lo, hi, layers, size, text_scale)
 }
 
 fn world_box(run: &Run) -> (Vec2, Vec2) {
@@ -820,12 +819,8 @@ fn colorbar(ctx: &FrameCtx, d: &Displacement) -> Option<ColorBar> {
     if !(ctx.on(Layer::Candidates) || ctx.on(Layer::Field)) {
         return None;
     }
-    let (l, k) = (&ctx.layout, ctx.layout.k);
     Some(ColorBar {
-        rect: [
-            Vec2::new(l.column_x, l.plot_min.y),
-            Vec2::new(l.column_x + 14.0 * k, l.plot_min.y + 230.0 * k),
-        ],
+        rect: colorbar_rect(&ctx.layout),
         range: f_range(d),
         title: match ctx.run.world.planner.reading {
             crate::world::Reading::Sum => "F = d_of + a/d_O + a*C + B",
@@ -837,15 +832,19 @@ fn colorbar(ctx: &FrameCtx, d: &Displacement) -> Option<ColorBar> {
 
 /// The colour bar of a classic planner's values (APF's U, DWA's G) spanning `range`.
 fn classic_colorbar(ctx: &FrameCtx, range: [f32; 2], title: &str) -> ColorBar {
-    let (l, k) = (&ctx.layout, ctx.layout.k);
     ColorBar {
-        rect: [
-            Vec2::new(l.column_x, l.plot_min.y),
-            Vec2::new(l.column_x + 14.0 * k, l.plot_min.y + 230.0 * k),
-        ],
+        rect: colorbar_rect(&ctx.layout),
         range,
         title: title.to_owned(),
     }
+}
+
+/// Where a frame's colour bar goes: the top of the right-hand column.
+fn colorbar_rect(l: &Layout) -> [Vec2; 2] {
+    [
+        Vec2::new(l.column_x, l.plot_min.y),
+        Vec2::new(l.column_x + 14.0 * l.k, l.plot_min.y + 230.0 * l.k),
+    ]
 }
 
 /// The index of the last trajectory sample at the frame's time, and a stride that keeps a

@@ -206,7 +206,7 @@ mod tests {
     fn a_wall_straight_between_robot_and_goal_makes_a_local_minimum() {
         // The goal behind a wall: in front of its middle, attraction and repulsion cancel.
         let f = field();
-        let wall: Vec<Vec2> = (-40..=40).map(|i| Vec2::new(3.0, i as f32 * 0.1)).collect();
+        let wall = super::super::tests::wall_across(3.0, 4.0, 0.1);
         let goal = Vec2::new(6.0, 0.0);
         // Where |F| is smallest along the axis in front of the wall, it (nearly) vanishes.
         let smallest = (0..200)

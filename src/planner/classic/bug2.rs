@@ -210,7 +210,7 @@ mod tests {
         assert_eq!(t.m_line, (Vec2::ZERO, Vec2::new(10.0, 0.0)));
         assert!(c.unwrap().w.abs() < 1e-6);
         // A wall 0.3 ahead (R = 0.25, wall distance R/2): a hit; it turns left.
-        let wall: Vec<Vec2> = (-10..=10).map(|i| Vec2::new(2.3, i as f32 * 0.1)).collect();
+        let wall = super::super::tests::wall_across(2.3, 1.0, 0.1);
         let here = Vec2::new(2.0, 0.0);
         let (c, t) = step(&input(here, 0.0, &wall, &scan), &params, &mut state);
         assert_eq!((t.mode, t.hit), (Mode::Following, Some(here)));
@@ -227,7 +227,7 @@ mod tests {
         let scan = crate::sensing::Scan::around_origin(vec![10.0; 360]);
         let params = PlannerParams::default();
         let mut state = Bug2State::default();
-        let wall: Vec<Vec2> = (-10..=10).map(|i| Vec2::new(0.3, i as f32 * 0.1)).collect();
+        let wall = super::super::tests::wall_across(0.3, 1.0, 0.1);
         step(&input(Vec2::ZERO, 0.0, &wall, &scan), &params, &mut state);
         assert_eq!(state.mode, Mode::Following);
         // Round the obstacle (off the m-line) and back to H.

@@ -140,11 +140,8 @@ pub fn step(input: &ClassicInput<'_>, params: &PlannerParams) -> (Option<Command
     let command = chosen.map(|i| {
         let c = rollouts[i].command;
         // Within reach of the goal: no farther than it.
-        let stop = (2.0 * k.accel * input.goal_distance())
-            .sqrt()
-            .min(input.goal_distance() / k.period);
         Command {
-            v: c.v.min(stop),
+            v: c.v.min(k.stopping_speed(input.goal_distance())),
             w: c.w,
         }
     });
@@ -184,21 +181,16 @@ mod tests {
 
     #[test]
     fn a_pair_heading_into_a_wall_is_not_admissible_and_the_best_turns_away() {
-        let k = super::super::tests::kinematics();
         // A wall across +x, 0.5 ahead of the centre (0.25 beyond the body); the goal beyond it.
-        let wall: Vec<Vec2> = (-20..=20)
-            .map(|i| Vec2::new(0.5, i as f32 * 0.05))
-            .collect();
-        let scan = crate::sensing::Scan::around_origin(vec![10.0; 360]);
-        let input = ClassicInput {
-            position: Vec2::ZERO,
-            heading: 0.0,
-            now: Command { v: 1.0, w: 0.0 },
-            goal: Vec2::new(3.0, 0.0),
-            scan: &scan,
-            points: &wall,
-            kinematics: k,
-        };
+        use super::super::tests::{input_at, open_scan, wall_across};
+        let wall = wall_across(0.5, 1.0, 0.05);
+        let scan = open_scan();
+        let input = input_at(
+            &scan,
+            &wall,
+            Command { v: 1.0, w: 0.0 },
+            Vec2::new(3.0, 0.0),
+        );
         let (command, trace) = step(&input, &PlannerParams::default());
         // Straight on, the body comes within s_m of the wall after 0.5 - 0.2625 = 0.2375;
         // one period at v = 1 and braking take 0.1 + 1 / (2 a) = 0.35 > 0.2375: not admissible.

@@ -59,6 +59,14 @@ impl Kinematics {
         a * (-t + (t * t + 2.0 * dist.max(0.0) / a).sqrt())
     }
 
+    /// The fastest v that stops within `goal_distance` (braking at a) and reaches no farther
+    /// than it in one period.
+    pub fn stopping_speed(&self, goal_distance: f32) -> f32 {
+        (2.0 * self.accel * goal_distance)
+            .sqrt()
+            .min(goal_distance / self.period)
+    }
+
     /// Largest change of w per second, rad/s^2.
     pub fn turn_accel(&self) -> f32 {
         2.0 * self.accel / self.wheel_base
@@ -73,9 +81,7 @@ impl Kinematics {
         let w_max = self.max_turn_rate();
         let w = w.clamp(-w_max, w_max);
         let wheel_room = (self.cruise - 0.5 * self.wheel_base * w.abs()).max(0.0);
-        let stop = (2.0 * self.accel * goal_distance)
-            .sqrt()
-            .min(goal_distance / self.period);
+        let stop = self.stopping_speed(goal_distance);
         let v =
             c.v.clamp(now.v - dv, now.v + dv)
                 .clamp(0.0, wheel_room)
@@ -146,19 +152,20 @@ pub struct Command {
     pub w: f32,
 }
 
-/// The pose after driving `c` for `t` seconds from `from` heading `heading` (exact arcs).
-///
-/// The chord form, v t sinc(w t / 2) along heading + w t / 2, stays exact as w goes to 0
-/// (the radius form v/w loses every digit of an f32 for a w of 1e-6).
+/// The pose after driving `c` for `t` seconds from `from` heading `heading`: the exact arc
+/// the simulation tracks ([`crate::control::arc`]).
 pub fn drive(from: Vec2, heading: f32, c: Command, t: f32) -> (Vec2, f32) {
-    let half = 0.5 * c.w * t;
-    let sinc = if half.abs() < 1e-3 {
-        1.0 - half * half / 6.0
-    } else {
-        half.sin() / half
-    };
-    let p = from + Vec2::from_angle(heading + half) * (c.v * t * sinc);
-    (p, heading + c.w * t)
+    let p = crate::control::arc(
+        crate::control::Pose {
+            x: from.x as f64,
+            y: from.y as f64,
+            alpha: heading as f64,
+        },
+        c.v as f64,
+        c.w as f64,
+        t as f64,
+    );
+    (Vec2::new(p.x as f32, p.y as f32), p.alpha as f32)
 }
 
 /// What one classic planner sees at a control period.
@@ -347,6 +354,35 @@ mod tests {
         }
     }
 
+    /// A straight wall across +x at `x`: a point every `step` for y from -half to half.
+    pub(crate) fn wall_across(x: f32, half: f32, step: f32) -> Vec<Vec2> {
+        let n = (half / step).round() as i32;
+        (-n..=n).map(|i| Vec2::new(x, i as f32 * step)).collect()
+    }
+
+    /// A scan that hits nothing, for inputs whose sensed points are given apart.
+    pub(crate) fn open_scan() -> Scan {
+        Scan::around_origin(vec![10.0; 360])
+    }
+
+    /// The robot at the origin heading +x at speeds `now`, towards `goal`, sensing `points`.
+    pub(crate) fn input_at<'a>(
+        scan: &'a Scan,
+        points: &'a [Vec2],
+        now: Command,
+        goal: Vec2,
+    ) -> ClassicInput<'a> {
+        ClassicInput {
+            position: Vec2::ZERO,
+            heading: 0.0,
+            now,
+            goal,
+            scan,
+            points,
+            kinematics: kinematics(),
+        }
+    }
+
     #[test]
     fn drive_follows_exact_arcs() {
         let (p, a) = drive(Vec2::ZERO, 0.0, Command { v: 1.0, w: 0.0 }, 2.0);
@@ -394,19 +430,14 @@ mod tests {
     fn a_command_towards_a_wall_slows_so_that_the_body_stops_clear_of_it() {
         let k = kinematics();
         // A wall 0.6 ahead of the centre (0.35 beyond the body), the robot at full speed.
-        let wall: Vec<Vec2> = (-20..=20)
-            .map(|i| Vec2::new(0.6, i as f32 * 0.05))
-            .collect();
-        let scan = crate::sensing::Scan::around_origin(vec![10.0; 360]);
-        let input = ClassicInput {
-            position: Vec2::ZERO,
-            heading: 0.0,
-            now: Command { v: 1.0, w: 0.0 },
-            goal: Vec2::new(3.0, 0.0),
-            scan: &scan,
-            points: &wall,
-            kinematics: k,
-        };
+        let wall = wall_across(0.6, 1.0, 0.05);
+        let scan = open_scan();
+        let input = input_at(
+            &scan,
+            &wall,
+            Command { v: 1.0, w: 0.0 },
+            Vec2::new(3.0, 0.0),
+        );
         let c = input.steer(0.0, 1.0);
         // The body may come 0.6 - 0.2625 = 0.3375 nearer: v 0.1 + v^2/4 <= 0.3375.
         assert!(

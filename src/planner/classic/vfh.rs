@@ -256,17 +256,10 @@ mod tests {
         // A wall across +x at distance 2, the goal beyond it: the choice is a valley's
         // direction off the wall, not straight at it.
         let p = params();
-        let wall: Vec<Vec2> = (-10..=10).map(|i| Vec2::new(2.0, i as f32 * 0.1)).collect();
-        let scan = crate::sensing::Scan::around_origin(vec![10.0; 360]);
-        let input = ClassicInput {
-            position: Vec2::ZERO,
-            heading: 0.0,
-            now: Command::default(),
-            goal: Vec2::new(5.0, 0.0),
-            scan: &scan,
-            points: &wall,
-            kinematics: super::super::tests::kinematics(),
-        };
+        use super::super::tests::{input_at, open_scan, wall_across};
+        let wall = wall_across(2.0, 1.0, 0.1);
+        let scan = open_scan();
+        let input = input_at(&scan, &wall, Command::default(), Vec2::new(5.0, 0.0));
         let (command, trace) = step(&input, &p);
         let steer = trace.steer.expect("a valley");
         assert!(crate::geom::wrap_pi(steer as f64).abs() > 0.5, "{steer}");
