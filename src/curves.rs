@@ -43,7 +43,70 @@ pub enum Quantity {
     MoverY(usize),
 }
 
+/// What a quantity is measured in: each plot draws one y axis per unit, so that lengths are
+/// never read against an angle's scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Unit {
+    /// The world's length unit (`units` in the world file; cm for the paper's worlds).
+    Length,
+    /// The world's length unit, squared (V = y_e²/2).
+    Area,
+    /// Radians.
+    Angle,
+    /// The world's length unit per second.
+    Speed,
+    /// Radians per second.
+    TurnRate,
+}
+
+impl Unit {
+    /// Its symbol, with `length` the world's length unit: `cm`, `cm²`, `rad`, `cm/s`, `rad/s`.
+    pub fn symbol(self, length: &str) -> String {
+        match self {
+            Unit::Length => length.to_owned(),
+            Unit::Area => format!("{length}²"),
+            Unit::Angle => "rad".to_owned(),
+            Unit::Speed => format!("{length}/s"),
+            Unit::TurnRate => "rad/s".to_owned(),
+        }
+    }
+}
+
 impl Quantity {
+    /// What it is measured in.
+    pub fn unit(self) -> Unit {
+        match self {
+            Quantity::ErrorAlpha
+            | Quantity::S2
+            | Quantity::Heading
+            | Quantity::ReferenceHeading => Unit::Angle,
+            Quantity::Lyapunov => Unit::Area,
+            Quantity::Speed | Quantity::RightWheel | Quantity::LeftWheel => Unit::Speed,
+            Quantity::TurnRate => Unit::TurnRate,
+            Quantity::ErrorX
+            | Quantity::ErrorY
+            | Quantity::S1
+            | Quantity::X
+            | Quantity::Y
+            | Quantity::MoverX(_)
+            | Quantity::MoverY(_) => Unit::Length,
+        }
+    }
+
+    /// Its symbol alone, for an axis label (`x_e`, `ω`; `x` for every x coordinate).
+    pub fn symbol(self) -> String {
+        match self {
+            Quantity::S1 => "s1".into(),
+            Quantity::S2 => "s2".into(),
+            Quantity::Lyapunov => "V".into(),
+            Quantity::Heading => "α".into(),
+            Quantity::ReferenceHeading => "α_r".into(),
+            Quantity::X | Quantity::MoverX(_) => "x".into(),
+            Quantity::Y | Quantity::MoverY(_) => "y".into(),
+            q => q.label(),
+        }
+    }
+
     /// Its legend text (the paper's symbol).
     pub fn label(self) -> String {
         match self {
@@ -92,17 +155,69 @@ impl Quantity {
 }
 
 /// One plot against time: a file name, a title that names the paper's figure or equation,
-/// the y axis's label and the curves.
+/// and the curves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimePlot {
     /// Its name: the file stem `dpna figure` writes (`errors` → `errors.png`).
     pub id: &'static str,
     /// The title, with the paper's figure or equations.
     pub title: &'static str,
-    /// The y axis: quantity and unit (`units` becomes the world's unit).
-    pub y_label: String,
+    /// The world's length unit (`units`, or "units" when the world names none).
+    pub length_unit: String,
     /// The curves, in legend order.
     pub curves: Vec<Quantity>,
+}
+
+/// One y axis of a [`TimePlot`]: the curves measured in one unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotAxis {
+    /// What its curves are measured in.
+    pub unit: Unit,
+    /// The unit's symbol (`cm`, `rad/s`).
+    pub symbol: String,
+    /// Its curves, in legend order.
+    pub curves: Vec<Quantity>,
+}
+
+impl TimePlot {
+    /// One axis per unit, in the order the units first appear among the curves.
+    pub fn axes(&self) -> Vec<PlotAxis> {
+        let mut axes: Vec<PlotAxis> = Vec::new();
+        for &q in &self.curves {
+            match axes.iter_mut().find(|a| a.unit == q.unit()) {
+                Some(a) => a.curves.push(q),
+                None => axes.push(PlotAxis {
+                    unit: q.unit(),
+                    symbol: q.unit().symbol(&self.length_unit),
+                    curves: vec![q],
+                }),
+            }
+        }
+        axes
+    }
+
+    /// The y axis's label for a plot that draws every curve on one axis: each axis's
+    /// [`PlotAxis::label`], `x_e, y_e [cm]; α_e [rad]`.
+    pub fn y_label(&self) -> String {
+        self.axes()
+            .iter()
+            .map(PlotAxis::label)
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
+impl PlotAxis {
+    /// Its label: its quantities' symbols, each once, and the unit: `x_e, y_e [cm]`.
+    pub fn label(&self) -> String {
+        let mut names: Vec<String> = Vec::new();
+        for q in &self.curves {
+            if !names.contains(&q.symbol()) {
+                names.push(q.symbol());
+            }
+        }
+        format!("{} [{}]", names.join(", "), self.symbol)
+    }
 }
 
 /// The time plots of a run in `world`, in the order the app and `dpna figure` show them:
@@ -122,25 +237,25 @@ pub fn time_plots(world: &World) -> Vec<TimePlot> {
         TimePlot {
             id: "errors",
             title: "Tracking errors x_e, y_e, α_e (Fig. 15, eq. 16)",
-            y_label: format!("x_e, y_e [{unit}]; α_e [rad]"),
+            length_unit: unit.to_owned(),
             curves: vec![Quantity::ErrorX, Quantity::ErrorY, Quantity::ErrorAlpha],
         },
         TimePlot {
             id: "surfaces",
             title: "Sliding surfaces s1, s2 (eq. 20)",
-            y_label: format!("s1 [{unit}]; s2 [rad]"),
+            length_unit: unit.to_owned(),
             curves: vec![Quantity::S1, Quantity::S2],
         },
         TimePlot {
             id: "lyapunov",
             title: "Lyapunov function V = y_e²/2 (eq. 19)",
-            y_label: format!("V [{unit}²]"),
+            length_unit: unit.to_owned(),
             curves: vec![Quantity::Lyapunov],
         },
         TimePlot {
             id: "speeds",
             title: "Speeds v, ω and wheel speeds V_R, V_L (eq. 17-18)",
-            y_label: format!("v, V_R, V_L [{unit}/s]; ω [rad/s]"),
+            length_unit: unit.to_owned(),
             curves: vec![
                 Quantity::Speed,
                 Quantity::TurnRate,
@@ -151,13 +266,13 @@ pub fn time_plots(world: &World) -> Vec<TimePlot> {
         TimePlot {
             id: "heading",
             title: "Heading α(t) of the robot and of the reference",
-            y_label: "α [rad]".to_owned(),
+            length_unit: unit.to_owned(),
             curves: vec![Quantity::Heading, Quantity::ReferenceHeading],
         },
         TimePlot {
             id: "coordinates",
             title: "Coordinates against time (Fig. 13)",
-            y_label: format!("x, y [{unit}]"),
+            length_unit: unit.to_owned(),
             curves: coordinates,
         },
     ]
@@ -248,6 +363,32 @@ mod tests {
         let w = world("s1");
         assert_eq!(Quantity::Lyapunov.of(&sample(0.0, -3.0), &w), 4.5);
         assert_eq!(Quantity::ErrorY.of(&sample(0.0, -3.0), &w), -3.0);
+    }
+
+    #[test]
+    fn each_unit_gets_its_own_axis_in_first_appearance_order() {
+        let plots = time_plots(&world("s1"));
+        let plot = |id: &str| plots.iter().find(|p| p.id == id).expect(id).clone();
+        let axes = plot("speeds").axes();
+        let units: Vec<(Unit, &str)> = axes.iter().map(|a| (a.unit, a.symbol.as_str())).collect();
+        assert_eq!(units, [(Unit::Speed, "cm/s"), (Unit::TurnRate, "rad/s")]);
+        assert_eq!(
+            axes[0].curves,
+            [Quantity::Speed, Quantity::RightWheel, Quantity::LeftWheel]
+        );
+        assert_eq!(plot("errors").y_label(), "x_e, y_e [cm]; α_e [rad]");
+        assert_eq!(plot("surfaces").y_label(), "s1 [cm]; s2 [rad]");
+        assert_eq!(plot("lyapunov").y_label(), "V [cm²]");
+        assert_eq!(plot("heading").y_label(), "α, α_r [rad]");
+        let dynamic = time_plots(&world("s1_dynamic"));
+        let coords = dynamic.last().expect("coordinates");
+        assert_eq!(coords.axes().len(), 1);
+        assert_eq!(coords.y_label(), "x, y [cm]");
+        // Every curve is on exactly one axis.
+        for p in &plots {
+            let n: usize = p.axes().iter().map(|a| a.curves.len()).sum();
+            assert_eq!(n, p.curves.len(), "{}", p.id);
+        }
     }
 
     #[test]

@@ -297,6 +297,9 @@ fn font_px(h: u32) -> u32 {
     (h as f64 * 0.025).round().clamp(9.0, 60.0) as u32
 }
 
+/// One curve of a panel: its legend name, its colour's index in [`PALETTE`], its points.
+type Curve = (String, usize, Vec<(f64, f64)>);
+
 fn time_on<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     run: &Run,
@@ -308,55 +311,66 @@ where
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let font = font_px(root.dim_in_pixel().1);
     root.fill(&WHITE).map_err(e)?;
-    let curves: Vec<(String, Vec<(f64, f64)>)> = plot
-        .curves
-        .iter()
-        .map(|q| {
-            let points = decimate(&run.trajectory, |s| q.of(s, &run.world), MAX_POINTS);
-            (
-                q.label(),
-                points.into_iter().map(|p| (p[0], p[1])).collect(),
-            )
-        })
-        .collect();
-    let (lo, hi) = curves
-        .iter()
-        .flat_map(|(_, ps)| ps.iter().map(|p| p.1))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-            (a.min(y), b.max(y))
-        });
     let title = format!("{}: {}", run.world.name, plot.title);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, font + 4))
-        .margin(font)
-        .x_label_area_size(font * 3)
-        .y_label_area_size(font * 4)
-        .build_cartesian_2d(0.0..run.duration().max(1e-3), padded(lo, hi))
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc(plot.y_label.as_str())
-        .label_style((FONT, font))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(e)?;
-    for (i, (name, points)) in curves.into_iter().enumerate() {
-        let style = PALETTE[i % PALETTE.len()].stroke_width(2);
+    let root = root.titled(&title, (FONT, font + 4)).map_err(e)?;
+    // One panel per unit, stacked, sharing the time axis (labelled under the last one); a
+    // curve keeps its colour from the plot's legend order.
+    let axes = plot.axes();
+    let panels = root.split_evenly((axes.len().max(1), 1));
+    let colour = |q| plot.curves.iter().position(|&c| c == q).unwrap_or(0) % PALETTE.len();
+    for (k, (axis, area)) in axes.iter().zip(panels).enumerate() {
+        let last = k + 1 == axes.len();
+        let curves: Vec<Curve> = axis
+            .curves
+            .iter()
+            .map(|&q| {
+                let points = decimate(&run.trajectory, |s| q.of(s, &run.world), MAX_POINTS);
+                (
+                    q.label(),
+                    colour(q),
+                    points.into_iter().map(|p| (p[0], p[1])).collect(),
+                )
+            })
+            .collect();
+        let (lo, hi) = curves
+            .iter()
+            .flat_map(|(_, _, ps)| ps.iter().map(|p| p.1))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                (a.min(y), b.max(y))
+            });
+        let mut chart = ChartBuilder::on(&area)
+            .margin(font / 2)
+            .margin_right(font)
+            .x_label_area_size(if last { font * 3 } else { font * 3 / 2 })
+            .y_label_area_size(font * 4)
+            .build_cartesian_2d(0.0..run.duration().max(1e-3), padded(lo, hi))
+            .map_err(e)?;
+        let y_desc = axis.label();
+        let mut mesh = chart.configure_mesh();
+        mesh.y_desc(y_desc)
+            .label_style((FONT, font))
+            .light_line_style(RGBColor(235, 235, 235));
+        if last {
+            mesh.x_desc("t [s]");
+        }
+        mesh.draw().map_err(e)?;
+        for (name, i, points) in curves {
+            let style = PALETTE[i].stroke_width(2);
+            chart
+                .draw_series(LineSeries::new(points, style))
+                .map_err(e)?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
         chart
-            .draw_series(LineSeries::new(points, style))
-            .map_err(e)?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            .configure_series_labels()
+            .label_font((FONT, font))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(e)?;
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, font))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(e)?;
     root.present().map_err(e)
 }
 

@@ -557,6 +557,43 @@ fn discard_then_cancel_keeps_the_unsaved_changes() {
     assert!(h.state().pending.is_some(), "closing still asks");
 }
 
+/// In a browser the file picker answers later: a file picked after Discard opens without a
+/// second question, but one picked after a further edit asks again.
+#[test]
+fn a_file_picked_after_discard_opens_without_asking_twice() {
+    let (mut h, _) = with_an_unsaved_edit();
+    let other = |name: &str| {
+        let mut w = DpnaApp::default_world();
+        w.name = name.into();
+        w
+    };
+    h.state_mut().request(dpna::app::Pending::OpenDialog);
+    h.run();
+    h.get_by_label("Discard").click();
+    h.run();
+    h.get_by_label("Cancel").click();
+    h.run();
+    h.state_mut().open_picked(other("picked"));
+    h.run();
+    assert!(h.state().pending.is_none(), "no second question");
+    assert_eq!(h.state().world.name, "picked");
+    // Discard, then another edit before the file arrives: the new edit is asked about.
+    let mut edited = h.state().world.clone();
+    edited.start.heading_deg += 10.0;
+    assert!(h.state_mut().apply_edit(edited, None));
+    h.state_mut()
+        .perform_discarding(dpna::app::Pending::OpenDialog);
+    let mut again = h.state().world.clone();
+    again.start.heading_deg += 10.0;
+    assert!(h.state_mut().apply_edit(again, None));
+    h.state_mut().open_picked(other("late"));
+    assert!(
+        h.state().pending.is_some(),
+        "the later edit is not lost without asking"
+    );
+    assert_ne!(h.state().world.name, "late");
+}
+
 #[test]
 fn recovery_file_is_offered_back_and_files_open_by_drop() {
     let dir = temp_dir("recovery");
@@ -1025,4 +1062,91 @@ fn a_lesson_opens_on_its_view_and_the_view_saves_as_a_lesson() {
     h.state_mut().load(DpnaApp::default_world(), None);
     h.run();
     assert!(h.state().notes().is_empty());
+}
+
+/// The plots' legend is outside the data (a label per curve, above its charts), and the plots
+/// pop out into a window of their own and dock back.
+#[test]
+fn the_plots_have_a_legend_outside_the_data_and_pop_out_into_a_window() {
+    let mut h = harness(app(), false);
+    h.run();
+    for name in ["x_e", "α_e", "V_R", "ω", "robot y"] {
+        assert!(h.query_by_label(name).is_some(), "legend entry {name}");
+    }
+    assert!(h.query_by_label("Dock").is_none());
+    h.get_by_label("Pop out").click();
+    h.run();
+    assert!(h.state().plots_window);
+    assert!(
+        h.query_by_label("Pop out").is_none(),
+        "not in the pane any more"
+    );
+    assert!(
+        h.query_by_label("x_e").is_some(),
+        "the window shows the plots"
+    );
+    h.get_by_label("Dock").click();
+    h.run();
+    assert!(!h.state().plots_window);
+    assert!(h.query_by_label("Pop out").is_some(), "back in the pane");
+}
+
+/// The split view (V) shows the run beside another planner's on the same world, stepped
+/// together, each half with its own numbers; compared with the previous run, the right half
+/// is the run before the last parameter change.
+#[test]
+fn the_split_view_steps_two_runs_together_each_with_its_numbers() {
+    use dpna::app::split::{CompareWith, run_numbers, same_moment};
+    let mut h = harness(app(), false);
+    h.run();
+    h.key_press(Key::V);
+    h.run();
+    assert_eq!(
+        h.state().split.as_ref().map(|s| s.with),
+        Some(CompareWith::Previous)
+    );
+    assert!(
+        h.query_by_label_contains("No previous run yet").is_some(),
+        "nothing edited yet"
+    );
+    h.state_mut().set_split(Some(CompareWith::Planner(
+        dpna::planner::PlannerKind::DpnaGa,
+    )));
+    h.run();
+    h.key_press(Key::ArrowRight);
+    h.run();
+    h.key_press(Key::ArrowRight);
+    h.run();
+    let app = h.state();
+    assert_eq!(app.timeline.displacement, 2);
+    let other = app.split_run().expect("DPNA-GA's run");
+    assert_eq!(other.planner, dpna::planner::PlannerKind::DpnaGa);
+    let frame = app.scene_frame();
+    let ours = run_numbers(&app.run, frame);
+    let theirs = run_numbers(other, same_moment(frame, other));
+    assert!(ours[0].starts_with("DPNA: M = ") && theirs[0].starts_with("DPNA-GA: M = "));
+    assert!(ours[1].starts_with("m = 2: u_lo = ") && theirs[1].starts_with("m = 2: u_lo = "));
+    assert_ne!(ours[1], theirs[1], "two planners, two choices at m = 2");
+    for line in ours.iter().chain(&theirs) {
+        assert!(h.query_by_label(line).is_some(), "shown: {line}");
+    }
+    // Compared with the previous run: a parameter change puts the run before it on the
+    // right.
+    h.state_mut().set_split(Some(CompareWith::Previous));
+    let before = h.state().run.clone();
+    let mut w = h.state().world.clone();
+    w.planner.candidates += 10;
+    assert!(h.state_mut().apply_edit(w, None));
+    h.run();
+    let app = h.state();
+    let shown_run = app.split_run().expect("the previous run");
+    assert_eq!(
+        (shown_run.displacement_count(), shown_run.duration()),
+        (before.displacement_count(), before.duration())
+    );
+    let shown = run_numbers(&before, same_moment(app.scene_frame(), &before));
+    assert!(h.query_by_label(&shown[0]).is_some(), "{}", shown[0]);
+    h.key_press(Key::V);
+    h.run();
+    assert!(h.state().split.is_none(), "V closes it");
 }

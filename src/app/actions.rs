@@ -63,6 +63,8 @@ pub enum Action {
     ToggleTheme,
     /// Predict mode on or off: hide each choice until the user clicks a guess.
     TogglePredict,
+    /// The split view on or off: the run beside the previous one (or another planner's).
+    ToggleSplit,
     /// Close the polygon being drawn.
     ClosePolygon,
     /// Cancel drawing, clear the selection, close the shortcut list.
@@ -230,6 +232,12 @@ pub const ACTIONS: &[ActionSpec] = &[
         Action::TogglePredict,
         "Predict mode (guess each u_lo, then see it)",
         &[key(Key::K)],
+        Some(Menu::View),
+    ),
+    spec(
+        Action::ToggleSplit,
+        "Split view (this run beside the previous one or another planner's)",
+        &[key(Key::V)],
         Some(Menu::View),
     ),
     spec(
@@ -460,6 +468,10 @@ pub fn perform(app: &mut DpnaApp, ctx: &egui::Context, action: Action) {
             app.fit_request = true;
         }
         Action::ToggleTheme => app.dark = !app.dark,
+        Action::ToggleSplit => {
+            let on = app.split.is_none();
+            app.set_split(on.then_some(super::split::CompareWith::Previous));
+        }
         Action::TogglePredict => {
             app.predict = match app.predict {
                 Some(_) => None,
@@ -501,6 +513,9 @@ pub fn menu(app: &mut DpnaApp, ui: &mut egui::Ui, which: Menu) {
         }
         if spec.action == Action::TogglePlots {
             button = button.selected(app.show_plots);
+        }
+        if spec.action == Action::ToggleSplit {
+            button = button.selected(app.split.is_some());
         }
         let mut response = ui.add_enabled(enabled(app, spec.action), button);
         if matches!(spec.action, Action::ExportPng | Action::ExportGif) {

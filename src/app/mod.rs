@@ -16,6 +16,7 @@ pub mod history;
 mod panels;
 mod plots;
 pub mod predict;
+pub mod split;
 mod stats;
 pub use stats::FrameStatsOptions;
 mod teach;
@@ -164,6 +165,8 @@ pub struct Persisted {
     pub tab: SideTab,
     /// Whether the plots panel is shown.
     pub show_plots: bool,
+    /// Whether the plots are popped out into a window of their own.
+    pub plots_window: bool,
     /// The plots it shows ([`crate::curves::TimePlot::id`]s).
     pub plots_shown: Vec<String>,
     /// Tool in use.
@@ -194,6 +197,7 @@ impl Default for Persisted {
             speed: 1.0,
             tab: SideTab::Inspector,
             show_plots: true,
+            plots_window: false,
             plots_shown: plots::default_shown(),
             tool: Tool::Select,
             last_world: None,
@@ -281,6 +285,12 @@ pub struct DpnaApp {
     /// The run before the last edit, parameter change, planner switch, undo or redo: drawn
     /// as a ghost on the `ghost` layer to compare with, its differences in the status bar.
     pub ghost: Option<Run>,
+    /// The split view (V): a second run beside this one, stepped with it; None: one view.
+    pub split: Option<split::Split>,
+    /// The world as it was when the user chose Discard to open another: a file picked
+    /// afterwards ([`Self::open_picked`]) opens without a second question while the world is
+    /// still this one.
+    pub discarded_for_open: Option<World>,
     /// Layers drawn in the view.
     pub layers: Layers,
     /// Show measured wall-clock times (planning ms). Snapshot tests turn it off: timings
@@ -311,6 +321,8 @@ pub struct DpnaApp {
     pub tab: SideTab,
     /// Plots panel shown.
     pub show_plots: bool,
+    /// The plots shown in a window of their own (popped out) instead of the pane under the map.
+    pub plots_window: bool,
     /// The plots it shows ([`crate::curves::TimePlot::id`]s, in the panel's order).
     pub plots_shown: Vec<String>,
     /// Shortcut overlay shown.
@@ -381,6 +393,8 @@ impl DpnaApp {
             ui_scale: 1.0,
             dark: true,
             ghost: None,
+            split: None,
+            discarded_for_open: None,
             layers: Layers::displacement_default(),
             show_timings: true,
             timeline: Timeline::default(),
@@ -395,6 +409,7 @@ impl DpnaApp {
             field_drawn: true,
             tab: SideTab::Inspector,
             show_plots: true,
+            plots_window: false,
             plots_shown: plots::default_shown(),
             show_help: false,
             sort: (0, true),
@@ -473,6 +488,7 @@ impl DpnaApp {
         self.timeline.speed = p.speed.clamp(0.1, 20.0);
         self.tab = p.tab;
         self.show_plots = p.show_plots;
+        self.plots_window = p.plots_window;
         self.plots_shown = p.plots_shown.clone();
         self.tool = p.tool;
     }
@@ -489,6 +505,7 @@ impl DpnaApp {
             speed: self.timeline.speed,
             tab: self.tab,
             show_plots: self.show_plots,
+            plots_window: self.plots_window,
             plots_shown: self.plots_shown.clone(),
             tool: self.tool,
             last_world: cfg!(target_arch = "wasm32").then(|| world_to_toml(&self.world)),
@@ -503,6 +520,10 @@ impl DpnaApp {
         let (world, planner) = (self.world.clone(), self.planner);
         self.replanner.request(Simulation::new(world, planner));
         self.poll_replan(self.replan_wait);
+        if let Some(s) = &mut self.split {
+            s.request(&self.world);
+            s.poll(self.replan_wait);
+        }
     }
 
     /// Takes the newest replan's run if it is ready, waiting at most `wait`.
@@ -774,12 +795,22 @@ impl DpnaApp {
         self.menu_bar(ui);
         self.status_bar(ui);
         timeline::timeline_panel(self, ui);
-        if self.show_plots {
+        if self.show_plots && self.plots_window {
+            let mut open = true;
+            egui::Window::new("Plots")
+                .open(&mut open)
+                .resizable(true)
+                .default_size([960.0, 460.0])
+                .min_size([320.0, 200.0])
+                .show(ui.ctx(), |ui| plots::plots(self, ui));
+            // Closing the window docks the plots again.
+            self.plots_window &= open;
+        } else if self.show_plots {
             egui::Panel::bottom("plots")
                 .frame(panel_frame(ui))
                 .resizable(true)
-                .default_size(190.0)
-                .min_size(120.0)
+                .default_size(230.0)
+                .min_size(160.0)
                 .show(ui, |ui| plots::plots(self, ui));
         }
         egui::Panel::left("tools")
@@ -807,7 +838,19 @@ impl DpnaApp {
                     SideTab::Teach => teach::teach(self, ui),
                 });
             });
-        egui::CentralPanel::no_frame().show(ui, |ui| view::world_view(self, ui));
+        if let Some(s) = &mut self.split {
+            s.poll(std::time::Duration::ZERO);
+            if s.busy() {
+                ctx.request_repaint();
+            }
+        }
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            if self.split.is_some() {
+                split::split_view(self, ui);
+            } else {
+                view::world_view(self, ui);
+            }
+        });
 
         files::dialogs(self, &ctx);
         if self.show_help {
@@ -865,8 +908,24 @@ impl DpnaApp {
     /// file dialog cancelled afterwards keeps them, and their unsaved marker.
     pub fn perform_discarding(&mut self, action: Pending) {
         match action {
-            Pending::OpenDialog => files::open_dialog(self),
+            Pending::OpenDialog => {
+                self.discarded_for_open = Some(self.world.clone());
+                files::open_dialog(self);
+            }
             other => self.perform(other),
+        }
+    }
+
+    /// Opens a world the user picked in a file dialog that answers later (the browser's):
+    /// without asking again when they chose Discard to open it and the world has not changed
+    /// since, else asking first when there are unsaved changes.
+    pub fn open_picked(&mut self, world: World) {
+        let discarded = self.discarded_for_open.take();
+        let action = Pending::Load(Box::new(world), None);
+        if discarded.is_some_and(|d| d == self.world) {
+            self.perform(action);
+        } else {
+            self.request(action);
         }
     }
 
@@ -1034,7 +1093,7 @@ impl DpnaApp {
     /// The layers the view draws: [`Self::layers`], less u_lo(m), the candidates, the field
     /// and the ghost while predict mode hides the choice.
     pub fn shown_layers(&self) -> Layers {
-        if self.predict_hides() {
+        let shown = if self.predict_hides() {
             self.layers
                 .without(Layer::Objective)
                 .without(Layer::Candidates)
@@ -1042,7 +1101,14 @@ impl DpnaApp {
                 .without(Layer::Ghost)
         } else {
             self.layers
-        }
+        };
+        shown.without_legend_if(self.split.is_some())
+    }
+
+    /// The layers the world is fitted to the view with: the split view's halves, half as
+    /// wide, leave no room for the legend beside their maps.
+    pub(crate) fn fit_layers(&self) -> Layers {
+        self.layers.without_legend_if(self.split.is_some())
     }
 
     /// What the view's scene adds to the run's (the ghost, the projector scale, the notes),

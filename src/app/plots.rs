@@ -1,15 +1,26 @@
 //! Time plots of the tracked run ([`crate::curves::time_plots`]: the paper's Figs. 13 and 15,
-//! the sliding surfaces, V = y_e^2/2, speeds and headings), with a cursor at the timeline's
-//! time, shared with it: a click in a plot moves the timeline there. A plot's title names
-//! its quantities and units on hover. A row of toggles picks which plots share the panel.
+//! the sliding surfaces, V = y_e^2/2, speeds and headings). Each plot is a column: its title,
+//! its legend (outside the data, one coloured entry per curve), then one chart per unit
+//! ([`crate::curves::TimePlot::axes`]: lengths apart from angles and speeds), each with its
+//! own y ticks and unit, stacked on the time axis they share. Every chart has a cursor at the
+//! timeline's time; a click in one moves the timeline there. A row of toggles picks which
+//! plots are shown; the pane can be resized, or popped out into a window of its own.
 
-use egui_plot::{Legend, Line, Plot, VLine};
+use egui::{Color32, RichText};
+use egui_plot::{Line, Plot, VLine};
 
 use super::DpnaApp;
-use crate::curves::{decimate, time_plots};
+use crate::curves::{Quantity, TimePlot, decimate, time_plots};
 
 /// At most about this many points per curve (a plot is a few hundred pixels wide).
 const MAX_POINTS: usize = 200;
+
+/// The least height of one chart (one unit's axis), points.
+const MIN_CHART_HEIGHT: f32 = 48.0;
+
+/// The width of every chart's y axis (tick labels and unit), points: the same for all, so
+/// that stacked charts line their time axes up.
+const Y_AXIS_WIDTH: f32 = 44.0;
 
 /// The plots a new user sees: errors, surfaces, speeds and coordinates.
 pub(super) fn default_shown() -> Vec<String> {
@@ -18,15 +29,38 @@ pub(super) fn default_shown() -> Vec<String> {
         .to_vec()
 }
 
-/// The plots panel: the toggles, then the plots picked, side by side.
+/// The colour of a plot's `i`-th curve (Okabe and Ito's palette, distinct for colour-blind
+/// readers), darker on the light theme.
+pub(super) fn curve_colour(i: usize, dark: bool) -> Color32 {
+    const ON_DARK: [[u8; 3]; 6] = [
+        [86, 180, 233],
+        [230, 159, 0],
+        [0, 158, 115],
+        [204, 121, 167],
+        [240, 228, 66],
+        [213, 94, 0],
+    ];
+    const ON_LIGHT: [[u8; 3]; 6] = [
+        [0, 114, 178],
+        [213, 94, 0],
+        [0, 158, 115],
+        [204, 121, 167],
+        [230, 159, 0],
+        [86, 86, 86],
+    ];
+    let [r, g, b] = if dark { ON_DARK } else { ON_LIGHT }[i % 6];
+    Color32::from_rgb(r, g, b)
+}
+
+/// The plots pane: the toggles and the pop-out button, then the plots picked, side by side.
 pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let all = time_plots(&app.run.world);
     ui.horizontal(|ui| {
-        ui.label(egui::RichText::new("plots:").small());
+        ui.label(RichText::new("plots:").small());
         for plot in &all {
             let on = app.plots_shown.iter().any(|id| id == plot.id);
             if ui
-                .selectable_label(on, egui::RichText::new(plot.id).small())
+                .selectable_label(on, RichText::new(plot.id).small())
                 .on_hover_text(plot.title)
                 .clicked()
             {
@@ -37,6 +71,16 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
                 }
             }
         }
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            let (text, hover) = if app.plots_window {
+                ("Dock", "Put the plots back in the pane under the map")
+            } else {
+                ("Pop out", "Show the plots in a window of their own")
+            };
+            if ui.small_button(text).on_hover_text(hover).clicked() {
+                app.plots_window = !app.plots_window;
+            }
+        });
     });
     let shown: Vec<_> = all
         .iter()
@@ -48,36 +92,15 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
     }
     let t = app.timeline.time;
     let mut seek = None;
-    let run = &app.run;
     let link = egui::Id::unique("plots_x");
     let w = (ui.available_width() - 8.0 * shown.len() as f32) / shown.len() as f32;
-    let h = (ui.available_height() - 20.0).max(60.0);
-    ui.horizontal(|ui| {
+    let h = ui.available_height().max(3.0 * MIN_CHART_HEIGHT);
+    ui.horizontal_top(|ui| {
         for plot in shown {
             ui.vertical(|ui| {
-                ui.label(egui::RichText::new(plot.title).small().strong())
-                    .on_hover_text(&plot.y_label);
-                let shown = Plot::new(plot.id)
-                    .width(w)
-                    .height(h)
-                    .legend(Legend::default())
-                    // No filled background: egui fills cost a lot on a software rasterizer.
-                    .show_background(false)
-                    .link_axis(link, [true, false])
-                    .x_axis_label("t [s]")
-                    .show(ui, |p| {
-                        for &q in &plot.curves {
-                            let points =
-                                decimate(&run.trajectory, |s| q.of(s, &run.world), MAX_POINTS);
-                            p.line(Line::new(q.label(), points));
-                        }
-                        // The time cursor: the unnamed vertical line (not in the legend).
-                        p.vline(VLine::new("", t));
-                        p.pointer_coordinate()
-                    });
-                // A click (not a drag) moves the timeline to its time.
-                if shown.response.clicked() {
-                    seek = shown.inner.map(|c| c.x);
+                ui.set_width(w);
+                if let Some(x) = plot_column(app, ui, plot, t, link, w, h) {
+                    seek = Some(x);
                 }
             });
         }
@@ -87,4 +110,78 @@ pub(super) fn plots(app: &mut DpnaApp, ui: &mut egui::Ui) {
         app.timeline.playing = false;
         app.timeline.seek(&app.run, t);
     }
+}
+
+/// One plot: its title, its legend, and a chart per unit in `w` by `h` points; returns the
+/// time clicked, if any.
+fn plot_column(
+    app: &DpnaApp,
+    ui: &mut egui::Ui,
+    plot: &TimePlot,
+    t: f64,
+    link: egui::Id,
+    w: f32,
+    h: f32,
+) -> Option<f64> {
+    let top = ui.cursor().top();
+    ui.label(RichText::new(plot.title).small().strong())
+        .on_hover_text(plot.y_label());
+    let dark = ui.visuals().dark_mode;
+    let colour = |q: Quantity| {
+        let i = plot.curves.iter().position(|&c| c == q).unwrap_or(0);
+        curve_colour(i, dark)
+    };
+    // The legend, outside the data: a coloured line and the curve's name.
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 10.0;
+        for &q in &plot.curves {
+            ui.horizontal(|ui| {
+                ui.spacing_mut().item_spacing.x = 3.0;
+                let (swatch, _) =
+                    ui.allocate_exact_size(egui::vec2(14.0, 10.0), egui::Sense::hover());
+                ui.painter().line_segment(
+                    [swatch.left_center(), swatch.right_center()],
+                    egui::Stroke::new(2.0, colour(q)),
+                );
+                ui.label(RichText::new(q.label()).small().color(colour(q)));
+            });
+        }
+    });
+    let axes = plot.axes();
+    let spacing = ui.spacing().item_spacing.y;
+    let left = h - (ui.cursor().top() - top) - spacing * axes.len() as f32;
+    let chart_h = (left / axes.len() as f32).max(MIN_CHART_HEIGHT);
+    let run = &app.run;
+    let mut seek = None;
+    for (k, axis) in axes.iter().enumerate() {
+        let last = k + 1 == axes.len();
+        let mut chart = Plot::new((plot.id, k))
+            .width(w)
+            .height(chart_h)
+            // No filled background: egui fills cost a lot on a software rasterizer.
+            .show_background(false)
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .y_axis_label(RichText::new(&axis.symbol).small())
+            .y_axis_min_width(Y_AXIS_WIDTH)
+            // The time ticks and label under the last chart only: the others share them.
+            .show_axes([last, true]);
+        if last {
+            chart = chart.x_axis_label(RichText::new("t [s]").small());
+        }
+        let shown = chart.show(ui, |p| {
+            for &q in &axis.curves {
+                let points = decimate(&run.trajectory, |s| q.of(s, &run.world), MAX_POINTS);
+                p.line(Line::new(q.label(), points).color(colour(q)));
+            }
+            // The time cursor.
+            p.vline(VLine::new("", t));
+            p.pointer_coordinate()
+        });
+        // A click (not a drag) moves the timeline to its time.
+        if shown.response.clicked() {
+            seek = shown.inner.map(|c| c.x);
+        }
+    }
+    seek
 }

@@ -41,6 +41,8 @@ struct Sample {
     replanned: bool,
     /// That replan's run was on screen by the end of the same frame.
     replan_in_frame: bool,
+    /// A replan was still running on its thread when the frame's `ui` ended.
+    replan_running: bool,
 }
 
 /// State of a `--frame-stats` session.
@@ -48,7 +50,7 @@ struct Sample {
 pub struct FrameStats {
     target: usize,
     frame: usize,
-    last_start: Option<(Instant, f64, bool, bool)>,
+    last_start: Option<(Instant, Sample)>,
     samples: Vec<Sample>,
     nudged: bool,
     adapter: String,
@@ -75,6 +77,12 @@ pub struct FrameReport {
     pub replan_max_ms: f64,
     /// Edits whose new plan was on screen in the frame of the edit.
     pub replans_in_frame: usize,
+    /// Frames slower than twice the median (the stalls a projector shows).
+    pub stalls: usize,
+    /// Of those, the frames whose `ui` alone took more than the median frame.
+    pub stalls_in_ui: usize,
+    /// Of those, the frames that ended with a replan running on its thread.
+    pub stalls_with_replan: usize,
 }
 
 fn percentile(v: &[f64], q: f64) -> f64 {
@@ -128,20 +136,27 @@ impl FrameStats {
     /// Records the previous frame of a bare session (this one draws nothing).
     pub fn bare_frame(&mut self) {
         let now = self.next_frame();
-        self.last_start = Some((now, 0.0, false, false));
+        self.last_start = Some((
+            now,
+            Sample {
+                interval_ms: 0.0,
+                ui_ms: 0.0,
+                replanned: false,
+                replan_in_frame: false,
+                replan_running: false,
+            },
+        ));
     }
 
     /// Starts a frame: records the previous one (after the warm-up); returns the time now.
     fn next_frame(&mut self) -> Instant {
         let now = Instant::now();
-        if let Some((start, ui_ms, replanned, replan_in_frame)) = self.last_start.take()
+        if let Some((start, sample)) = self.last_start.take()
             && self.frame > WARM_UP
         {
             self.samples.push(Sample {
                 interval_ms: (now - start).as_secs_f64() * 1e3,
-                ui_ms,
-                replanned,
-                replan_in_frame,
+                ..sample
             });
         }
         self.frame += 1;
@@ -152,7 +167,16 @@ impl FrameStats {
     /// already on screen.
     pub fn end_frame(&mut self, app: &DpnaApp, start: Instant, edited: bool) {
         let ui_ms = start.elapsed().as_secs_f64() * 1e3;
-        self.last_start = Some((start, ui_ms, edited, edited && !app.replanning()));
+        self.last_start = Some((
+            start,
+            Sample {
+                interval_ms: 0.0,
+                ui_ms,
+                replanned: edited,
+                replan_in_frame: edited && !app.replanning(),
+                replan_running: app.replanning(),
+            },
+        ));
     }
 
     /// The figures so far.
@@ -165,15 +189,24 @@ impl FrameStats {
             .filter(|s| s.replanned)
             .map(|s| s.interval_ms)
             .collect();
+        let median_ms = percentile(&all, 0.5);
+        let stalls: Vec<&Sample> = self
+            .samples
+            .iter()
+            .filter(|s| s.interval_ms > 2.0 * median_ms)
+            .collect();
         FrameReport {
             frames: all.len(),
-            median_ms: percentile(&all, 0.5),
+            median_ms,
             p95_ms: percentile(&all, 0.95),
             ui_median_ms: percentile(&ui, 0.5),
             replans: replan.len(),
             replan_median_ms: percentile(&replan, 0.5),
             replan_max_ms: replan.iter().copied().fold(f64::NAN, f64::max),
             replans_in_frame: self.samples.iter().filter(|s| s.replan_in_frame).count(),
+            stalls: stalls.len(),
+            stalls_in_ui: stalls.iter().filter(|s| s.ui_ms > median_ms).count(),
+            stalls_with_replan: stalls.iter().filter(|s| s.replan_running).count(),
         }
     }
 
@@ -195,7 +228,9 @@ impl FrameStats {
         format!(
             "frame-stats: {world}, {}x{} window, every layer, {} frames on {}: frame time median \
              {:.1} ms, p95 {:.1} ms (ui {:.1} ms); {} frames with an edit and replan: median \
-             {:.1} ms, max {:.1} ms, new plan on screen in the same frame for {} of them",
+             {:.1} ms, max {:.1} ms, new plan on screen in the same frame for {} of them; {} \
+             frames over twice the median ({} with ui over the median, {} with a replan \
+             running)",
             size.x.round(),
             size.y.round(),
             r.frames,
@@ -206,7 +241,10 @@ impl FrameStats {
             r.replans,
             r.replan_median_ms,
             r.replan_max_ms,
-            r.replans_in_frame
+            r.replans_in_frame,
+            r.stalls,
+            r.stalls_in_ui,
+            r.stalls_with_replan
         )
     }
 }

@@ -140,14 +140,18 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
 
     let mut cam = match (app.camera, app.pending_view.take()) {
         // A lesson's view box, once.
-        (_, Some(b)) => {
-            crate::render::scene::fit_camera_to(b.min, b.max, app.layers, size_px, app.ui_scale)
-        }
+        (_, Some(b)) => crate::render::scene::fit_camera_to(
+            b.min,
+            b.max,
+            app.fit_layers(),
+            size_px,
+            app.ui_scale,
+        ),
         (Some(c), None) if !app.fit_request => Camera2D {
             viewport: size_px,
             ..c
         },
-        _ => fit_camera_scaled(&app.run, app.layers, size_px, app.ui_scale),
+        _ => fit_camera_scaled(&app.run, app.fit_layers(), size_px, app.ui_scale),
     };
     app.fit_request = false;
 

@@ -362,7 +362,7 @@ pub(super) fn begin_frame(app: &mut DpnaApp) {
             .and_then(|b| world_text(b, &name).map_err(|e| e.to_string()))
             .and_then(|t| parse_world(&t, &name).map_err(|e| e.to_string()));
         match opened {
-            Ok(w) => app.request(Pending::Load(Box::new(w), None)),
+            Ok(w) => app.open_picked(w),
             Err(e) => app.error = Some(e),
         }
     }

@@ -23,7 +23,7 @@ use egui::{ClippedPrimitive, TextureId};
 use egui_wgpu::wgpu;
 
 use super::callback::SceneCallback;
-use super::renderer::{GrowBuffer, Renderer};
+use super::renderer::{GrowBuffer, MAX_VIEWS, Renderer};
 
 /// Source of `shaders/egui_mesh.wgsl`.
 pub const EGUI_MESH_WGSL: &str = include_str!("../../shaders/egui_mesh.wgsl");
@@ -51,10 +51,11 @@ enum Draw {
         indices: Range<u32>,
         texture: TextureId,
     },
-    /// The scene prepared in the [`Renderer`], drawn into `viewport` (pixels).
+    /// Scene view `view` prepared in the [`Renderer`], drawn into `viewport` (pixels).
     Scene {
         scissor: [u32; 4],
         viewport: [u32; 4],
+        view: usize,
     },
 }
 
@@ -327,9 +328,9 @@ impl EguiPainter {
     }
 
     /// Uploads the meshes of `primitives` for a target of `target_px` pixels at
-    /// `pixels_per_point`. The first paint callback that is a [`SceneCallback`] becomes a
-    /// scene draw (its scene must already be prepared in the [`Renderer`], which holds one);
-    /// other callbacks are skipped.
+    /// `pixels_per_point`. The k-th paint callback that is a [`SceneCallback`] becomes a
+    /// draw of the [`Renderer`]'s scene view k (which must already be prepared: see
+    /// [`scene_callbacks`]), for the first [`MAX_VIEWS`]; other callbacks are skipped.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -344,9 +345,14 @@ impl EguiPainter {
         let mut indices = std::mem::take(&mut self.cpu_indices);
         vertices.clear();
         indices.clear();
+        let mut scenes = 0;
         for p in primitives {
             let scissor = scissor_px(p.clip_rect, pixels_per_point, target_px);
             if scissor[2] == 0 || scissor[3] == 0 {
+                if matches!(&p.primitive, Primitive::Callback(cb) if cb.callback.downcast_ref::<SceneCallback>().is_some())
+                {
+                    scenes += 1;
+                }
                 continue;
             }
             match &p.primitive {
@@ -367,15 +373,18 @@ impl EguiPainter {
                     });
                 }
                 Primitive::Callback(cb) => {
-                    let first_scene = !self.draws.iter().any(|d| matches!(d, Draw::Scene { .. }));
-                    if !first_scene || cb.callback.downcast_ref::<SceneCallback>().is_none() {
+                    if cb.callback.downcast_ref::<SceneCallback>().is_none() {
                         continue;
                     }
+                    // Counted before the clip test, as `scene_callbacks` counts them.
+                    let view = scenes;
+                    scenes += 1;
                     let v = scissor_px(cb.rect, pixels_per_point, target_px);
-                    if v[2] > 0 && v[3] > 0 {
+                    if view < MAX_VIEWS && v[2] > 0 && v[3] > 0 {
                         self.draws.push(Draw::Scene {
                             scissor,
                             viewport: v,
+                            view,
                         });
                     }
                 }
@@ -429,13 +438,17 @@ impl EguiPainter {
                     pass.set_bind_group(1, &t.bind_group, &[]);
                     pass.draw_indexed(indices.clone(), 0, 0..1);
                 }
-                Draw::Scene { scissor, viewport } => {
+                Draw::Scene {
+                    scissor,
+                    viewport,
+                    view,
+                } => {
                     let Some(renderer) = scene else {
                         continue;
                     };
                     let [x, y, w, h] = *viewport;
                     pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
-                    renderer.paint_at(pass, [x, y], *scissor);
+                    renderer.paint_at(pass, *view, [x, y], *scissor);
                     bound = false;
                 }
             }
@@ -443,6 +456,18 @@ impl EguiPainter {
         pass.set_viewport(0.0, 0.0, tw as f32, th as f32, 0.0, 1.0);
         pass.set_scissor_rect(0, 0, tw, th);
     }
+}
+
+/// The scene views among `primitives`, in paint order: the k-th is the [`Renderer`]'s view k
+/// (the first [`MAX_VIEWS`]).
+fn scene_callbacks(primitives: &[ClippedPrimitive]) -> impl Iterator<Item = &SceneCallback> {
+    primitives
+        .iter()
+        .filter_map(|p| match &p.primitive {
+            Primitive::Callback(cb) => cb.callback.downcast_ref::<SceneCallback>(),
+            Primitive::Mesh(_) => None,
+        })
+        .take(MAX_VIEWS)
 }
 
 /// `rect` (egui points) in pixels of a `target_px` target, as egui-wgpu rounds it:
@@ -486,13 +511,11 @@ impl egui_wgpu::CallbackTrait for FrameCallback {
         _egui_encoder: &mut wgpu::CommandEncoder,
         resources: &mut egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
-        // One scene view per frame: the renderer holds one frame's buffers.
-        let scene = self.primitives.iter().find_map(|p| match &p.primitive {
-            Primitive::Callback(cb) => cb.callback.downcast_ref::<SceneCallback>(),
-            Primitive::Mesh(_) => None,
-        });
-        if let (Some(s), Some(renderer)) = (scene, resources.get_mut::<Renderer>()) {
-            renderer.prepare(device, queue, &s.data, &s.camera);
+        // Every scene view of the frame, each into its own view of the renderer.
+        if let Some(renderer) = resources.get_mut::<Renderer>() {
+            for (view, s) in scene_callbacks(&self.primitives).enumerate() {
+                renderer.prepare_view(view, device, queue, &s.data, &s.camera);
+            }
         }
         if let Some(painter) = resources.get_mut::<EguiPainter>() {
             // Frees wait for the frame after the one that asked for them (egui's rule).
@@ -642,7 +665,34 @@ mod tests {
                 camera,
             )),
         }];
-        painter.prepare(device, queue, &primitives, [64, 48], 1.5);
+        let pixels = paint_64x48(device, queue, &mut painter, &scene, &primitives, 1.5);
+        let at = |x: usize, y: usize| &pixels[(y * 64 + x) * 4..(y * 64 + x) * 4 + 3];
+        // The scene fills the target from (45, 30) on (its background red, or its blue
+        // square), and nothing of it lands outside: the rest stays the cleared white.
+        for y in 0..48 {
+            for x in 0..64 {
+                let p = at(x, y);
+                if x >= 46 && y >= 31 {
+                    assert!(p == [255, 0, 0] || p == [0, 0, 255], "({x}, {y}) {p:?}");
+                } else if x < 45 || y < 30 {
+                    assert_eq!(p, [255, 255, 255], "({x}, {y}) outside the view");
+                }
+            }
+        }
+    }
+
+    /// `primitives` painted by `painter` (scenes from `scene`) into a white 64x48 target at
+    /// `pixels_per_point`: its RGBA pixels.
+    fn paint_64x48(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        painter: &mut EguiPainter,
+        scene: &Renderer,
+        primitives: &[ClippedPrimitive],
+        pixels_per_point: f32,
+    ) -> Vec<u8> {
+        let format = wgpu::TextureFormat::Rgba8Unorm;
+        painter.prepare(device, queue, primitives, [64, 48], pixels_per_point);
         let target = device.create_texture(&wgpu::TextureDescriptor {
             label: None,
             size: wgpu::Extent3d {
@@ -680,7 +730,7 @@ mod tests {
                 })],
                 ..Default::default()
             });
-            painter.paint(&mut pass, Some(&scene));
+            painter.paint(&mut pass, Some(scene));
         }
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
@@ -715,19 +765,46 @@ mod tests {
                 timeout: None,
             })
             .unwrap();
-        let pixels = readback.slice(..).get_mapped_range().unwrap().to_vec();
+        readback.slice(..).get_mapped_range().unwrap().to_vec()
+    }
+
+    /// Two scene views in one frame (a split view): each draws its own scene in its own
+    /// rectangle.
+    #[test]
+    fn two_scene_views_in_one_frame_each_draw_their_own_scene() {
+        let Ok(h) = crate::headless::HeadlessRenderer::new_cpu() else {
+            panic!("no CPU adapter: install mesa-vulkan-drivers (see .ci/run)");
+        };
+        let (device, queue) = (h.device(), h.queue());
+        let format = wgpu::TextureFormat::Rgba8Unorm;
+        let mut painter = EguiPainter::new(device, format);
+        let mut scene = Renderer::new(device, format);
+        let camera = Camera2D::fit(Vec2::ZERO, Vec2::splat(10.0), Vec2::new(32.0, 48.0), 0.0);
+        let mut primitives = Vec::new();
+        for (k, colour) in [[1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]]
+            .into_iter()
+            .enumerate()
+        {
+            let mut data = DrawData::new();
+            data.background = Some(colour);
+            scene.prepare_view(k, device, queue, &data, &camera);
+            let rect =
+                egui::Rect::from_min_size(egui::pos2(32.0 * k as f32, 0.0), egui::vec2(32.0, 48.0));
+            primitives.push(ClippedPrimitive {
+                clip_rect: rect,
+                primitive: Primitive::Callback(SceneCallback::paint_callback(
+                    rect,
+                    Arc::new(data),
+                    camera,
+                )),
+            });
+        }
+        assert_eq!(scene_callbacks(&primitives).count(), 2);
+        let pixels = paint_64x48(device, queue, &mut painter, &scene, &primitives, 1.0);
         let at = |x: usize, y: usize| &pixels[(y * 64 + x) * 4..(y * 64 + x) * 4 + 3];
-        // The scene fills the target from (45, 30) on (its background red, or its blue
-        // square), and nothing of it lands outside: the rest stays the cleared white.
         for y in 0..48 {
-            for x in 0..64 {
-                let p = at(x, y);
-                if x >= 46 && y >= 31 {
-                    assert!(p == [255, 0, 0] || p == [0, 0, 255], "({x}, {y}) {p:?}");
-                } else if x < 45 || y < 30 {
-                    assert_eq!(p, [255, 255, 255], "({x}, {y}) outside the view");
-                }
-            }
+            assert_eq!(at(5, y), [255, 0, 0], "left view at y = {y}");
+            assert_eq!(at(58, y), [0, 0, 255], "right view at y = {y}");
         }
     }
 

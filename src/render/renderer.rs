@@ -86,25 +86,14 @@ impl GrowBuffer {
     }
 }
 
-/// GPU state of the field layer.
-struct FieldGpu {
+/// The field layer's pipeline, shared by every view.
+struct FieldPipeline {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
-    uniform: wgpu::Buffer,
-    cells: GrowBuffer,
-    cell_points: GrowBuffer,
-    ranges: GrowBuffer,
-    free_len: GrowBuffer,
-    bind_group: wgpu::BindGroup,
-    /// Vertices of the region's cover: 3 * DISK_SIDES for a disk, 6 for a rectangle.
-    vertex_count: u32,
-    /// The layer the buffers hold: an unchanged field (the app repainting for a hover, the
-    /// motion frames of one displacement) is neither rebuilt nor uploaded again.
-    uploaded: Option<FieldLayer>,
 }
 
-impl FieldGpu {
-    /// The field's pipeline (bind group 0: `globals_layout`) and its buffers, empty.
+impl FieldPipeline {
+    /// The field's pipeline (bind group 0: `globals_layout`; bind group 1: its buffers).
     fn new(
         device: &wgpu::Device,
         globals_layout: &wgpu::BindGroupLayout,
@@ -151,6 +140,28 @@ impl FieldGpu {
             multiview_mask: None,
             cache: None,
         });
+        Self { pipeline, layout }
+    }
+}
+
+/// One view's field buffers.
+struct FieldBuffers {
+    uniform: wgpu::Buffer,
+    cells: GrowBuffer,
+    cell_points: GrowBuffer,
+    ranges: GrowBuffer,
+    free_len: GrowBuffer,
+    bind_group: wgpu::BindGroup,
+    /// Vertices of the region's cover: 3 * DISK_SIDES for a disk, 6 for a rectangle.
+    vertex_count: u32,
+    /// The layer the buffers hold: an unchanged field (the app repainting for a hover, the
+    /// motion frames of one displacement) is neither rebuilt nor uploaded again.
+    uploaded: Option<FieldLayer>,
+}
+
+impl FieldBuffers {
+    /// Empty buffers bound with `layout` ([`FieldPipeline`]'s).
+    fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> Self {
         let storage = wgpu::BufferUsages::STORAGE;
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("dpna field uniform"),
@@ -164,7 +175,7 @@ impl FieldGpu {
         let free_len = GrowBuffer::new(device, "dpna field free_len", storage, 256);
         let bind_group = bind_group_of(
             device,
-            &layout,
+            layout,
             [
                 &uniform,
                 &cells.buffer,
@@ -174,8 +185,6 @@ impl FieldGpu {
             ],
         );
         Self {
-            pipeline,
-            layout,
             uniform,
             cells,
             cell_points,
@@ -188,10 +197,14 @@ impl FieldGpu {
     }
 
     /// A bind group of the buffers as they are now (they are replaced when they grow).
-    fn make_bind_group(&self, device: &wgpu::Device) -> wgpu::BindGroup {
+    fn make_bind_group(
+        &self,
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+    ) -> wgpu::BindGroup {
         bind_group_of(
             device,
-            &self.layout,
+            layout,
             [
                 &self.uniform,
                 &self.cells.buffer,
@@ -200,6 +213,88 @@ impl FieldGpu {
                 &self.free_len.buffer,
             ],
         )
+    }
+
+    /// Uploads `layer` unless these buffers hold it already.
+    fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layout: &wgpu::BindGroupLayout,
+        layer: &FieldLayer,
+    ) {
+        if self.uploaded.as_ref() == Some(layer) {
+            return;
+        }
+        let grid = FieldGrid::build(layer);
+        let uniform = FieldUniform::from_layer(layer, &grid);
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
+        self.vertex_count = match layer.region {
+            FieldRegion::Disk => 3 * DISK_SIDES,
+            FieldRegion::Rect { .. } => 6,
+        };
+        let points: Vec<[f32; 2]> = grid.points.iter().map(|p| p.to_array()).collect();
+        let mut grown = false;
+        grown |= self
+            .cells
+            .write(device, queue, bytemuck::cast_slice(&grid.cells));
+        grown |= self
+            .cell_points
+            .write(device, queue, bytemuck::cast_slice(&points));
+        grown |= self
+            .ranges
+            .write(device, queue, bytemuck::cast_slice(&layer.inputs.ranges));
+        grown |= self
+            .free_len
+            .write(device, queue, bytemuck::cast_slice(&layer.inputs.free_len));
+        if grown {
+            self.bind_group = self.make_bind_group(device, layout);
+        }
+        self.uploaded = Some(layer.clone());
+    }
+}
+
+/// What one scene view needs from its prepare to its paint: the camera's uniform, the
+/// tessellated scene and its buffers, and the field's.
+struct View {
+    globals: wgpu::Buffer,
+    globals_bind_group: wgpu::BindGroup,
+    vertices: GrowBuffer,
+    indices: GrowBuffer,
+    field: Option<FieldBuffers>,
+    mesh: Mesh,
+    viewport: [u32; 2],
+}
+
+impl View {
+    fn new(
+        device: &wgpu::Device,
+        globals_layout: &wgpu::BindGroupLayout,
+        field: Option<&FieldPipeline>,
+    ) -> Self {
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("dpna globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("dpna globals bind group"),
+            layout: globals_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        Self {
+            globals,
+            globals_bind_group,
+            vertices: GrowBuffer::new(device, "dpna vertices", wgpu::BufferUsages::VERTEX, 1 << 16),
+            indices: GrowBuffer::new(device, "dpna indices", wgpu::BufferUsages::INDEX, 1 << 14),
+            field: field.map(|f| FieldBuffers::new(device, &f.layout)),
+            mesh: Mesh::default(),
+            viewport: [1, 1],
+        }
     }
 }
 
@@ -233,16 +328,16 @@ fn bind_group_of(
 pub struct Renderer {
     /// One pipeline per [`ShapeClass`], in `ShapeClass::ALL` order.
     shapes_pipelines: Vec<wgpu::RenderPipeline>,
-    globals: wgpu::Buffer,
-    globals_bind_group: wgpu::BindGroup,
-    vertices: GrowBuffer,
-    indices: GrowBuffer,
+    globals_layout: wgpu::BindGroupLayout,
     /// None where the device has no storage buffers in fragment shaders (WebGL2).
-    field: Option<FieldGpu>,
-    mesh: Mesh,
-    viewport: [u32; 2],
+    field: Option<FieldPipeline>,
+    /// The scene views prepared this frame (view 0 first; more are made as asked for).
+    views: Vec<View>,
     target_format: wgpu::TextureFormat,
 }
+
+/// The most scene views one frame may draw (a split view draws two).
+pub const MAX_VIEWS: usize = 4;
 
 fn premultiplied_target(format: wgpu::TextureFormat) -> [Option<wgpu::ColorTargetState>; 1] {
     [Some(wgpu::ColorTargetState {
@@ -293,21 +388,6 @@ impl Renderer {
                 wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
             )],
         });
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("dpna globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let globals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("dpna globals bind group"),
-            layout: &globals_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
-
         let shapes_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("dpna shapes pipeline layout"),
             bind_group_layouts: &[Some(&globals_layout)],
@@ -365,20 +445,14 @@ impl Renderer {
 
         // The field layer reads storage buffers in its fragment shader, which WebGL2 does
         // not have: there the renderer draws every other layer and no field.
-        // The field layer reads storage buffers in its fragment shader, which WebGL2 does
-        // not have: there the renderer draws every other layer and no field.
         let field = Self::supports_field_on(device)
-            .then(|| FieldGpu::new(device, &globals_layout, primitive, &targets));
-
+            .then(|| FieldPipeline::new(device, &globals_layout, primitive, &targets));
+        let first = View::new(device, &globals_layout, field.as_ref());
         Self {
             shapes_pipelines,
-            globals,
-            globals_bind_group,
-            vertices: GrowBuffer::new(device, "dpna vertices", wgpu::BufferUsages::VERTEX, 1 << 16),
-            indices: GrowBuffer::new(device, "dpna indices", wgpu::BufferUsages::INDEX, 1 << 14),
+            globals_layout,
             field,
-            mesh: Mesh::default(),
-            viewport: [1, 1],
+            views: vec![first],
             target_format,
         }
     }
@@ -399,8 +473,9 @@ impl Renderer {
         self.target_format
     }
 
-    /// Tessellates `data` for `camera` and uploads it (buffers grow as needed). The camera's
-    /// `viewport` must be the size, in pixels, of the viewport `paint` will draw into.
+    /// Tessellates `data` for `camera` and uploads it (buffers grow as needed), as view 0.
+    /// The camera's `viewport` must be the size, in pixels, of the viewport `paint` will
+    /// draw into.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -408,18 +483,37 @@ impl Renderer {
         data: &DrawData,
         camera: &Camera2D,
     ) {
+        self.prepare_view(0, device, queue, data, camera);
+    }
+
+    /// Like [`Self::prepare`] for scene view `view` (below [`MAX_VIEWS`]; views are made as
+    /// they are first asked for), so one frame can draw several scenes (a split view).
+    pub fn prepare_view(
+        &mut self,
+        view: usize,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        data: &DrawData,
+        camera: &Camera2D,
+    ) {
+        let view = view.min(MAX_VIEWS - 1);
+        while self.views.len() <= view {
+            let v = View::new(device, &self.globals_layout, self.field.as_ref());
+            self.views.push(v);
+        }
+        let v = &mut self.views[view];
         let globals = Globals {
             screen_to_clip: camera.screen_to_clip().to_cols_array_2d(),
             view_proj: camera.view_proj().to_cols_array_2d(),
         };
-        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        queue.write_buffer(&v.globals, 0, bytemuck::bytes_of(&globals));
 
-        tessellate(data, camera, &mut self.mesh);
-        self.vertices
-            .write(device, queue, bytemuck::cast_slice(&self.mesh.vertices));
-        self.indices
-            .write(device, queue, bytemuck::cast_slice(&self.mesh.indices));
-        self.viewport = [
+        tessellate(data, camera, &mut v.mesh);
+        v.vertices
+            .write(device, queue, bytemuck::cast_slice(&v.mesh.vertices));
+        v.indices
+            .write(device, queue, bytemuck::cast_slice(&v.mesh.indices));
+        v.viewport = [
             camera.viewport.x.round().max(1.0) as u32,
             camera.viewport.y.round().max(1.0) as u32,
         ];
@@ -428,63 +522,36 @@ impl Renderer {
             Primitive::Field(layer) => Some(layer.as_ref()),
             _ => None,
         });
-        if let Some(layer) = layer {
-            self.upload_field(device, queue, layer);
+        if let (Some(layer), Some(pipeline), Some(buffers)) =
+            (layer, self.field.as_ref(), v.field.as_mut())
+        {
+            buffers.upload(device, queue, &pipeline.layout, layer);
         }
-    }
-
-    fn upload_field(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, layer: &FieldLayer) {
-        let Some(f) = self.field.as_mut() else {
-            return;
-        };
-        if f.uploaded.as_ref() == Some(layer) {
-            return;
-        }
-        let grid = FieldGrid::build(layer);
-        let uniform = FieldUniform::from_layer(layer, &grid);
-        queue.write_buffer(&f.uniform, 0, bytemuck::bytes_of(&uniform));
-        f.vertex_count = match layer.region {
-            FieldRegion::Disk => 3 * DISK_SIDES,
-            FieldRegion::Rect { .. } => 6,
-        };
-        let points: Vec<[f32; 2]> = grid.points.iter().map(|p| p.to_array()).collect();
-        let mut grown = false;
-        grown |= f
-            .cells
-            .write(device, queue, bytemuck::cast_slice(&grid.cells));
-        grown |= f
-            .cell_points
-            .write(device, queue, bytemuck::cast_slice(&points));
-        grown |= f
-            .ranges
-            .write(device, queue, bytemuck::cast_slice(&layer.inputs.ranges));
-        grown |= f
-            .free_len
-            .write(device, queue, bytemuck::cast_slice(&layer.inputs.free_len));
-        if grown {
-            f.bind_group = f.make_bind_group(device);
-        }
-        f.uploaded = Some(layer.clone());
     }
 
     /// Records the draw calls of the last prepared frame into `pass`, whose viewport starts
     /// at the target's origin (headless, or a full-window scene).
     pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
-        let [vw, vh] = self.viewport;
-        self.paint_at(pass, [0, 0], [0, 0, vw, vh]);
+        let [vw, vh] = self.views[0].viewport;
+        self.paint_at(pass, 0, [0, 0], [0, 0, vw, vh]);
     }
 
-    /// Like [`Self::paint`] for a pass whose viewport starts at `origin_px` of the target
-    /// (a scene inside an egui UI), so clip rectangles land in the right place; nothing is
-    /// drawn outside `visible_px` (`[x, y, width, height]` of the target, which must lie
-    /// inside it: egui's clip rectangle of the scene, clamped to the target).
+    /// Like [`Self::paint`] for scene view `view` (as prepared by [`Self::prepare_view`]) in
+    /// a pass whose viewport starts at `origin_px` of the target (a scene inside an egui UI),
+    /// so clip rectangles land in the right place; nothing is drawn outside `visible_px`
+    /// (`[x, y, width, height]` of the target, which must lie inside it: egui's clip
+    /// rectangle of the scene, clamped to the target). A view never prepared draws nothing.
     pub fn paint_at(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
+        view: usize,
         origin_px: [u32; 2],
         visible_px: [u32; 4],
     ) {
-        let [vw, vh] = self.viewport;
+        let Some(v) = self.views.get(view) else {
+            return;
+        };
+        let [vw, vh] = v.viewport;
         let [cx, cy, cw, ch] = visible_px;
         let scissor = |pass: &mut wgpu::RenderPass<'_>, clip: &Option<[Vec2; 2]>| -> bool {
             let (x0, y0, x1, y1) = match clip {
@@ -512,8 +579,8 @@ impl Renderer {
             pass.set_scissor_rect(x0, y0, x1 - x0, y1 - y0);
             true
         };
-        pass.set_bind_group(0, &self.globals_bind_group, &[]);
-        for cmd in &self.mesh.cmds {
+        pass.set_bind_group(0, &v.globals_bind_group, &[]);
+        for cmd in &v.mesh.cmds {
             match cmd {
                 DrawCmd::Shapes {
                     indices,
@@ -524,20 +591,20 @@ impl Renderer {
                         continue;
                     }
                     pass.set_pipeline(&self.shapes_pipelines[*class as usize]);
-                    pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
-                    pass.set_index_buffer(self.indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.set_vertex_buffer(0, v.vertices.buffer.slice(..));
+                    pass.set_index_buffer(v.indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
                     pass.draw_indexed(indices.clone(), 0, 0..1);
                 }
                 DrawCmd::Field { clip } => {
-                    let Some(field) = &self.field else {
+                    let (Some(pipeline), Some(buffers)) = (&self.field, &v.field) else {
                         continue;
                     };
                     if !scissor(pass, clip) {
                         continue;
                     }
-                    pass.set_pipeline(&field.pipeline);
-                    pass.set_bind_group(1, &field.bind_group, &[]);
-                    pass.draw(0..field.vertex_count, 0..1);
+                    pass.set_pipeline(&pipeline.pipeline);
+                    pass.set_bind_group(1, &buffers.bind_group, &[]);
+                    pass.draw(0..buffers.vertex_count, 0..1);
                 }
             }
         }
