@@ -329,8 +329,9 @@ impl EguiPainter {
 
     /// Uploads the meshes of `primitives` for a target of `target_px` pixels at
     /// `pixels_per_point`. The k-th paint callback that is a [`SceneCallback`] becomes a
-    /// draw of the [`Renderer`]'s scene view k (which must already be prepared: see
-    /// [`scene_callbacks`]), for the first [`MAX_VIEWS`]; other callbacks are skipped.
+    /// draw of the [`Renderer`]'s scene view k (which must already be prepared, with
+    /// [`Renderer::prepare_view`] in the same order), for the first [`MAX_VIEWS`]; other
+    /// callbacks are skipped.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
