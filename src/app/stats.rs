@@ -43,6 +43,8 @@ struct Sample {
     replan_in_frame: bool,
     /// A replan was still running on its thread when the frame's `ui` ended.
     replan_running: bool,
+    /// The displacement the frame showed.
+    displacement: usize,
 }
 
 /// State of a `--frame-stats` session.
@@ -83,6 +85,8 @@ pub struct FrameReport {
     pub stalls_in_ui: usize,
     /// Of those, the frames that ended with a replan running on its thread.
     pub stalls_with_replan: usize,
+    /// The displacements those frames showed (each once, in order).
+    pub stall_displacements: Vec<usize>,
 }
 
 fn percentile(v: &[f64], q: f64) -> f64 {
@@ -144,6 +148,7 @@ impl FrameStats {
                 replanned: false,
                 replan_in_frame: false,
                 replan_running: false,
+                displacement: 0,
             },
         ));
     }
@@ -175,6 +180,7 @@ impl FrameStats {
                 replanned: edited,
                 replan_in_frame: edited && !app.replanning(),
                 replan_running: app.replanning(),
+                displacement: app.timeline.displacement,
             },
         ));
     }
@@ -207,6 +213,12 @@ impl FrameStats {
             stalls: stalls.len(),
             stalls_in_ui: stalls.iter().filter(|s| s.ui_ms > median_ms).count(),
             stalls_with_replan: stalls.iter().filter(|s| s.replan_running).count(),
+            stall_displacements: {
+                let mut m: Vec<usize> = stalls.iter().map(|s| s.displacement).collect();
+                m.sort_unstable();
+                m.dedup();
+                m
+            },
         }
     }
 
@@ -230,7 +242,7 @@ impl FrameStats {
              {:.1} ms, p95 {:.1} ms (ui {:.1} ms); {} frames with an edit and replan: median \
              {:.1} ms, max {:.1} ms, new plan on screen in the same frame for {} of them; {} \
              frames over twice the median ({} with ui over the median, {} with a replan \
-             running)",
+             running; at m = {:?})",
             size.x.round(),
             size.y.round(),
             r.frames,
@@ -244,7 +256,8 @@ impl FrameStats {
             r.replans_in_frame,
             r.stalls,
             r.stalls_in_ui,
-            r.stalls_with_replan
+            r.stalls_with_replan,
+            r.stall_displacements
         )
     }
 }

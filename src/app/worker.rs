@@ -22,9 +22,29 @@ use std::time::Duration;
 
 use crate::sim::{Run, Simulation};
 
+/// The nice value of the app's background threads (replans, exports): below the UI's, so
+/// that a long replan yields the cores to the frames. On two cores a replan at the same
+/// priority as the frame's threads stalled the software rasterizer's (frames of 180 ms
+/// instead of 25 while S1 dynamic replanned, `--frame-stats`).
+#[cfg(target_os = "linux")]
+const BACKGROUND_NICE: libc::c_int = 10;
+
+/// Lowers the calling thread's priority to [`BACKGROUND_NICE`] (Linux; elsewhere nothing).
+/// A failure leaves it as it was: the work still runs, at the same priority as the UI.
 #[cfg(not(target_arch = "wasm32"))]
-/// Runs `work` on a thread named `name`; where no thread can be started (the system is out of
-/// them), runs it here instead, so the work is never lost.
+fn lower_this_threads_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setpriority takes plain integers and has no memory-safety preconditions. On
+    // Linux, PRIO_PROCESS with `who` = 0 sets the nice value of the calling thread alone.
+    unsafe {
+        libc::setpriority(libc::PRIO_PROCESS, 0, BACKGROUND_NICE);
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+/// Runs `work` on a thread named `name`, at a lower priority than the UI's; where no thread
+/// can be started (the system is out of them), runs it here instead, so the work is never
+/// lost.
 fn spawn_or_run(name: &str, work: impl FnOnce() + Send + 'static) {
     let slot = Arc::new(Mutex::new(Some(work)));
     let theirs = Arc::clone(&slot);
@@ -32,6 +52,7 @@ fn spawn_or_run(name: &str, work: impl FnOnce() + Send + 'static) {
     let started = std::thread::Builder::new()
         .name(name.to_owned())
         .spawn(move || {
+            lower_this_threads_priority();
             if let Some(w) = take(&theirs) {
                 w();
             }
