@@ -280,6 +280,21 @@ mod tests {
         assert!(r.poll(Duration::ZERO).is_none());
     }
 
+    /// Background work runs below the UI's priority (see [`BACKGROUND_NICE`]).
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn background_threads_run_below_the_uis_priority() {
+        // SAFETY: getpriority takes plain integers; PRIO_PROCESS with 0 is this thread.
+        let nice = || unsafe { libc::getpriority(libc::PRIO_PROCESS, 0) };
+        let (tx, rx) = channel();
+        spawn_or_run("dpna test", move || {
+            let _ = tx.send(nice());
+        });
+        let theirs = rx.recv_timeout(Duration::from_secs(10)).unwrap();
+        assert!(theirs >= BACKGROUND_NICE, "nice {theirs}");
+        assert!(theirs > nice(), "the UI's thread keeps its own priority");
+    }
+
     #[test]
     fn a_panicking_job_does_not_stall_the_queue() {
         let mut r = Replanner::default();
