@@ -7,7 +7,7 @@
 //! plots are shown; the pane can be resized, or popped out into a window of its own.
 
 use egui::{Color32, RichText};
-use egui_plot::{Line, Plot, VLine};
+use egui_plot::{GridInput, GridMark, Line, Plot, VLine, uniform_grid_spacer};
 
 use super::DpnaApp;
 use crate::curves::{Quantity, TimePlot, decimate, time_plots};
@@ -21,6 +21,40 @@ const MIN_CHART_HEIGHT: f32 = 48.0;
 /// The width of every chart's y axis (tick labels and unit), points: the same for all, so
 /// that stacked charts line their time axes up.
 const Y_AXIS_WIDTH: f32 = 44.0;
+
+/// Grid steps of 1, 2 and 5 times a power of ten, the three finest of at least `input`'s
+/// base step. egui_plot's default steps are powers of ten alone, and in a chart under 100
+/// points tall their labels (which need 20 points between them) often all vanish.
+fn nice_steps(input: GridInput) -> [f64; 3] {
+    let base = input.base_step_size.abs().max(f64::MIN_POSITIVE);
+    let mut power = 10f64.powf(base.log10().floor());
+    let mut steps = [0.0; 3];
+    let mut n = 0;
+    while n < 3 {
+        for m in [1.0, 2.0, 5.0] {
+            let step = m * power;
+            if step >= base * (1.0 - 1e-9) && n < 3 {
+                steps[n] = step;
+                n += 1;
+            }
+        }
+        power *= 10.0;
+    }
+    steps
+}
+
+/// A tick's label with as many decimals as its step needs (0.0005 apart: four), so that no
+/// two ticks read alike.
+fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let decimals = (-mark.step_size.abs().log10()).ceil().clamp(0.0, 9.0) as usize;
+    let text = format!("{:.*}", decimals, mark.value);
+    // No "-0.000".
+    if mark.value.abs() < 0.5 * mark.step_size.abs() {
+        format!("{:.*}", decimals, 0.0)
+    } else {
+        text
+    }
+}
 
 /// The plots a new user sees: errors, surfaces, speeds and coordinates.
 pub(super) fn default_shown() -> Vec<String> {
@@ -164,10 +198,20 @@ fn plot_column(
             .link_cursor(link, [true, false])
             .y_axis_label(RichText::new(&axis.symbol).small())
             .y_axis_min_width(Y_AXIS_WIDTH)
+            .x_grid_spacer(uniform_grid_spacer(nice_steps))
+            .y_grid_spacer(uniform_grid_spacer(nice_steps))
+            .y_axis_formatter(tick_label)
             // The time ticks and label under the last chart only: the others share them.
             .show_axes([last, true]);
         if last {
-            chart = chart.x_axis_label(RichText::new("t [s]").small());
+            // Times are short labels: 30 points apart is room enough (egui_plot asks 60 of
+            // an x axis, which hides every label of a chart 200 points wide).
+            chart = chart.custom_x_axes(vec![
+                egui_plot::AxisHints::new_x()
+                    .label(RichText::new("t [s]").small())
+                    .formatter(tick_label)
+                    .label_spacing(30.0..=45.0),
+            ]);
         }
         let shown = chart.show(ui, |p| {
             for &q in &axis.curves {
@@ -184,4 +228,38 @@ fn plot_column(
         }
     }
     seek
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn steps(base: f64) -> [f64; 3] {
+        nice_steps(GridInput {
+            bounds: (0.0, 1.0),
+            base_step_size: base,
+        })
+    }
+
+    #[test]
+    fn grid_steps_go_one_two_five() {
+        assert_eq!(steps(3.2), [5.0, 10.0, 20.0]);
+        assert_eq!(steps(1.0), [1.0, 2.0, 5.0]);
+        assert_eq!(steps(6.0), [10.0, 20.0, 50.0]);
+        let small = steps(0.0013);
+        for (got, want) in small.iter().zip([0.002, 0.005, 0.01]) {
+            assert!((got - want).abs() < 1e-12, "{small:?}");
+        }
+        assert_eq!(steps(-3.2), [5.0, 10.0, 20.0], "a y axis' negative step");
+    }
+
+    #[test]
+    fn tick_labels_have_the_decimals_their_step_needs() {
+        let label = |value, step_size| tick_label(GridMark { value, step_size }, &(0.0..=1.0));
+        assert_eq!(label(0.0005, 0.0005), "0.0005");
+        assert_eq!(label(-0.001, 0.0005), "-0.0010");
+        assert_eq!(label(20.0, 10.0), "20");
+        assert_eq!(label(0.5, 0.5), "0.5");
+        assert_eq!(label(-1e-12, 0.02), "0.00", "no minus zero");
+    }
 }
