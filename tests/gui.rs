@@ -1150,3 +1150,78 @@ fn the_split_view_steps_two_runs_together_each_with_its_numbers() {
     h.run();
     assert!(h.state().split.is_none(), "V closes it");
 }
+
+/// The timeline, the window title and the status bar give the same m and M, at the end of a
+/// run and after a replan that changes M.
+#[test]
+fn timeline_title_and_status_bar_agree_on_m_and_m_total() {
+    let mut h = harness(app(), false);
+    h.run();
+    let check = |h: &Harness<'static, DpnaApp>| {
+        let app = h.state();
+        let (m, total) = (app.timeline.displacement, app.run.displacement_count());
+        let text = format!("m = {m} / {total}");
+        assert!(
+            app.window_title().ends_with(&text),
+            "{}",
+            app.window_title()
+        );
+        assert!(
+            h.query_by_label(&text).is_some(),
+            "the timeline shows {text}"
+        );
+        assert!(
+            h.query_by_label_contains(&format!("M = {total} "))
+                .is_some(),
+            "the status bar shows M = {total}"
+        );
+    };
+    h.key_press(Key::End);
+    h.run();
+    check(&h);
+    // A replan with another M (more candidates: another run), at the end again.
+    let before = h.state().run.displacement_count();
+    let mut w = h.state().world.clone();
+    w.planner.search_radius *= 0.5;
+    assert!(h.state_mut().apply_edit(w, None));
+    h.run();
+    h.key_press(Key::End);
+    h.run();
+    assert_ne!(h.state().run.displacement_count(), before, "M changed");
+    check(&h);
+}
+
+/// A lesson with `compare` opens in the split view beside that planner's run, and the view
+/// saves back with it.
+#[test]
+fn a_lesson_with_compare_opens_the_split_view_and_saves_it_back() {
+    use dpna::app::split::CompareWith;
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/lessons/u_trap_dpna_vs_dwa.toml"
+    );
+    let w = dpna::world::load_world(path).unwrap();
+    let mut h = harness(app(), false);
+    settle(&mut h);
+    h.state_mut().load(w, Some(path.into()));
+    h.run();
+    h.run();
+    let dwa = dpna::planner::PlannerKind::Dwa;
+    assert_eq!(
+        h.state().split.as_ref().map(|s| s.with),
+        Some(CompareWith::Planner(dwa))
+    );
+    assert_eq!(h.state().split_run().map(|r| r.planner), Some(dwa));
+    let saved = h.state().lesson_of_view();
+    let back = dpna::world::parse_world(&dpna::world::world_to_toml(&saved), "saved.toml").unwrap();
+    assert_eq!(back.lesson.unwrap().compare.as_deref(), Some("dwa"));
+    // A lesson without it opens in one view.
+    let plain = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/lessons/u_trap_revisit.toml"
+    );
+    h.state_mut()
+        .load(dpna::world::load_world(plain).unwrap(), Some(plain.into()));
+    h.run();
+    assert!(h.state().split.is_none());
+}

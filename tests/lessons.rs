@@ -100,6 +100,11 @@ fn a_bad_lesson_is_refused_with_its_reason() {
         ),
         ("key", "[lesson]\ncamera = 1\n", "unknown field `camera`"),
         (
+            "compare",
+            "[lesson]\ncompare = \"rrt\"\n",
+            "lesson compare `rrt` is not a planner",
+        ),
+        (
             "view",
             "[lesson]\nview = { min = [5.0, 5.0], max = [1.0, 9.0] }\n",
             "lesson view is inverted",

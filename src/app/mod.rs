@@ -1132,7 +1132,7 @@ impl DpnaApp {
     }
 
     /// Opens on a lesson's view when `world` is a lesson ([`crate::world::Lesson`]): its
-    /// displacement, layers, view box, planner, predict mode and notes. A plain world clears
+    /// displacement, layers, view box, planner, predict mode, split view and notes. A plain world clears
     /// the notes.
     fn apply_lesson(&mut self, world: &World) {
         let Some(l) = &world.lesson else {
@@ -1150,12 +1150,15 @@ impl DpnaApp {
             self.planner = k;
         }
         self.predict = l.predict.then(predict::Predict::default);
+        let compare = l.compare.as_deref().and_then(PlannerKind::parse);
+        self.set_split(compare.map(split::CompareWith::Planner));
         self.pinned_notes = l.notes.clone();
         self.pending_view = l.view;
     }
 
     /// The world as a lesson of the view on screen: the world, its parameters, the
-    /// displacement, the layers, the world box seen, the planner, predict mode and the notes.
+    /// displacement, the layers, the world box seen, the planner, predict mode, the planner
+    /// the split view compares with, and the notes.
     pub fn lesson_of_view(&self) -> World {
         let mut w = self.world.clone();
         let view = self.camera.map(|c| {
@@ -1171,6 +1174,10 @@ impl DpnaApp {
             view,
             planner: Some(self.planner.name().to_owned()),
             predict: self.predict.is_some(),
+            compare: match self.split.as_ref().map(|s| s.with) {
+                Some(split::CompareWith::Planner(k)) => Some(k.name().to_owned()),
+                _ => None,
+            },
             notes: self.pinned_notes.clone(),
         });
         w

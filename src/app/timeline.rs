@@ -152,15 +152,22 @@ pub(super) fn timeline_panel(app: &mut DpnaApp, ui: &mut egui::Ui) {
                     app.go_to_displacement(usize::MAX);
                 }
                 ui.separator();
+                // The same "m / M" as the window title and the map's (M: the displacements
+                // driven), so the three never read differently.
                 ui.label(
                     egui::RichText::new(format!(
                         "m = {} / {}",
                         app.timeline.displacement,
-                        n.saturating_sub(1)
+                        app.run.displacement_count()
                     ))
                     .monospace()
                     .strong(),
-                );
+                )
+                .on_hover_text(format!(
+                    "displacement m on screen, of M = {} driven (records 0 to {})",
+                    app.run.displacement_count(),
+                    n.saturating_sub(1)
+                ));
                 let mut m = app.timeline.displacement;
                 let r = ui.add(
                     egui::Slider::new(&mut m, 0..=n.saturating_sub(1))

@@ -120,6 +120,9 @@ fn lesson_toml(l: &super::Lesson) -> String {
     if l.predict {
         s.push_str("predict = true\n");
     }
+    if let Some(p) = &l.compare {
+        let _ = writeln!(s, "compare = {}", quoted(p));
+    }
     for n in &l.notes {
         let _ = write!(
             s,

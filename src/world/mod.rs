@@ -185,6 +185,9 @@ pub struct Lesson {
     pub planner: Option<String>,
     /// Open in predict mode.
     pub predict: bool,
+    /// Open in the split view beside this planner's run of the world (a planner's name, as
+    /// `planner`); None: one view.
+    pub compare: Option<String>,
     /// Notes pinned to world points, drawn with the view and exported with it.
     pub notes: Vec<Note>,
 }

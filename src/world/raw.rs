@@ -43,6 +43,7 @@ pub(super) struct RawLesson {
     pub planner: Option<String>,
     #[serde(default)]
     pub predict: bool,
+    pub compare: Option<String>,
     #[serde(default)]
     pub notes: Vec<RawNote>,
 }

@@ -245,6 +245,16 @@ fn lesson_of(
             ),
         ));
     }
+    if let Some(p) = &r.compare
+        && crate::planner::PlannerKind::parse(p).is_none()
+    {
+        return Err(loc.at(
+            span,
+            format!(
+                "lesson compare `{p}` is not a planner (expected dpna, dpna-ga, apf, vfh, dwa or bug2)"
+            ),
+        ));
+    }
     if r.notes.len() > super::MAX_NOTES {
         return Err(loc.at(
             span,
@@ -279,6 +289,7 @@ fn lesson_of(
         view,
         planner: r.planner.clone(),
         predict: r.predict,
+        compare: r.compare.clone(),
         notes,
     }))
 }
