@@ -1123,7 +1123,7 @@ fn the_split_view_steps_two_runs_together_each_with_its_numbers() {
     assert_eq!(other.planner, dpna::planner::PlannerKind::DpnaGa);
     let frame = app.scene_frame();
     let ours = run_numbers(&app.run, frame);
-    let theirs = run_numbers(other, same_moment(frame, other));
+    let theirs = run_numbers(other, same_moment(frame, &app.run, other));
     assert!(ours[0].starts_with("DPNA: M = ") && theirs[0].starts_with("DPNA-GA: M = "));
     assert!(ours[1].starts_with("m = 2: u_lo = ") && theirs[1].starts_with("m = 2: u_lo = "));
     assert_ne!(ours[1], theirs[1], "two planners, two choices at m = 2");
@@ -1144,7 +1144,7 @@ fn the_split_view_steps_two_runs_together_each_with_its_numbers() {
         (shown_run.displacement_count(), shown_run.duration()),
         (before.displacement_count(), before.duration())
     );
-    let shown = run_numbers(&before, same_moment(app.scene_frame(), &before));
+    let shown = run_numbers(&before, same_moment(app.scene_frame(), &app.run, &before));
     assert!(h.query_by_label(&shown[0]).is_some(), "{}", shown[0]);
     h.key_press(Key::V);
     h.run();

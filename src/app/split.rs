@@ -2,8 +2,9 @@
 //! being edited, with every tool; the right half is the run it is compared with: the
 //! previous run (before the last edit or parameter change, the ghost's run), or the same
 //! world planned by another planner (recomputed after every edit, on its own worker). Both
-//! halves share one camera (a pan or zoom in either moves both) and show the same
-//! displacement m, or the same time t, each clamped to its own run; each has its own
+//! halves share one camera (a pan or zoom in either moves both) and show the same moment
+//! ([`same_moment`]: displacement m, or against a classic planner's control periods the one
+//! under way at m's time; or the same time t), each clamped to its own run; each has its own
 //! numbers above it: M, path length, time and status, and for the displacement on screen
 //! u_lo, F, r_d and N.
 
@@ -111,13 +112,22 @@ impl DpnaApp {
     }
 }
 
-/// `frame` of one run as the same moment of `other`: the same displacement or time, clamped
-/// to `other`.
-pub fn same_moment(frame: Frame, other: &Run) -> Frame {
+/// `frame` of `run` as the same moment of `other`. Between DPNA and DPNA-GA (or two runs of
+/// one planner), displacement m is displacement m: both plan one local objective per
+/// displacement. A classic planner's "displacements" are its control periods, many more and
+/// shorter: against one, displacement m of `run` is the last of `other`'s that began by the
+/// time m did. A time is the same time. Each is clamped to `other`.
+pub fn same_moment(frame: Frame, run: &Run, other: &Run) -> Frame {
+    let last = other.displacements.len().saturating_sub(1);
     match frame {
-        Frame::Displacement(m) => {
-            Frame::Displacement(m.min(other.displacements.len().saturating_sub(1)))
+        Frame::Displacement(m)
+            if run.planner.classic().is_some() != other.planner.classic().is_some() =>
+        {
+            let t = run.displacements.get(m).map_or(0.0, |d| d.time);
+            let began = other.displacements.partition_point(|d| d.time <= t);
+            Frame::Displacement(began.saturating_sub(1).min(last))
         }
+        Frame::Displacement(m) => Frame::Displacement(m.min(last)),
         Frame::Time(t) => Frame::Time(t.clamp(0.0, other.duration())),
     }
 }
@@ -184,7 +194,7 @@ pub(super) fn split_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let mut right_ui = ui.new_child(UiBuilder::new().max_rect(right).id_salt("split_right"));
     match run {
         Some(run) => {
-            let moment = same_moment(frame, run);
+            let moment = same_moment(frame, &app.run, run);
             header(&mut right_ui, Some(run), moment, Some(&mut with));
             other_view(app, &mut right_ui, run, moment, layers);
         }
@@ -322,5 +332,56 @@ fn other_view(app: &mut DpnaApp, ui: &mut egui::Ui, run: &Run, frame: Frame, lay
     scene.paint_overlay(&painter, to_points);
     if app.timeline.mode == FrameMode::Time && response.hovered() {
         response.on_hover_text("the same time as the left half");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::simulate;
+
+    /// DPNA against DWA: displacement m is DWA's control period under way at m's time;
+    /// DPNA against DPNA-GA: displacement m is m.
+    #[test]
+    fn the_same_moment_is_the_same_time_against_a_classic_planner() {
+        let world = DpnaApp::default_world();
+        let dpna = simulate(&world, PlannerKind::Dpna);
+        let dwa = simulate(&world, PlannerKind::Dwa);
+        let ga = simulate(&world, PlannerKind::DpnaGa);
+        // The one under way: began by then, and the next one (if any) after.
+        let under_way = |from: &Run, m: usize, to: &Run| {
+            let Frame::Displacement(k) = same_moment(Frame::Displacement(m), from, to) else {
+                panic!("a displacement");
+            };
+            let t = from.displacements[m].time;
+            assert!(to.displacements[k].time <= t, "began by then");
+            assert!(
+                to.displacements.get(k + 1).is_none_or(|d| d.time > t),
+                "the last one"
+            );
+            k
+        };
+        for m in 0..dpna.displacements.len() {
+            under_way(&dpna, m, &dwa);
+        }
+        for k in 0..dwa.displacements.len() {
+            under_way(&dwa, k, &dpna);
+        }
+        assert!(
+            under_way(&dpna, 2, &dwa) > 2,
+            "DWA's periods are shorter than displacements"
+        );
+        assert_eq!(
+            same_moment(Frame::Displacement(5), &dpna, &ga),
+            Frame::Displacement(5)
+        );
+        assert_eq!(
+            same_moment(Frame::Displacement(10_000), &dpna, &ga),
+            Frame::Displacement(ga.displacements.len() - 1)
+        );
+        assert_eq!(
+            same_moment(Frame::Time(1e9), &dpna, &dwa),
+            Frame::Time(dwa.duration())
+        );
     }
 }
