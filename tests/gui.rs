@@ -1224,4 +1224,18 @@ fn a_lesson_with_compare_opens_the_split_view_and_saves_it_back() {
         .load(dpna::world::load_world(plain).unwrap(), Some(plain.into()));
     h.run();
     assert!(h.state().split.is_none());
+    // Given at start (`dpna gui LESSON`): the app opens on its view too.
+    let mut a = DpnaApp::new(
+        dpna::world::load_world(path).unwrap(),
+        Some(path.into()),
+        None,
+    );
+    a.replan_wait = std::time::Duration::from_secs(120);
+    a.restore(&dpna::app::Persisted::default());
+    a.open_lesson_view();
+    let mut h = harness(a, false);
+    h.run();
+    assert_eq!(h.state().timeline.displacement, 8);
+    assert_eq!(h.state().split_run().map(|r| r.planner), Some(dwa));
+    assert_eq!(h.state().notes().len(), 2);
 }

@@ -1131,6 +1131,17 @@ impl DpnaApp {
         &self.pinned_notes
     }
 
+    /// Opens on the view of the world on screen when it is a lesson, as [`Self::load`] does:
+    /// for a lesson given at start (`dpna gui LESSON`), after the persisted settings, so that
+    /// the lesson's layers, planner and split view win. A plain world is left as it is.
+    pub fn open_lesson_view(&mut self) {
+        if self.world.lesson.is_some() {
+            let world = self.world.clone();
+            self.apply_lesson(&world);
+            self.replan();
+        }
+    }
+
     /// Opens on a lesson's view when `world` is a lesson ([`crate::world::Lesson`]): its
     /// displacement, layers, view box, planner, predict mode, split view and notes. A plain world clears
     /// the notes.
@@ -1409,6 +1420,8 @@ pub fn run_native(
             if let Some(p) = &persisted {
                 app.restore(p);
             }
+            // A lesson given at start opens on its view, over the persisted settings.
+            app.open_lesson_view();
             if let Some(k) = planner {
                 app.set_planner(k);
             }
