@@ -1102,13 +1102,22 @@ impl DpnaApp {
         } else {
             self.layers
         };
-        shown.without_legend_if(self.split.is_some())
+        self.split_view_layers(shown)
     }
 
     /// The layers the world is fitted to the view with: the split view's halves, half as
     /// wide, leave no room for the legend beside their maps.
     pub(crate) fn fit_layers(&self) -> Layers {
-        self.layers.without_legend_if(self.split.is_some())
+        self.split_view_layers(self.layers)
+    }
+
+    /// `layers` as the split view's halves draw them: half as wide, no room for the legend.
+    fn split_view_layers(&self, layers: Layers) -> Layers {
+        if self.split.is_some() {
+            layers.without(Layer::Legend)
+        } else {
+            layers
+        }
     }
 
     /// What the view's scene adds to the run's (the ghost, the projector scale, the notes),

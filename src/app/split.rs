@@ -8,15 +8,11 @@
 //! numbers above it: M, path length, time and status, and for the displacement on screen
 //! u_lo, F, r_d and N.
 
-use std::sync::Arc;
-
 use egui::{Rect, RichText, Sense, UiBuilder};
 use glam::Vec2;
 
 use super::{DpnaApp, FrameMode, worker};
 use crate::planner::PlannerKind;
-use crate::render::callback::SceneCallback;
-use crate::render::overlay::{self, PxToPoints};
 use crate::render::scene::{Frame, Layers, build_scene_with};
 use crate::sim::{Run, Simulation};
 
@@ -48,6 +44,9 @@ pub struct Split {
     pub(crate) run: Option<Run>,
     /// Computes `run` off the UI thread.
     worker: worker::Replanner,
+    /// The world `run` is (being) planned for: a replan of the same world (a switch of the
+    /// left half's planner) asks nothing new.
+    planned_for: Option<crate::world::World>,
 }
 
 impl std::fmt::Debug for Split {
@@ -66,14 +65,18 @@ impl Split {
             with,
             run: None,
             worker: worker::Replanner::default(),
+            planned_for: None,
         }
     }
 
-    /// Asks for the other planner's run of `app`'s world (nothing to do for the previous
-    /// run).
-    pub(crate) fn request(&mut self, app_world: &crate::world::World) {
-        if let CompareWith::Planner(k) = self.with {
-            self.worker.request(Simulation::new(app_world.clone(), k));
+    /// Asks for the other planner's run of `world` (nothing to do for the previous run, or
+    /// when it is the world already asked for).
+    pub(crate) fn request(&mut self, world: &crate::world::World) {
+        if let CompareWith::Planner(k) = self.with
+            && self.planned_for.as_ref() != Some(world)
+        {
+            self.planned_for = Some(world.clone());
+            self.worker.request(Simulation::new(world.clone(), k));
         }
     }
 
@@ -293,18 +296,7 @@ fn other_view(app: &mut DpnaApp, ui: &mut egui::Ui, run: &Run, frame: Frame, lay
         return;
     };
     cam.viewport = size_px;
-    if let Some(pos) = response.hover_pos() {
-        let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
-        let factor = zoom * (scroll * 0.002).exp();
-        if (factor - 1.0).abs() > 1e-4 {
-            let at = Vec2::new((pos.x - rect.min.x) * ppp, (pos.y - rect.min.y) * ppp);
-            cam.zoom_about(at, factor);
-        }
-    }
-    if response.dragged() {
-        let d = response.drag_delta() * ppp;
-        cam.pan(Vec2::new(d.x, d.y));
-    }
+    super::view::zoom_and_pan(ui, &response, rect, &mut cam, response.dragged());
     if let Some(c) = app.camera.as_mut() {
         // The left half keeps its own viewport size.
         *c = crate::render::Camera2D {
@@ -315,21 +307,8 @@ fn other_view(app: &mut DpnaApp, ui: &mut egui::Ui, run: &Run, frame: Frame, lay
     let mut options = app.scene_options(cam, app.ui_scale);
     // The ghost is the previous run itself when comparing with it: not drawn twice.
     options.ghost = None;
-    let mut scene = build_scene_with(run, frame, layers, size_px, &options);
-    scene.data.background = Some([1.0; 4]);
-    let labels = std::mem::take(&mut scene.data.labels);
-    let painter = ui.painter_at(rect);
-    painter.add(SceneCallback::paint_callback(
-        rect,
-        Arc::new(std::mem::take(&mut scene.data)),
-        cam,
-    ));
-    let to_points = PxToPoints {
-        origin: rect.min,
-        points_per_px: 1.0 / ppp,
-    };
-    overlay::paint_labels(&painter, &labels, &cam, to_points);
-    scene.paint_overlay(&painter, to_points);
+    let scene = build_scene_with(run, frame, layers, size_px, &options);
+    super::view::paint_scene(&ui.painter_at(rect), rect, scene, cam);
     if app.timeline.mode == FrameMode::Time && response.hovered() {
         response.on_hover_text("the same time as the left half");
     }

@@ -31,7 +31,7 @@ pub struct FrameStatsOptions {
 }
 
 /// One measured frame.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Sample {
     /// From this frame's start to the next one's, ms.
     interval_ms: f64,
@@ -140,17 +140,7 @@ impl FrameStats {
     /// Records the previous frame of a bare session (this one draws nothing).
     pub fn bare_frame(&mut self) {
         let now = self.next_frame();
-        self.last_start = Some((
-            now,
-            Sample {
-                interval_ms: 0.0,
-                ui_ms: 0.0,
-                replanned: false,
-                replan_in_frame: false,
-                replan_running: false,
-                displacement: 0,
-            },
-        ));
+        self.last_start = Some((now, Sample::default()));
     }
 
     /// Starts a frame: records the previous one (after the warm-up); returns the time now.
@@ -175,12 +165,12 @@ impl FrameStats {
         self.last_start = Some((
             start,
             Sample {
-                interval_ms: 0.0,
                 ui_ms,
                 replanned: edited,
                 replan_in_frame: edited && !app.replanning(),
                 replan_running: app.replanning(),
                 displacement: app.timeline.displacement,
+                ..Sample::default()
             },
         ));
     }

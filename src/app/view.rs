@@ -13,7 +13,7 @@ use super::{DpnaApp, FrameMode, Gesture, Tool};
 use crate::render::Camera2D;
 use crate::render::callback::SceneCallback;
 use crate::render::overlay::{self, PxToPoints};
-use crate::render::scene::{Layer, build_scene_with, fit_camera_scaled};
+use crate::render::scene::{Layer, Scene, build_scene_with, fit_camera_scaled};
 use crate::world::Shape;
 
 /// Pick radius for candidates and handles, in points.
@@ -131,6 +131,59 @@ fn paint_shape(painter: &egui::Painter, map: ViewMap, shape: &Shape, stroke: Str
     }
 }
 
+/// Zooms `cam` about the cursor over `response` (wheel, pinch or Ctrl+wheel) and, when
+/// `panning`, pans it by the drag; `rect` is the view's, in egui points.
+pub(super) fn zoom_and_pan(
+    ui: &egui::Ui,
+    response: &egui::Response,
+    rect: egui::Rect,
+    cam: &mut Camera2D,
+    panning: bool,
+) {
+    let ppp = ui.ctx().pixels_per_point();
+    if let Some(pos) = response.hover_pos() {
+        let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+        let factor = zoom * (scroll * 0.002).exp();
+        if (factor - 1.0).abs() > 1e-4 {
+            let map = ViewMap {
+                rect,
+                ppp,
+                cam: *cam,
+            };
+            cam.zoom_about(map.to_px(pos), factor);
+        }
+    }
+    if panning {
+        let d = response.drag_delta() * ppp;
+        cam.pan(Vec2::new(d.x, d.y));
+    }
+}
+
+/// Paints `scene` seen through `cam` into `rect` with `painter`: the scene through the shared
+/// renderer, then its labels and overlay (legend, colour bar) in egui.
+pub(super) fn paint_scene(
+    painter: &egui::Painter,
+    rect: egui::Rect,
+    mut scene: Scene,
+    cam: Camera2D,
+) {
+    // The white background is drawn by the scene renderer, opaque, not as an egui rectangle:
+    // egui's shader costs several times ours per pixel on a software rasterizer.
+    scene.data.background = Some([1.0; 4]);
+    let labels = std::mem::take(&mut scene.data.labels);
+    painter.add(SceneCallback::paint_callback(
+        rect,
+        Arc::new(std::mem::take(&mut scene.data)),
+        cam,
+    ));
+    let to_points = PxToPoints {
+        origin: rect.min,
+        points_per_px: 1.0 / painter.ctx().pixels_per_point(),
+    };
+    overlay::paint_labels(painter, &labels, &cam, to_points);
+    scene.paint_overlay(painter, to_points);
+}
+
 /// Draws the world view and handles its input.
 pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
     let rect = ui.available_rect_before_wrap();
@@ -155,23 +208,11 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
     };
     app.fit_request = false;
 
-    // Zoom about the cursor (wheel, pinch or Ctrl+wheel).
-    if let Some(pos) = response.hover_pos() {
-        let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
-        let factor = zoom * (scroll * 0.002).exp();
-        if (factor - 1.0).abs() > 1e-4 {
-            let map = ViewMap { rect, ppp, cam };
-            cam.zoom_about(map.to_px(pos), factor);
-        }
-    }
     // Pan with the middle or right button, or the pan tool.
     let panning = response.dragged_by(PointerButton::Middle)
         || response.dragged_by(PointerButton::Secondary)
         || (app.tool == Tool::Pan && response.dragged_by(PointerButton::Primary));
-    if panning {
-        let d = response.drag_delta() * ppp;
-        cam.pan(Vec2::new(d.x, d.y));
-    }
+    zoom_and_pan(ui, &response, rect, &mut cam, panning);
     app.camera = Some(cam);
     app.view_rect = Some(rect);
     let map = ViewMap { rect, ppp, cam };
@@ -186,28 +227,14 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
 
     // Draw: background, the scene through the shared renderer, then egui overlays.
     let painter = ui.painter_at(rect);
-    let mut scene = build_scene_with(
+    let scene = build_scene_with(
         &app.run,
         app.scene_frame(),
         app.shown_layers(),
         size_px,
         &app.scene_options(cam, app.ui_scale),
     );
-    // The white background is drawn by the scene renderer, opaque, not as an egui rectangle:
-    // egui's shader costs several times ours per pixel on a software rasterizer.
-    scene.data.background = Some([1.0; 4]);
-    let labels = std::mem::take(&mut scene.data.labels);
-    painter.add(SceneCallback::paint_callback(
-        rect,
-        Arc::new(std::mem::take(&mut scene.data)),
-        cam,
-    ));
-    let to_points = PxToPoints {
-        origin: rect.min,
-        points_per_px: 1.0 / ppp,
-    };
-    overlay::paint_labels(&painter, &labels, &cam, to_points);
-    scene.paint_overlay(&painter, to_points);
+    paint_scene(&painter, rect, scene, cam);
     paint_overlays(app, &painter, map, pointer);
     // Predict mode: the guess at this displacement, and the candidate it stands for.
     if let Some(g) = app

@@ -636,15 +636,28 @@ mod tests {
     use crate::render::{Camera2D, DrawData};
     use glam::Vec2;
 
-    #[test]
-    fn a_scene_reaching_past_the_target_is_clipped_to_it() {
+    /// The CPU adapter (lavapipe), which CI installs.
+    fn cpu() -> crate::headless::HeadlessRenderer {
         let Ok(h) = crate::headless::HeadlessRenderer::new_cpu() else {
             panic!("no CPU adapter: install mesa-vulkan-drivers (see .ci/run)");
         };
-        let (device, queue) = (h.device(), h.queue());
+        h
+    }
+
+    /// A painter and a scene renderer for the `Rgba8Unorm` targets of [`paint_64x48`].
+    fn painter_and_scene(device: &wgpu::Device) -> (EguiPainter, Renderer) {
         let format = wgpu::TextureFormat::Rgba8Unorm;
-        let mut painter = EguiPainter::new(device, format);
-        let mut scene = Renderer::new(device, format);
+        (
+            EguiPainter::new(device, format),
+            Renderer::new(device, format),
+        )
+    }
+
+    #[test]
+    fn a_scene_reaching_past_the_target_is_clipped_to_it() {
+        let h = cpu();
+        let (device, queue) = (h.device(), h.queue());
+        let (mut painter, mut scene) = painter_and_scene(device);
         // A 64x48 target; a 50x40-point scene view at (30, 20), 1.5 pixels per point, reaches
         // past its right and bottom edges (75x60 pixels from (45, 30)).
         let mut data = DrawData::new();
@@ -773,13 +786,9 @@ mod tests {
     /// rectangle.
     #[test]
     fn two_scene_views_in_one_frame_each_draw_their_own_scene() {
-        let Ok(h) = crate::headless::HeadlessRenderer::new_cpu() else {
-            panic!("no CPU adapter: install mesa-vulkan-drivers (see .ci/run)");
-        };
+        let h = cpu();
         let (device, queue) = (h.device(), h.queue());
-        let format = wgpu::TextureFormat::Rgba8Unorm;
-        let mut painter = EguiPainter::new(device, format);
-        let mut scene = Renderer::new(device, format);
+        let (mut painter, mut scene) = painter_and_scene(device);
         let camera = Camera2D::fit(Vec2::ZERO, Vec2::splat(10.0), Vec2::new(32.0, 48.0), 0.0);
         let mut primitives = Vec::new();
         for (k, colour) in [[1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]]

@@ -158,15 +158,6 @@ impl Layers {
         Layers(self.0 & !(1 << layer as u8))
     }
 
-    /// Without the legend when `split` (a split view's half, too narrow for it).
-    pub fn without_legend_if(self, split: bool) -> Self {
-        if split {
-            self.without(Layer::Legend)
-        } else {
-            self
-        }
-    }
-
     /// Whether `layer` is on.
     pub fn has(self, layer: Layer) -> bool {
         self.0 & (1 << layer as u8) != 0

@@ -235,25 +235,23 @@ fn lesson_of(
         }
         None => None,
     };
-    if let Some(p) = &r.planner
-        && crate::planner::PlannerKind::parse(p).is_none()
-    {
-        return Err(loc.at(
-            span,
-            format!(
-                "lesson planner `{p}` is unknown (expected dpna, dpna-ga, apf, vfh, dwa or bug2)"
-            ),
-        ));
-    }
-    if let Some(p) = &r.compare
-        && crate::planner::PlannerKind::parse(p).is_none()
-    {
-        return Err(loc.at(
-            span,
-            format!(
-                "lesson compare `{p}` is not a planner (expected dpna, dpna-ga, apf, vfh, dwa or bug2)"
-            ),
-        ));
+    // `planner` and `compare` name planners.
+    for (key, name) in [("planner", &r.planner), ("compare", &r.compare)] {
+        if let Some(p) = name
+            && crate::planner::PlannerKind::parse(p).is_none()
+        {
+            let what = if key == "planner" {
+                "is unknown"
+            } else {
+                "is not a planner"
+            };
+            return Err(loc.at(
+                span,
+                format!(
+                    "lesson {key} `{p}` {what} (expected dpna, dpna-ga, apf, vfh, dwa or bug2)"
+                ),
+            ));
+        }
     }
     if r.notes.len() > super::MAX_NOTES {
         return Err(loc.at(
