@@ -304,6 +304,7 @@ fn measure_point(
                     heading: p.heading,
                     goal: p.goal,
                     goal_index: 0,
+                    last_goal: true,
                     earlier_positions: &[],
                     scan: scan.clone(),
                     movers: &[],

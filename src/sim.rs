@@ -336,18 +336,23 @@ impl Simulation {
                 self.status = Some(RunStatus::Stuck);
                 return false;
             }
-            // Blocked by what moves, and not threatened where it stands: hold still for half
-            // a second, then scan again.
-            let end = self.hold(0.5, d.index as u32, &d.movers);
+            // Blocked by what moves, and not threatened where it stands: hold still for the
+            // wait the planner predicted (at least half a second), then scan again.
+            let seconds = (d.wait_s as f64).max(0.5);
+            let end = self.hold(seconds, d.index as u32, &d.movers);
             d.motion_end = end;
             d.arrival = Some(vec(self.pose));
             self.waypoints.push(vec(self.pose));
             self.displacements.push(d);
             return self.after_motion(end);
         };
+        // Near a sensed mover, continuous motion drives the stop mode's reference too: the
+        // one the planner checked against the movers' predicted positions (planner::moving::MoverCheck).
         let (end, arrival) = match self.world.controller.motion {
-            Motion::Stop => self.drive(target, d.index as u32, &d.movers),
-            Motion::Continuous => self.drive_through(&d, target),
+            Motion::Continuous if d.movers.is_empty() => self.drive_through(&d, target),
+            Motion::Stop | Motion::Continuous => {
+                self.drive(target, d.index as u32, &d.movers, d.limits)
+            }
         };
         d.motion_end = end;
         d.arrival = Some(arrival);
@@ -419,6 +424,8 @@ impl Simulation {
             planning_time_s: started.elapsed().as_secs_f64(),
             movers,
             prediction_horizon: 0.0,
+            wait_s: 0.0,
+            limits: reference_limits(&self.world),
             evasion: Evasion::None,
             motion_end: MotionEnd::NotDriven,
             arrival: None,
@@ -485,6 +492,7 @@ impl Simulation {
             heading,
             goal,
             goal_index: self.goal_index,
+            last_goal: self.goal_index + 1 == self.world.goals.len(),
             earlier_positions: &self.leg_positions,
             scan,
             movers: &movers,
@@ -580,9 +588,15 @@ impl Simulation {
     /// its predicted position (`sensed`, as the planner saw it) would be, or, for one the
     /// robot did not sense, than it was at the start. A mover that keeps to its prediction
     /// does not stop a motion planned around it (an evasion runs to its end).
-    fn drive(&mut self, target: Vec2, index: u32, sensed: &[SensedMover]) -> (MotionEnd, Vec2) {
+    fn drive(
+        &mut self,
+        target: Vec2,
+        index: u32,
+        sensed: &[SensedMover],
+        limits: ReferenceLimits,
+    ) -> (MotionEnd, Vec2) {
         let from = self.reference_start.take().unwrap_or(self.pose);
-        let reference = reference_limits(&self.world).reference(
+        let reference = limits.reference(
             (from.x, from.y),
             from.alpha,
             (target.x as f64, target.y as f64),
@@ -762,6 +776,7 @@ impl Simulation {
             heading,
             goal,
             goal_index: self.goal_index,
+            last_goal: self.goal_index + 1 == self.world.goals.len(),
             earlier_positions: &earlier,
             // Every surface sensed within r_pv of u_lo(m): what a scan there would mostly see.
             obstacle_points: Some(scan.hits_within(target, p.virtual_radius())),

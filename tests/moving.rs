@@ -206,10 +206,10 @@ proptest! {
 
 /// Found by the property above with a random seed (CI, 2026-12-17): four movers whose paths
 /// cross around the robot corner it at t = 75 s (every candidate meets one), it flees 1.6 cm
-/// and the square mover grazes it (clearance -0.005 cm at t = 77.23 s). Open in issue 12:
-/// evasion must look further ahead than one displacement when two movers' paths cross.
+/// and the square mover grazed it (clearance -0.005 cm at t = 77.23 s). Clear since the robot
+/// waits for a mover that blocks its way, leaves a threatened place at the evasion limits and,
+/// when nothing is safe, flees to the largest predicted gap.
 #[test]
-#[ignore = "known failure, issue 12: two crossing movers corner the robot"]
 fn four_crossing_movers_do_not_touch_the_robot() {
     let world = dpna::world::parse_world(FOUR_MOVERS, "four_movers.toml").unwrap();
     let run = dpna::sim::simulate(&world, PlannerKind::Dpna);

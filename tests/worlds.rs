@@ -304,8 +304,9 @@ fn moving_a_goal_mid_run_keeps_the_goals_already_reached() {
 /// in reach with a finite F) or else the candidate of smallest finite F (the first of equals),
 /// computed here apart from the planner's own choice; where a moving obstacle threatened the
 /// robot where it stood, the evasion rule's choice instead: the safe candidate of largest
-/// predicted gap, or, none being safe, the one clear of static obstacles whose predicted
-/// contact comes latest.
+/// predicted gap, or, none being safe, the goal when its motion touches no mover, else the
+/// one clear of static obstacles of largest predicted gap; where the robot waited for a
+/// mover, none.
 #[test]
 fn every_choice_is_the_goal_in_reach_or_the_argmin_of_f() {
     for (path, w) in worlds() {
@@ -349,9 +350,21 @@ fn every_choice_is_the_goal_in_reach_or_the_argmin_of_f() {
                     Evasion::None if printed => argmin,
                     Evasion::None => goal.or(argmin),
                     Evasion::Evaded => by(&|t| t.f.is_finite(), &|t| (t.mover_clearance, 0.0)),
-                    Evasion::NothingSafe => by(&|t| !t.outside_dp && !t.unsafe_path, &|t| {
-                        (t.time_to_contact, t.mover_clearance)
-                    }),
+                    // A mover ruled out nearer candidates: argmin F of what is left.
+                    Evasion::Detoured => goal.or(argmin),
+                    Evasion::Waited => None,
+                    Evasion::NothingSafe => {
+                        let static_clear =
+                            |t: &dpna::planner::Terms| !t.outside_dp && !t.unsafe_path;
+                        let goal_untouched = d.candidates.iter().position(|c| {
+                            c.point == d.goal
+                                && static_clear(&c.terms)
+                                && c.terms.time_to_contact.is_infinite()
+                        });
+                        goal_untouched.or(by(&static_clear, &|t| {
+                            (t.mover_clearance, t.time_to_contact)
+                        }))
+                    }
                 };
                 assert_eq!(
                     d.chosen, expected,

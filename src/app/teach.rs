@@ -112,6 +112,16 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                     " One would reach the robot where it stands and no candidate is safe: the \
                      robot flees to the one whose predicted contact comes latest."
                 }
+                crate::planner::Evasion::Detoured => {
+                    " One rules out a candidate nearer the goal: the least F of the others \
+                     wins, and the point it leads to will not count as a revisit (a mover, not \
+                     a trap, sent the robot there)."
+                }
+                crate::planner::Evasion::Waited => {
+                    " One rules out the way nearer the goal and no safe candidate leads there, \
+                     while the robot stands clear: it waits where it is for the mover to pass \
+                     (no local objective), then scans again."
+                }
             }
         )
     };
@@ -237,6 +247,16 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                     crate::planner::Evasion::NothingSafe => {
                         "u_lo = the candidate whose predicted contact comes latest (nothing is \
                          safe: a flight, not argmin F)"
+                            .to_owned()
+                    }
+                    crate::planner::Evasion::Waited => {
+                        "no u_lo: a moving obstacle blocks the way nearer the goal, so the robot \
+                         waits where it stands"
+                            .to_owned()
+                    }
+                    crate::planner::Evasion::Detoured => {
+                        "u_lo = argmin F among the candidates the moving obstacles leave (one \
+                         nearer the goal is ruled out by a mover)"
                             .to_owned()
                     }
                     crate::planner::Evasion::None if d.escape_steps > 0 => format!(

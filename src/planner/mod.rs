@@ -186,6 +186,12 @@ pub struct Displacement {
     pub movers: Vec<SensedMover>,
     /// How far ahead the movers were predicted, s (0: none was near).
     pub prediction_horizon: f32,
+    /// The limits of the reference the robot drives to u_lo(m) by: the stop mode's, or
+    /// faster ones when a mover threatens it where it stands ([`moving::evasion_limits`]).
+    pub limits: ReferenceLimits,
+    /// How long the robot waits where it stands for a mover to pass, s, when it waits
+    /// ([`Evasion::Waited`]; 0 otherwise).
+    pub wait_s: f32,
     /// What the planner did about a mover threatening the robot where it stood.
     pub evasion: Evasion,
     /// How the motion towards u_lo(m) ended.
@@ -232,6 +238,9 @@ pub struct PlanInput<'a> {
     pub goal: Vec2,
     /// Its index in the goal list.
     pub goal_index: usize,
+    /// Whether it is the last goal: the run ends there, so the motion to it is checked against
+    /// the movers without the stay after it ([`MoverCheck::ending_at`]).
+    pub last_goal: bool,
     /// u_R(l), l < m, of the current leg.
     pub earlier_positions: &'a [Vec2],
     /// The scan taken at u_R(m).
@@ -273,6 +282,23 @@ pub fn plan(
     let mut r_d = params.search_radius;
     let mut n = params.candidates as usize;
     let mut steps = 0;
+    // A mover threatening the robot where it stands: it leaves faster than it cruises.
+    let threatened = !input.movers.is_empty()
+        && MoverCheck::new(
+            input.movers,
+            input.scan.origin,
+            input.heading,
+            input.limits,
+            robot.radius,
+            r_d,
+        )
+        .standing_clearance()
+            < eval::MOVER_MARGIN * robot.radius;
+    let limits = if threatened {
+        moving::evasion_limits(input.limits, robot.max_wheel_speed)
+    } else {
+        input.limits
+    };
     let (evaluator, candidates, chosen, ga, evasion) = loop {
         let evaluator = Evaluator::new(
             &input.scan,
@@ -283,14 +309,17 @@ pub fn plan(
             robot,
             r_d,
         )
-        .with_movers(MoverCheck::new(
-            input.movers,
-            input.scan.origin,
-            input.heading,
-            input.limits,
-            robot.radius,
-            r_d,
-        ))
+        .with_movers(
+            MoverCheck::new(
+                input.movers,
+                input.scan.origin,
+                input.heading,
+                limits,
+                robot.radius,
+                r_d,
+            )
+            .ending_at(input.last_goal.then_some(input.goal)),
+        )
         .with_route(input.route.clone());
         let (candidates, chosen, ga) = match kind {
             // The classics command a motion per period ([`classic::step`], driven by the
@@ -328,6 +357,14 @@ pub fn plan(
         }
         break (evaluator, candidates, chosen, ga, evasion);
     };
+    let (chosen, evasion, wait_s) = wait_for_movers(
+        &evaluator,
+        &candidates,
+        (chosen, evasion),
+        input.goal,
+        r_d,
+        robot,
+    );
     let prediction_horizon = evaluator.movers().map_or(0.0, MoverCheck::horizon);
     let route = evaluator
         .route()
@@ -353,6 +390,8 @@ pub fn plan(
         planning_time_s: started.elapsed().as_secs_f64(),
         movers: input.movers.to_vec(),
         prediction_horizon,
+        wait_s,
+        limits,
         evasion,
         motion_end: MotionEnd::NotDriven,
         arrival: None,
@@ -365,9 +404,10 @@ pub fn plan(
 /// Evasion (beyond the paper): when a moving obstacle is predicted to reach the robot where
 /// it stands, standing still is not safe. Unless the goal itself is a safe choice, the
 /// candidate whose motion keeps the largest predicted gap to every mover wins, wherever the
-/// goal is; when no candidate is safe at all, among those clear of static obstacles the one
-/// whose predicted contact comes latest is driven to (the record says so). Otherwise `chosen`
-/// stands.
+/// goal is; when no candidate is safe at all, the goal if its motion is predicted to touch no
+/// mover (only to come within the margin), else among those clear of static obstacles the one
+/// of largest predicted gap (then latest contact) is driven to (the record says so). Otherwise
+/// `chosen` stands.
 fn evade(
     evaluator: &Evaluator,
     candidates: &[Candidate],
@@ -407,10 +447,60 @@ fn evade(
     if let Some(i) = best(&|t| t.f.is_finite(), &|t| (t.mover_clearance, 0.0)) {
         return (Some(i), Evasion::Evaded);
     }
-    let fleeing = best(&|t| !t.outside_dp && !t.unsafe_path, &|t| {
-        (t.time_to_contact, t.mover_clearance)
+    // None keeps the margin: the goal, if its motion is predicted clear of contact, ends the
+    // run there (no stay after it to keep clear).
+    let static_clear = |t: &Terms| !t.outside_dp && !t.unsafe_path;
+    let goal_clear = candidates.iter().position(|c| {
+        c.point == goal && static_clear(&c.terms) && c.terms.time_to_contact.is_infinite()
     });
-    (fleeing.or(chosen), Evasion::NothingSafe)
+    let fleeing = best(&static_clear, &|t| (t.mover_clearance, t.time_to_contact));
+    (goal_clear.or(fleeing).or(chosen), Evasion::NothingSafe)
+}
+
+/// Waiting (beyond the paper): where the robot stands clear of every mover and a mover rules
+/// out a candidate nearer the goal, a safe choice must bring the robot at least r_d/4 nearer
+/// (or be the goal); else the robot waits where it stands (no local objective,
+/// [`Evasion::Waited`]) until the best ruled-out candidate (least finite part of F) is
+/// predicted clear, [`MoverCheck::wait_before`], and scans again: a mover's blockade passes,
+/// while steps round it creep, lead away and leave revisits that push the robot farther off
+/// later. When the safe choice does bring it nearer, it stands ([`Evasion::Detoured`]).
+/// Returns the choice, the evasion and the wait, s (0 when it does not wait).
+fn wait_for_movers(
+    evaluator: &Evaluator,
+    candidates: &[Candidate],
+    (chosen, evasion): (Option<usize>, Evasion),
+    goal: Vec2,
+    r_d: f32,
+    robot: &RobotParams,
+) -> (Option<usize>, Evasion, f32) {
+    let Some(check) = evaluator.movers() else {
+        return (chosen, evasion, 0.0);
+    };
+    let margin = eval::MOVER_MARGIN * robot.radius;
+    if evasion != Evasion::None || check.standing_clearance() < margin {
+        return (chosen, evasion, 0.0);
+    }
+    let here = evaluator.evaluate(evaluator.origin()).attraction();
+    let progress = chosen.is_some_and(|i| {
+        let c = &candidates[i];
+        c.point == goal || here - c.terms.attraction() >= r_d / 4.0
+    });
+    let finite_part = |t: &eval::Terms| t.attraction() + t.repulsion + t.revisit;
+    let blocked = candidates
+        .iter()
+        .filter(|c| {
+            let t = &c.terms;
+            t.moving_conflict && !t.outside_dp && !t.unsafe_path && t.attraction() < here
+        })
+        .min_by(|a, b| finite_part(&a.terms).total_cmp(&finite_part(&b.terms)));
+    match blocked {
+        Some(best) if !progress => {
+            let wait = check.wait_before(best.point, margin);
+            (None, Evasion::Waited, wait.unwrap_or(check.stay()))
+        }
+        Some(_) => (chosen, Evasion::Detoured, 0.0),
+        None => (chosen, evasion, 0.0),
+    }
 }
 
 /// What decided displacement m's choice, the first rule that applies: what the Teach tab and
@@ -470,7 +560,7 @@ pub fn decision(d: &Displacement) -> (Option<usize>, DecidedBy) {
     let Some(chosen) = chosen else {
         return (best_other, DecidedBy::NothingSafe);
     };
-    let rule = if d.evasion != Evasion::None {
+    let rule = if d.evasion.overrides_f() {
         Some(DecidedBy::Evasion)
     } else if chosen.point == d.goal && chosen.terms.f.is_finite() {
         Some(DecidedBy::GoalInReach)
@@ -573,7 +663,7 @@ pub fn other_reading(
         ReadingDifference::Routed
     } else if pick == d.chosen {
         ReadingDifference::Same
-    } else if d.evasion != Evasion::None {
+    } else if d.evasion.overrides_f() {
         ReadingDifference::Evasion
     } else if d.escape_steps > 0 {
         ReadingDifference::EscapeRule
@@ -644,6 +734,7 @@ mod tests {
             heading: 0.0,
             goal,
             goal_index: 0,
+            last_goal: true,
             earlier_positions: earlier,
             scan,
             movers,

@@ -58,6 +58,18 @@ impl SensedMover {
     }
 }
 
+/// The limits of an evasion's reference: where a mover threatens the robot where it stands,
+/// it leaves at the continuous mode's cruise, 80 % of the wheel limit (the stop mode's v_r is
+/// slower than a mover may be), with ramps of 2 cruise per second and the same turn rate.
+pub fn evasion_limits(limits: ReferenceLimits, max_wheel_speed: f32) -> ReferenceLimits {
+    let cruise = limits.cruise.max(0.8 * max_wheel_speed as f64);
+    ReferenceLimits {
+        cruise,
+        accel: 2.0 * cruise,
+        turn_rate: limits.turn_rate,
+    }
+}
+
 /// The space-time check of one displacement: the movers that can matter, and how the robot
 /// would move to a candidate.
 #[derive(Debug, Clone)]
@@ -71,6 +83,8 @@ pub struct MoverCheck {
     tail: f32,
     /// The longest motion of a candidate in the r_d disk, plus the tail.
     horizon: f32,
+    /// Where the run ends (the last goal): no stay is checked there.
+    end: Option<Vec2>,
     /// The step between checked instants, s, and the slack on the distance that covers what
     /// lies between two of them ([`Self::step`]).
     dt: f32,
@@ -130,9 +144,54 @@ impl MoverCheck {
             radius,
             tail,
             horizon,
+            end: None,
             dt,
             slack,
         }
+    }
+
+    /// The same check, where the run ends at `end` (the last goal): the motion there is
+    /// checked, not a stay after it (there is no next displacement to leave by).
+    pub fn ending_at(mut self, end: Option<Vec2>) -> Self {
+        self.end = end;
+        self
+    }
+
+    /// How long the robot may stay at a point the check found clear, s: the stay at u_lo it
+    /// checks after each motion, and the shortest wait of [`Evasion::Waited`].
+    pub fn stay(&self) -> f32 {
+        self.tail
+    }
+
+    /// The shortest wait where the robot stands, in steps of half the stay and at most the
+    /// horizon (the prediction is not trusted farther), after which the motion to `p` and
+    /// the stay there keep `margin` from every mover, the robot keeping it while it waits
+    /// too; `None` when no such wait is predicted.
+    pub fn wait_before(&self, p: Vec2, margin: f32) -> Option<f32> {
+        let reference = self.limits.reference(
+            (self.origin.x as f64, self.origin.y as f64),
+            self.heading,
+            (p.x as f64, p.y as f64),
+        );
+        let moving = reference.duration() as f32;
+        let stay = if self.end == Some(p) { 0.0 } else { self.tail };
+        let step = self.tail / 2.0;
+        (1..)
+            .map(|k| k as f32 * step)
+            .take_while(|&delay| delay <= self.horizon + 1e-3)
+            .find(|&delay| {
+                let gap = self.sweep(delay + moving + stay, |tau| {
+                    if tau < delay {
+                        self.origin
+                    } else if tau - delay >= moving {
+                        p
+                    } else {
+                        let r = reference.at((tau - delay) as f64);
+                        Vec2::new(r.x as f32, r.y as f32)
+                    }
+                });
+                gap.clearance >= margin
+            })
     }
 
     /// Whether no mover can matter (the check is then free).
@@ -169,7 +228,8 @@ impl MoverCheck {
             (p.x as f64, p.y as f64),
         );
         let moving = reference.duration() as f32;
-        self.sweep(moving + self.tail, |tau| {
+        let stay = if self.end == Some(p) { 0.0 } else { self.tail };
+        self.sweep(moving + stay, |tau| {
             if tau >= moving {
                 p
             } else {
@@ -221,6 +281,24 @@ pub enum Evasion {
     /// and mover: among those clear of static obstacles, the one whose predicted contact comes
     /// latest was chosen.
     NothingSafe,
+    /// The robot stood clear of every mover and one ruled out a candidate nearer the goal:
+    /// the least F of the others won (the place it leads to is no revisit later: the mover,
+    /// not a trap, sent the robot there).
+    Detoured,
+    /// The robot stood clear of every mover, but one ruled out the way nearer the goal and no
+    /// safe candidate led a quarter of r_d nearer: it waited where it stood (no local
+    /// objective) until the best of the ruled-out ones was predicted clear
+    /// ([`MoverCheck::wait_before`]; the stay, [`MoverCheck::stay`], when none was within the
+    /// horizon), then scanned again.
+    Waited,
+}
+
+impl Evasion {
+    /// Whether a rule about the movers decided instead of argmin F: the evasion, the flight,
+    /// the wait (a detour is argmin F over what the movers leave).
+    pub fn overrides_f(self) -> bool {
+        matches!(self, Self::Evaded | Self::NothingSafe | Self::Waited)
+    }
 }
 
 #[cfg(test)]
