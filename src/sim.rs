@@ -977,11 +977,11 @@ pub fn reference_limits(world: &World) -> ReferenceLimits {
     }
 }
 
-/// The limits of continuous motion in `world`: a cruise of 80 % of the wheel limit (not the
+/// The limits of continuous motion in `world`: a cruise of [`budget::top_cruise`] (not the
 /// reference speed v_r, which is the stop mode's), accelerations of 2 cruise per second, and
 /// the stop mode's limits for a start from rest.
 pub fn continuous_limits(world: &World) -> ContinuousLimits {
-    let cruise = 0.8 * world.robot.max_wheel_speed as f64;
+    let cruise = budget::top_cruise(world);
     ContinuousLimits {
         cruise,
         accel: 2.0 * cruise,

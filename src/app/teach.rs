@@ -110,7 +110,8 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                 }
                 crate::planner::Evasion::NothingSafe => {
                     " One would reach the robot where it stands and no candidate is safe: the \
-                     robot flees to the one whose predicted contact comes latest."
+                     robot drives to the goal if that motion touches no mover, else flees to the \
+                     candidate of largest predicted gap."
                 }
                 crate::planner::Evasion::Detoured => {
                     " One rules out a candidate nearer the goal: the least F of the others \
@@ -360,6 +361,14 @@ pub fn decision_text(d: &Displacement) -> String {
     let at = |c: &crate::planner::Candidate| format!("({:.2}, {:.2})", c.point.x, c.point.y);
     let other_c = other.map(|i| &d.candidates[i]);
     let Some(chosen) = d.chosen_candidate() else {
+        if by == DecidedBy::MoverWait {
+            return format!(
+                "A moving obstacle blocks the way nearer the goal and no safe candidate leads \
+                 a quarter of r_d nearer: the robot waits {:.2} s where it stands, clear of it, \
+                 for it to pass, then scans again.",
+                d.wait_s
+            );
+        }
         return "Nothing was safe: every candidate has B = ∞ (outside the DP, on a path where \
                 the body would touch a sensed surface, or meeting a moving obstacle)."
             .to_owned();
@@ -773,6 +782,24 @@ mod tests {
             let c = d.chosen_candidate().unwrap();
             assert!(t.contains(&terms_line(&c.terms)), "{t}");
             assert!(t.contains(" Against "), "{t}");
+        }
+        // Where a mover blocked the way, the robot waited: the text says so and for how long.
+        let waits: Vec<(String, f32)> = ["gap_shutter", "head_on", "overtake", "patrol_goal"]
+            .into_iter()
+            .flat_map(|w| run(w).displacements)
+            .filter(|d| d.evasion == crate::planner::Evasion::Waited)
+            .map(|d| (why(&d), d.wait_s))
+            .collect();
+        assert!(
+            !waits.is_empty(),
+            "no shipped dynamic world waits for a mover"
+        );
+        for (t, wait) in &waits {
+            assert!(
+                t.starts_with("A moving obstacle blocks the way")
+                    && t.contains(&format!("waits {wait:.2} s")),
+                "{t}"
+            );
         }
         // The U trap turns back on its revisit penalty.
         let u = run("u_trap");

@@ -234,6 +234,7 @@ pub fn decisive_displacements(run: &Run) -> Vec<(usize, &'static str)> {
                 DecidedBy::RevisitPenalty
                 | DecidedBy::EscapeRule
                 | DecidedBy::Evasion
+                | DecidedBy::MoverWait
                 | DecidedBy::Route
                 | DecidedBy::NothingSafe => Some((d.index, by.label())),
                 _ if d.motion_end == MotionEnd::Replanned => {

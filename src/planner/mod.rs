@@ -511,6 +511,9 @@ pub enum DecidedBy {
     NothingSafe,
     /// A moving obstacle threatened the robot where it stood: the evasion chose.
     Evasion,
+    /// A moving obstacle blocked the way nearer the goal: the robot waited, no objective
+    /// ([`Evasion::Waited`]).
+    MoverWait,
     /// The goal lay within r_d and was safe: it was chosen, whatever F elsewhere.
     GoalInReach,
     /// Every safe point within the file's r_d was a revisit: the escape rule grew r_d and N.
@@ -533,6 +536,7 @@ impl DecidedBy {
         match self {
             DecidedBy::NothingSafe => "nothing was safe",
             DecidedBy::Evasion => "the evasion from a mover",
+            DecidedBy::MoverWait => "the wait for a mover",
             DecidedBy::GoalInReach => "the goal in reach",
             DecidedBy::EscapeRule => "the escape rule",
             DecidedBy::Route => "the route through the map",
@@ -558,7 +562,12 @@ pub fn decision(d: &Displacement) -> (Option<usize>, DecidedBy) {
         }
     });
     let Some(chosen) = chosen else {
-        return (best_other, DecidedBy::NothingSafe);
+        let rule = if d.evasion == Evasion::Waited {
+            DecidedBy::MoverWait
+        } else {
+            DecidedBy::NothingSafe
+        };
+        return (best_other, rule);
     };
     let rule = if d.evasion.overrides_f() {
         Some(DecidedBy::Evasion)
@@ -775,6 +784,8 @@ mod tests {
                 &coming,
             );
             assert_eq!(d.evasion, Evasion::Evaded, "{kind:?}");
+            // It leaves at the evasion's cruise, 0.8 of the wheel limit V_max = 20.
+            assert_eq!(d.limits.cruise, 16.0, "{kind:?}");
             let c = d.chosen_candidate().unwrap();
             assert!(
                 c.terms.f.is_finite() && c.terms.mover_clearance > 0.0,
@@ -798,6 +809,80 @@ mod tests {
     }
 
     #[test]
+    fn a_mover_crossing_the_way_ahead_is_waited_for_then_passed_behind() {
+        // Goal straight ahead; a disc crosses the way 2.5 ahead from below at 4 units/s. The
+        // robot stands clear, every candidate that leads nearer meets the disc, those that
+        // do not lead a quarter of r_d nearer: it waits, at the stop mode's limits.
+        let goal = Vec2::new(20.0, 0.0);
+        let crossing = mover(Vec2::new(2.5, -5.0), Vec2::new(0.0, 4.0));
+        let plan = |m: &SensedMover| {
+            plan_among(
+                scan(9.0, None),
+                goal,
+                &[],
+                &params(4.0, 200, 0),
+                PlannerKind::Dpna,
+                std::slice::from_ref(m),
+            )
+        };
+        let d = plan(&crossing);
+        assert_eq!(d.evasion, Evasion::Waited);
+        assert_eq!(d.chosen, None);
+        assert_eq!(d.limits, LIMITS);
+        assert!(
+            d.wait_s > 0.0 && d.wait_s <= d.prediction_horizon,
+            "{}",
+            d.wait_s
+        );
+        assert!(
+            d.candidates
+                .iter()
+                .filter(|c| c.point.x > 1.0 && c.point.y.abs() < 1.0)
+                .all(|c| c.terms.moving_conflict)
+        );
+        assert_eq!(decision(&d).1, DecidedBy::MoverWait);
+        // After the wait, the disc as sensed then (moved on) no longer blocks: it goes ahead.
+        let passed = SensedMover {
+            shape: crossing.shape.translated(crossing.velocity * d.wait_s),
+            ..crossing
+        };
+        let after = plan(&passed);
+        assert_ne!(after.evasion, Evasion::Waited);
+        let ahead = after.local_objective().unwrap();
+        assert!(ahead.x > 3.0, "{ahead}");
+    }
+
+    #[test]
+    fn a_slow_mover_ahead_is_detoured_round_by_argmin_f_of_the_rest() {
+        // A disc 7 ahead comes at 1 unit/s: it rules out the straight way, not the robot's
+        // place; the least F of the rest still leads well nearer, so the robot goes round.
+        let goal = Vec2::new(20.0, 0.0);
+        let slow = [mover(Vec2::new(7.0, 0.0), Vec2::new(-1.0, 0.0))];
+        let d = plan_among(
+            scan(9.0, None),
+            goal,
+            &[],
+            &params(4.0, 200, 0),
+            PlannerKind::Dpna,
+            &slow,
+        );
+        assert_eq!(d.evasion, Evasion::Detoured);
+        assert!(!d.evasion.overrides_f());
+        assert_eq!(d.limits, LIMITS);
+        let argmin = dpna::best_by(&d.candidates, |c| c.terms.f);
+        assert_eq!(d.chosen, argmin);
+        let c = d.chosen_candidate().unwrap();
+        assert!(c.point.x > 1.0 && c.point.y.abs() > 1.0, "{}", c.point);
+        // Nearer the goal than the choice, a candidate ruled out by the mover alone.
+        assert!(d.candidates.iter().any(|o| {
+            o.terms.moving_conflict
+                && !o.terms.outside_dp
+                && !o.terms.unsafe_path
+                && o.terms.attraction() < c.terms.attraction()
+        }));
+    }
+
+    #[test]
     fn a_mover_moving_away_changes_nothing() {
         let goal = Vec2::new(20.0, 0.0);
         let leaving = [mover(Vec2::new(-6.0, 0.0), Vec2::new(-3.0, 0.0))];
@@ -817,6 +902,7 @@ mod tests {
             &leaving,
         );
         assert_eq!(d.evasion, Evasion::None);
+        assert_eq!(d.limits, LIMITS);
         assert_eq!(d.local_objective(), calm.local_objective());
     }
 

@@ -15,6 +15,7 @@
 
 use crate::control::ReferenceLimits;
 use crate::world::Shape;
+use crate::world::budget::WHEEL_SHARE;
 use glam::Vec2;
 use serde::Serialize;
 
@@ -59,10 +60,11 @@ impl SensedMover {
 }
 
 /// The limits of an evasion's reference: where a mover threatens the robot where it stands,
-/// it leaves at the continuous mode's cruise, 80 % of the wheel limit (the stop mode's v_r is
-/// slower than a mover may be), with ramps of 2 cruise per second and the same turn rate.
+/// it leaves at the continuous mode's cruise, [`WHEEL_SHARE`] of the wheel limit V_max (the
+/// stop mode's v_r is slower than a mover may be), with ramps of 2 cruise per second and the
+/// same turn rate.
 pub fn evasion_limits(limits: ReferenceLimits, max_wheel_speed: f32) -> ReferenceLimits {
-    let cruise = limits.cruise.max(0.8 * max_wheel_speed as f64);
+    let cruise = limits.cruise.max(WHEEL_SHARE * max_wheel_speed as f64);
     ReferenceLimits {
         cruise,
         accel: 2.0 * cruise,
@@ -278,8 +280,9 @@ pub enum Evasion {
     /// clearest was chosen, wherever the goal is.
     Evaded,
     /// A mover was predicted to reach the robot and no candidate is clear of every obstacle
-    /// and mover: among those clear of static obstacles, the one whose predicted contact comes
-    /// latest was chosen.
+    /// and mover: the goal if its motion is predicted to touch no mover (it ends the run),
+    /// else among those clear of static obstacles the one of largest predicted gap (then
+    /// latest contact) was chosen.
     NothingSafe,
     /// The robot stood clear of every mover and one ruled out a candidate nearer the goal:
     /// the least F of the others won (the place it leads to is no revisit later: the mover,
@@ -353,6 +356,66 @@ mod tests {
         let waiting = c.predict(Vec2::new(4.0, 0.0));
         assert!(waiting.clearance < 0.0);
         assert!((1.0..2.5).contains(&waiting.time_to_contact), "{waiting:?}");
+    }
+
+    #[test]
+    fn an_evasion_cruises_at_the_wheel_share_unless_v_r_is_faster() {
+        // V_max 20: the evasion cruises at 16, with ramps of 32 per second, turning as fast.
+        let fast = evasion_limits(limits(), 20.0);
+        assert_eq!((fast.cruise, fast.accel, fast.turn_rate), (16.0, 32.0, 6.0));
+        // v_r already above the share: kept.
+        let kept = evasion_limits(limits(), 5.0);
+        assert_eq!((kept.cruise, kept.accel), (5.0, 10.0));
+    }
+
+    #[test]
+    fn the_last_goal_is_checked_without_the_stay_after_it() {
+        // The disc crosses (4, 0) about 1 s after the robot gets there: staying there would
+        // be hit, arriving and ending the run there is clear.
+        let m = [disc(Vec2::new(4.0, -10.0), Vec2::new(0.0, 4.0))];
+        let goal = Vec2::new(4.0, 0.0);
+        let staying = MoverCheck::new(&m, Vec2::ZERO, 0.0, limits(), 1.0, 9.0);
+        assert!(staying.predict(goal).clearance < 0.0);
+        let ending = staying.clone().ending_at(Some(goal));
+        let arriving = ending.predict(goal);
+        assert!(arriving.clearance > 0.0, "{arriving:?}");
+        // Only the goal: another point still has its stay checked.
+        let short = Vec2::new(4.0, 0.5);
+        assert_eq!(ending.predict(short), staying.predict(short));
+    }
+
+    #[test]
+    fn the_wait_before_a_crossing_mover_is_the_first_step_after_which_it_has_passed() {
+        // The disc crosses the way to (4, 0) from below at 4 units/s: going now meets it;
+        // waiting lets it pass, and the wait found is the shortest in steps of half the stay.
+        let m = [disc(Vec2::new(4.0, -6.0), Vec2::new(0.0, 4.0))];
+        let c = MoverCheck::new(&m, Vec2::ZERO, 0.0, limits(), 1.0, 4.0);
+        let p = Vec2::new(4.0, 0.0);
+        let margin = 0.25;
+        assert!(c.predict(p).clearance < margin);
+        assert!(c.standing_clearance() >= margin);
+        let wait = c
+            .wait_before(p, margin)
+            .expect("it passes within the horizon");
+        let step = c.stay() / 2.0;
+        let k = (wait / step).round();
+        assert!(
+            k >= 1.0 && (wait - k * step).abs() < 1e-4,
+            "{wait} vs {step}"
+        );
+        assert!(wait <= c.horizon() + 1e-3);
+        // The disc (centre at y = -6 + 4 t) is past the robot's place when the robot gets
+        // there: beyond both radii, the margin, the slack R / 8 and the doubt (capped at R);
+        // one step earlier it was not yet.
+        let moving = limits().reference((0.0, 0.0), 0.0, (4.0, 0.0)).duration() as f32;
+        let past =
+            |t: f32| -6.0 + 4.0 * t - 2.0 - margin - 0.125 - (UNCERTAINTY * 4.0 * t).min(1.0);
+        assert!(past(wait + moving) > 0.0);
+        assert!(past(wait - step + moving) < 0.0);
+        // The disc at rest right on the way never passes: no wait is predicted.
+        let parked = [disc(Vec2::new(3.0, 0.0), Vec2::new(0.0, 0.1))];
+        let c = MoverCheck::new(&parked, Vec2::ZERO, 0.0, limits(), 1.0, 4.0);
+        assert_eq!(c.wait_before(p, margin), None);
     }
 
     #[test]

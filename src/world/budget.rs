@@ -82,14 +82,25 @@ pub fn max_segment(world: &World) -> f64 {
     grown.min(p.virtual_radius() as f64)
 }
 
-/// Cruise speed of the reference: v_r, at most 80 % of the wheel speed limit.
-pub fn cruise_speed(world: &World) -> f64 {
-    (world.controller.reference_speed as f64).min(0.8 * world.robot.max_wheel_speed as f64)
+/// The share of the wheel speed limit V_max that a reference runs the wheels at, at most:
+/// what is left of V_max is the controller's room to correct.
+pub const WHEEL_SHARE: f64 = 0.8;
+
+/// The fastest cruise a reference may have: [`WHEEL_SHARE`] of the wheel speed limit, the
+/// cruise of continuous motion and of an evasion.
+pub fn top_cruise(world: &World) -> f64 {
+    WHEEL_SHARE * world.robot.max_wheel_speed as f64
 }
 
-/// Turn rate of the reference on the spot: 80 % of the wheel limit, w = 2 V / L.
+/// Cruise speed of the reference: v_r, at most [`top_cruise`].
+pub fn cruise_speed(world: &World) -> f64 {
+    (world.controller.reference_speed as f64).min(top_cruise(world))
+}
+
+/// Turn rate of the reference on the spot: the wheels at [`WHEEL_SHARE`] of their limit in
+/// opposite senses, w = 2 V / L.
 pub fn turn_rate(world: &World) -> f64 {
-    1.6 * world.robot.max_wheel_speed as f64 / world.robot.wheel_base as f64
+    2.0 * top_cruise(world) / world.robot.wheel_base as f64
 }
 
 /// Longest time the reference of one displacement can take, s: a half turn (smoothstep, peak
@@ -107,7 +118,7 @@ pub fn max_reference_duration(world: &World) -> f64 {
     match world.controller.motion {
         super::Motion::Stop => stop,
         super::Motion::Continuous => {
-            let c = 0.8 * world.robot.max_wheel_speed as f64;
+            let c = top_cruise(world);
             let a = 2.0 * c;
             let segment = max_segment(world);
             let through = turn
