@@ -55,6 +55,8 @@ pub struct Reference {
     turn_time: f64,
     length: f64,
     direction: f64,
+    /// (cos, sin) of `direction`, once (the planner samples a reference many times).
+    unit: (f64, f64),
     cruise: f64,
     accel: f64,
     ramp_time: f64,
@@ -99,6 +101,7 @@ impl Reference {
             turn_time,
             length,
             direction,
+            unit: (direction.cos(), direction.sin()),
             cruise,
             accel,
             ramp_time,
@@ -165,7 +168,7 @@ impl Reference {
             (s0 + self.cruise * td - 0.5 * self.accel * td * td, v, dv)
         };
         let s = s.min(self.length);
-        let (c, sn) = (self.direction.cos(), self.direction.sin());
+        let (c, sn) = self.unit;
         ReferenceState {
             x: self.from.0 + c * s,
             y: self.from.1 + sn * s,

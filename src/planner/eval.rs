@@ -48,7 +48,9 @@ pub struct Terms {
     /// predicted to be then ([`super::moving`]).
     pub moving_conflict: bool,
     /// The smallest predicted gap between the body and a moving obstacle over that motion
-    /// (infinite when no mover is near), world units.
+    /// (infinite when no mover is near), world units: exact below the margin
+    /// ([`MOVER_MARGIN`] R, a conflict) and for the safe candidates an evasion ranked;
+    /// otherwise only known to be at least the margin ([`super::moving::MoverCheck::resolving`]).
     pub mover_clearance: f32,
     /// How long that motion keeps clear of every mover, s (infinite: always).
     pub time_to_contact: f32,

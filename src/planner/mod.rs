@@ -283,6 +283,7 @@ pub fn plan(
     let mut n = params.candidates as usize;
     let mut steps = 0;
     // A mover threatening the robot where it stands: it leaves faster than it cruises.
+    let margin = eval::MOVER_MARGIN * robot.radius;
     let threatened = !input.movers.is_empty()
         && MoverCheck::new(
             input.movers,
@@ -292,8 +293,9 @@ pub fn plan(
             robot.radius,
             r_d,
         )
+        .resolving(margin)
         .standing_clearance()
-            < eval::MOVER_MARGIN * robot.radius;
+            < margin;
     let limits = if threatened {
         moving::evasion_limits(input.limits, robot.max_wheel_speed)
     } else {
@@ -318,10 +320,13 @@ pub fn plan(
                 robot.radius,
                 r_d,
             )
-            .ending_at(input.last_goal.then_some(input.goal)),
+            .ending_at(input.last_goal.then_some(input.goal))
+            // B asks only whether a motion keeps the margin; the evasion finds the exact
+            // gaps of the safe candidates it ranks.
+            .resolving(margin),
         )
         .with_route(input.route.clone());
-        let (candidates, chosen, ga) = match kind {
+        let (mut candidates, chosen, ga) = match kind {
             // The classics command a motion per period ([`classic::step`], driven by the
             // simulation); asked for candidates, they get DPNA's.
             PlannerKind::Dpna
@@ -344,7 +349,7 @@ pub fn plan(
             .iter()
             .position(|c| !printed && c.point == input.goal && c.terms.f.is_finite());
         let chosen = goal_pick.or(chosen);
-        let (chosen, evasion) = evade(&evaluator, &candidates, chosen, input.goal, robot);
+        let (chosen, evasion) = evade(&evaluator, &mut candidates, chosen, input.goal, robot);
         let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
         // Nothing safe within r_d from a mover coming: look farther too.
         let cornered = evasion == Evasion::NothingSafe;
@@ -407,10 +412,11 @@ pub fn plan(
 /// goal is; when no candidate is safe at all, the goal if its motion is predicted to touch no
 /// mover (only to come within the margin), else among those clear of static obstacles the one
 /// of largest predicted gap (then latest contact) is driven to (the record says so). Otherwise
-/// `chosen` stands.
+/// `chosen` stands. The safe candidates' gaps are found exactly first (the evaluator finds
+/// them only up to the margin).
 fn evade(
     evaluator: &Evaluator,
-    candidates: &[Candidate],
+    candidates: &mut [Candidate],
     chosen: Option<usize>,
     goal: Vec2,
     robot: &RobotParams,
@@ -427,6 +433,10 @@ fn evade(
     {
         return (chosen, Evasion::None);
     }
+    for c in candidates.iter_mut().filter(|c| c.terms.f.is_finite()) {
+        c.terms.mover_clearance = check.predict_exact(c.point).clearance;
+    }
+    let candidates = &*candidates;
     // The largest key, then the smallest F; the first of equals (the GA evaluates a point
     // more than once).
     let best = |ok: &dyn Fn(&Terms) -> bool, key: &dyn Fn(&Terms) -> (f32, f32)| {

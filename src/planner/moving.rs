@@ -87,6 +87,9 @@ pub struct MoverCheck {
     horizon: f32,
     /// Where the run ends (the last goal): no stay is checked there.
     end: Option<Vec2>,
+    /// Gaps below this are found exactly; at or above it, only as at least it (the
+    /// sweep skips the instants that cannot come lower, [`Self::resolving`]).
+    resolve: f32,
     /// The step between checked instants, s, and the slack on the distance that covers what
     /// lies between two of them ([`Self::step`]).
     dt: f32,
@@ -147,9 +150,19 @@ impl MoverCheck {
             tail,
             horizon,
             end: None,
+            resolve: f32::INFINITY,
             dt,
             slack,
         }
+    }
+
+    /// The same check, finding gaps exactly only below `up_to` (the margin, where only
+    /// whether a motion keeps it matters): a predicted clearance at or above it is then only
+    /// known to be at least it. Times to contact stay exact. Much cheaper: the sweep skips
+    /// the instants at which no mover can have come that near ([`Self::sweep`]).
+    pub fn resolving(mut self, up_to: f32) -> Self {
+        self.resolve = up_to;
+        self
     }
 
     /// The same check, where the run ends at `end` (the last goal): the motion there is
@@ -182,7 +195,7 @@ impl MoverCheck {
             .map(|k| k as f32 * step)
             .take_while(|&delay| delay <= self.horizon + 1e-3)
             .find(|&delay| {
-                let gap = self.sweep(delay + moving + stay, |tau| {
+                let gap = self.sweep(delay + moving + stay, self.resolve, |tau| {
                     if tau < delay {
                         self.origin
                     } else if tau - delay >= moving {
@@ -216,8 +229,19 @@ impl MoverCheck {
     }
 
     /// The smallest predicted gap between the body and any mover over the motion to `p` and
-    /// the stay there (negative: they would meet), and the first time it is negative.
+    /// the stay there (negative: they would meet; exact below [`Self::resolving`]'s bound),
+    /// and the first time it is negative.
     pub fn predict(&self, p: Vec2) -> Prediction {
+        self.predict_resolving(p, self.resolve)
+    }
+
+    /// [`Self::predict`] with the gap found exactly however large (what the evasion ranks
+    /// safe candidates by).
+    pub fn predict_exact(&self, p: Vec2) -> Prediction {
+        self.predict_resolving(p, f32::INFINITY)
+    }
+
+    fn predict_resolving(&self, p: Vec2, resolve: f32) -> Prediction {
         if self.movers.is_empty() {
             return Prediction {
                 clearance: f32::INFINITY,
@@ -231,7 +255,7 @@ impl MoverCheck {
         );
         let moving = reference.duration() as f32;
         let stay = if self.end == Some(p) { 0.0 } else { self.tail };
-        self.sweep(moving + stay, |tau| {
+        self.sweep(moving + stay, resolve, |tau| {
             if tau >= moving {
                 p
             } else {
@@ -244,28 +268,105 @@ impl MoverCheck {
     /// The smallest predicted gap if the robot stays where it is for as long as a candidate's
     /// end must stay clear (the stay [`Self::predict`] promised at arrival).
     pub fn standing_clearance(&self) -> f32 {
-        self.sweep(self.tail, |_| self.origin).clearance
+        self.sweep(self.tail, self.resolve, |_| self.origin)
+            .clearance
     }
 
     /// The gaps over `[0, total]` seconds with the robot at `at(tau)`, every [`Self::step`].
-    fn sweep(&self, total: f32, at: impl Fn(f32) -> Vec2) -> Prediction {
+    ///
+    /// A gap changes by at most (cruise + (1 + [`UNCERTAINTY`]) u) per second for a mover of
+    /// speed u (the robot's reference and the mover both move, and the doubt grows), so
+    /// within a span of instants whose middle one has gap g, none is below g less that rate
+    /// times half the span. Mover by mover, spans are halved from the whole sweep down
+    /// (the lower half first) and a span is left out once none of its instants can come
+    /// below the floor: the smallest gap found so far, at most `resolve`, and at least 0 for
+    /// a span that begins before the first contact found so far. So the smallest gap below
+    /// `resolve` and the time to contact are exactly those of checking every instant, at a
+    /// fraction of the cost.
+    fn sweep(&self, total: f32, resolve: f32, at: impl Fn(f32) -> Vec2) -> Prediction {
         let steps = ((total / self.dt).ceil() as usize).clamp(2, 4096);
+        let h = total / steps as f32;
+        let cruise = self.limits.cruise as f32;
         let mut found = Prediction {
             clearance: f32::INFINITY,
             time_to_contact: f32::INFINITY,
         };
-        for i in 0..=steps {
-            let tau = total * i as f32 / steps as f32;
-            let q = at(tau);
-            for m in &self.movers {
-                let gap = m.cautious_distance_at(q, tau, self.radius) - self.radius - self.slack;
-                if gap < 0.0 && found.time_to_contact.is_infinite() {
-                    found.time_to_contact = tau;
-                }
-                found.clearance = found.clearance.min(gap);
-            }
+        for m in &self.movers {
+            // A touch more than the true rate, against rounding.
+            let speed = m.velocity.length();
+            let per_step = (1.001 * (cruise + (1.0 + UNCERTAINTY) * speed) + 1e-6) * h;
+            let tau_of = |i: usize| total * i as f32 / steps as f32;
+            let mut sweep = Sweep {
+                gap_at: |i: usize| {
+                    let tau = tau_of(i);
+                    // [`SensedMover::cautious_distance_at`], its speed taken once.
+                    let doubt = (UNCERTAINTY * speed * tau).min(self.radius);
+                    let gap = m.distance_at(at(tau), tau) - doubt - self.radius - self.slack;
+                    (gap, tau)
+                },
+                tau_of,
+                per_step,
+                resolve,
+                found: &mut found,
+            };
+            let mid = steps / 2;
+            let g = sweep.eval(mid);
+            sweep.span(0, steps, mid, g);
         }
         found
+    }
+}
+
+/// One mover's pass of [`MoverCheck::sweep`]: instants by index, and what is found so far.
+struct Sweep<'a, G: Fn(usize) -> (f32, f32), T: Fn(usize) -> f32> {
+    /// The gap at instant i, and its time.
+    gap_at: G,
+    /// The time of instant i.
+    tau_of: T,
+    /// The most a gap changes from one instant to the next.
+    per_step: f32,
+    resolve: f32,
+    found: &'a mut Prediction,
+}
+
+impl<G: Fn(usize) -> (f32, f32), T: Fn(usize) -> f32> Sweep<'_, G, T> {
+    /// The gap at instant `i`, taken into what is found.
+    fn eval(&mut self, i: usize) -> f32 {
+        let (gap, tau) = (self.gap_at)(i);
+        if gap < 0.0 && tau < self.found.time_to_contact {
+            self.found.time_to_contact = tau;
+        }
+        self.found.clearance = self.found.clearance.min(gap);
+        gap
+    }
+
+    /// Instants `lo..=hi`, whose instant `mid` (gap `g`) is already taken.
+    fn span(&mut self, lo: usize, hi: usize, mid: usize, g: f32) {
+        let mut floor = self.found.clearance.min(self.resolve);
+        if (self.tau_of)(lo) < self.found.time_to_contact {
+            floor = floor.max(0.0);
+        }
+        let reach = (mid - lo).max(hi - mid) as f32;
+        if g - self.per_step * reach - 1e-4 >= floor {
+            return;
+        }
+        let halves = [(lo, mid.wrapping_sub(1)), (mid + 1, hi)];
+        let mut todo: [Option<(usize, usize, usize, f32)>; 2] = [None, None];
+        for (k, &(a, b)) in halves.iter().enumerate() {
+            if a <= b && b != usize::MAX {
+                let m = a + (b - a) / 2;
+                let gm = self.eval(m);
+                todo[k] = Some((a, b, m, gm));
+            }
+        }
+        if let [Some(x), Some(y)] = todo
+            && y.3 < x.3
+        {
+            todo = [Some(y), Some(x)];
+        }
+        for (a, b, m, gm) in todo.into_iter().flatten() {
+            self.span(a, b, m, gm);
+        }
     }
 }
 
@@ -416,6 +517,113 @@ mod tests {
         let parked = [disc(Vec2::new(3.0, 0.0), Vec2::new(0.0, 0.1))];
         let c = MoverCheck::new(&parked, Vec2::ZERO, 0.0, limits(), 1.0, 4.0);
         assert_eq!(c.wait_before(p, margin), None);
+    }
+
+    /// [`MoverCheck::predict`] the slow way: every instant, every mover.
+    fn every_instant(c: &MoverCheck, p: Vec2) -> Prediction {
+        let reference = c.limits.reference(
+            (c.origin.x as f64, c.origin.y as f64),
+            c.heading,
+            (p.x as f64, p.y as f64),
+        );
+        let moving = reference.duration() as f32;
+        let total = moving + if c.end == Some(p) { 0.0 } else { c.tail };
+        let steps = ((total / c.dt).ceil() as usize).clamp(2, 4096);
+        let mut found = Prediction {
+            clearance: f32::INFINITY,
+            time_to_contact: f32::INFINITY,
+        };
+        for i in 0..=steps {
+            let tau = total * i as f32 / steps as f32;
+            let q = if tau >= moving {
+                p
+            } else {
+                let r = reference.at(tau as f64);
+                Vec2::new(r.x as f32, r.y as f32)
+            };
+            for m in &c.movers {
+                let gap = m.cautious_distance_at(q, tau, c.radius) - c.radius - c.slack;
+                if gap < 0.0 && found.time_to_contact.is_infinite() {
+                    found.time_to_contact = tau;
+                }
+                found.clearance = found.clearance.min(gap);
+            }
+        }
+        found
+    }
+
+    #[test]
+    fn the_pruned_sweep_finds_what_checking_every_instant_finds() {
+        // Random movers (discs, boxes, triangles; up to three, any way, up to 6 units/s)
+        // round a robot of radius 1, random targets within r_d = 6: the exact prediction
+        // equals checking every instant; resolved only up to a margin, it equals it below
+        // the margin and is at least the margin above it; the time to contact is exact.
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let margin = 0.5;
+        let (mut contacts, mut near, mut far) = (0, 0, 0);
+        for case in 0..400 {
+            let movers: Vec<SensedMover> = (0..1 + case % 3)
+                .map(|k| {
+                    let at = Vec2::new(rand() * 24.0 - 12.0, rand() * 24.0 - 12.0);
+                    let shape = match k {
+                        0 => Shape::Circle {
+                            center: at,
+                            radius: 0.5 + rand() * 2.0,
+                        },
+                        1 => Shape::Rect {
+                            min: at,
+                            max: at + Vec2::new(0.5 + rand() * 3.0, 0.5 + rand() * 3.0),
+                        },
+                        _ => Shape::Polygon(vec![
+                            at,
+                            at + Vec2::new(2.0, 0.0),
+                            at + Vec2::new(0.0, 2.0),
+                        ]),
+                    };
+                    let velocity = Vec2::new(rand() * 12.0 - 6.0, rand() * 12.0 - 6.0);
+                    SensedMover {
+                        index: k,
+                        shape,
+                        velocity,
+                    }
+                })
+                .collect();
+            let heading = rand() * 6.0 - 3.0;
+            let check = MoverCheck::new(&movers, Vec2::ZERO, heading, limits(), 1.0, 6.0);
+            let resolved = check.clone().resolving(margin);
+            for _ in 0..8 {
+                let p = Vec2::from_angle(rand() * 6.3) * rand() * 6.0;
+                let all = every_instant(&check, p);
+                assert_eq!(check.predict_exact(p), all, "case {case}, {p}");
+                assert_eq!(check.predict(p), all, "case {case}, {p}");
+                let cheap = resolved.predict(p);
+                assert_eq!(
+                    cheap.time_to_contact, all.time_to_contact,
+                    "case {case}, {p}"
+                );
+                if all.clearance < margin {
+                    assert_eq!(cheap.clearance, all.clearance, "case {case}, {p}");
+                } else {
+                    assert!(cheap.clearance >= margin, "case {case}, {p}");
+                }
+                match all.clearance {
+                    g if g < 0.0 => contacts += 1,
+                    g if g < margin => near += 1,
+                    _ => far += 1,
+                }
+            }
+        }
+        // The cases cover contacts, near misses and clear motions alike.
+        assert!(
+            contacts > 100 && near > 20 && far > 100,
+            "{contacts} {near} {far}"
+        );
     }
 
     #[test]

@@ -67,6 +67,7 @@ impl Shape {
     }
 
     /// Euclidean distance from `p` to the shape (0 inside it).
+    #[inline]
     pub fn distance_to_point(&self, p: Vec2) -> f32 {
         match self {
             Shape::Circle { center, radius } => ((p - *center).length() - radius).max(0.0),
