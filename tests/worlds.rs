@@ -196,6 +196,30 @@ fn dpna_ga_reaches_the_paper_worlds_without_collision() {
     );
 }
 
+/// The GA baseline among moving obstacles, in both motion modes: its population gathers where
+/// F is least, which is in a coming mover's way, so the evasion searches the disk with DPNA's
+/// samples too (it collided head-on before).
+#[test]
+fn dpna_ga_reaches_the_dynamic_worlds_without_collision() {
+    for name in [
+        "head_on",
+        "gap_shutter",
+        "overtake",
+        "patrol_goal",
+        "s1_dynamic",
+    ] {
+        let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let mut w = load_world(&path).unwrap();
+        for motion in dpna::world::Motion::ALL {
+            w.controller.motion = motion;
+            let run = simulate(&w, PlannerKind::DpnaGa);
+            assert_eq!(run.status, RunStatus::Reached, "{name}, {motion:?}");
+            let clearance = common::run_min_clearance(&run);
+            assert!(clearance >= 0.0, "{name}, {motion:?}: {clearance}");
+        }
+    }
+}
+
 #[test]
 fn teaching_worlds_use_the_default_planner_settings() {
     let defaults = dpna::world::PlannerParams::default();

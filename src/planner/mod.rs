@@ -171,7 +171,8 @@ pub struct Displacement {
     /// u_R(l), l < m, of the current goal leg: the centres of the C penalty (eq. 14).
     pub earlier_positions: Vec<Vec2>,
     /// Every evaluated candidate (DPNA: the N samples, then the goal if within r_d;
-    /// DPNA-GA: every individual evaluated).
+    /// DPNA-GA: every individual evaluated, then, when a mover threatens the robot where it
+    /// stands, DPNA's N samples for the evasion).
     pub candidates: Vec<Candidate>,
     /// Index of u_lo(m) in `candidates`, None when every F is infinite (stuck).
     pub chosen: Option<usize>,
@@ -338,7 +339,16 @@ pub fn plan(
                 (c, i, None)
             }
             PlannerKind::DpnaGa => {
-                let (c, i, trace) = ga::choose(&evaluator, params, input.index);
+                let (mut c, i, trace) = ga::choose(&evaluator, params, input.index);
+                // The GA's population gathers where F is least, in the mover's way when
+                // one comes: an evasion ([`evade`]) also gets DPNA's N samples over the
+                // whole disk.
+                let evading = evaluator
+                    .movers()
+                    .is_some_and(|check| check.standing_clearance() < margin);
+                if evading {
+                    c.extend(dpna::choose(&evaluator, n, params, input.index).0);
+                }
                 (c, i, Some(trace))
             }
         };
