@@ -246,8 +246,8 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                             .to_owned()
                     }
                     crate::planner::Evasion::NothingSafe => {
-                        "u_lo = the candidate whose predicted contact comes latest (nothing is \
-                         safe: a flight, not argmin F)"
+                        "u_lo = the goal if its motion touches no mover, else the candidate of \
+                         largest predicted gap (nothing is safe: a flight, not argmin F)"
                             .to_owned()
                     }
                     crate::planner::Evasion::Waited => {

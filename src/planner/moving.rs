@@ -158,8 +158,8 @@ impl MoverCheck {
 
     /// The same check, finding gaps exactly only below `up_to` (the margin, where only
     /// whether a motion keeps it matters): a predicted clearance at or above it is then only
-    /// known to be at least it. Times to contact stay exact. Much cheaper: the sweep skips
-    /// the instants at which no mover can have come that near ([`Self::sweep`]).
+    /// known to be at least it. Times to contact stay exact. Much cheaper: the sweep over
+    /// instants skips those at which no mover can have come that near.
     pub fn resolving(mut self, up_to: f32) -> Self {
         self.resolve = up_to;
         self
