@@ -471,6 +471,11 @@ impl Simulation {
         (here, t, heading, movers, scan)
     }
 
+    /// Whether the current goal is the last: the run ends there.
+    fn on_last_goal(&self) -> bool {
+        self.goal_index + 1 == self.world.goals.len()
+    }
+
     /// Scans where the robot is and plans displacement m from there (with the trap check
     /// and the map's route, [`planner::memory`]).
     fn plan_here(&mut self) -> Displacement {
@@ -492,7 +497,7 @@ impl Simulation {
             heading,
             goal,
             goal_index: self.goal_index,
-            last_goal: self.goal_index + 1 == self.world.goals.len(),
+            last_goal: self.on_last_goal(),
             earlier_positions: &self.leg_positions,
             scan,
             movers: &movers,
@@ -776,7 +781,7 @@ impl Simulation {
             heading,
             goal,
             goal_index: self.goal_index,
-            last_goal: self.goal_index + 1 == self.world.goals.len(),
+            last_goal: self.on_last_goal(),
             earlier_positions: &earlier,
             // Every surface sensed within r_pv of u_lo(m): what a scan there would mostly see.
             obstacle_points: Some(scan.hits_within(target, p.virtual_radius())),

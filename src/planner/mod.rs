@@ -774,6 +774,19 @@ mod tests {
         plan(kind, input, params, &robot)
     }
 
+    /// DPNA in open space (walls 9 away), goal 20 straight ahead, r_d = 4, N = 200, among
+    /// `movers`.
+    fn plan_in_the_open(movers: &[SensedMover]) -> Displacement {
+        plan_among(
+            scan(9.0, None),
+            Vec2::new(20.0, 0.0),
+            &[],
+            &params(4.0, 200, 0),
+            PlannerKind::Dpna,
+            movers,
+        )
+    }
+
     /// A disc of radius 1 at `at` moving at `velocity`.
     fn mover(at: Vec2, velocity: Vec2) -> SensedMover {
         SensedMover {
@@ -833,19 +846,8 @@ mod tests {
         // Goal straight ahead; a disc crosses the way 2.5 ahead from below at 4 units/s. The
         // robot stands clear, every candidate that leads nearer meets the disc, those that
         // do not lead a quarter of r_d nearer: it waits, at the stop mode's limits.
-        let goal = Vec2::new(20.0, 0.0);
         let crossing = mover(Vec2::new(2.5, -5.0), Vec2::new(0.0, 4.0));
-        let plan = |m: &SensedMover| {
-            plan_among(
-                scan(9.0, None),
-                goal,
-                &[],
-                &params(4.0, 200, 0),
-                PlannerKind::Dpna,
-                std::slice::from_ref(m),
-            )
-        };
-        let d = plan(&crossing);
+        let d = plan_in_the_open(std::slice::from_ref(&crossing));
         assert_eq!(d.evasion, Evasion::Waited);
         assert_eq!(d.chosen, None);
         assert_eq!(d.limits, LIMITS);
@@ -866,7 +868,7 @@ mod tests {
             shape: crossing.shape.translated(crossing.velocity * d.wait_s),
             ..crossing
         };
-        let after = plan(&passed);
+        let after = plan_in_the_open(&[passed]);
         assert_ne!(after.evasion, Evasion::Waited);
         let ahead = after.local_objective().unwrap();
         assert!(ahead.x > 3.0, "{ahead}");
@@ -876,16 +878,8 @@ mod tests {
     fn a_slow_mover_ahead_is_detoured_round_by_argmin_f_of_the_rest() {
         // A disc 7 ahead comes at 1 unit/s: it rules out the straight way, not the robot's
         // place; the least F of the rest still leads well nearer, so the robot goes round.
-        let goal = Vec2::new(20.0, 0.0);
         let slow = [mover(Vec2::new(7.0, 0.0), Vec2::new(-1.0, 0.0))];
-        let d = plan_among(
-            scan(9.0, None),
-            goal,
-            &[],
-            &params(4.0, 200, 0),
-            PlannerKind::Dpna,
-            &slow,
-        );
+        let d = plan_in_the_open(&slow);
         assert_eq!(d.evasion, Evasion::Detoured);
         assert!(!d.evasion.overrides_f());
         assert_eq!(d.limits, LIMITS);
@@ -904,23 +898,9 @@ mod tests {
 
     #[test]
     fn a_mover_moving_away_changes_nothing() {
-        let goal = Vec2::new(20.0, 0.0);
         let leaving = [mover(Vec2::new(-6.0, 0.0), Vec2::new(-3.0, 0.0))];
-        let calm = plan_with(
-            scan(9.0, None),
-            goal,
-            &[],
-            &params(4.0, 200, 0),
-            PlannerKind::Dpna,
-        );
-        let d = plan_among(
-            scan(9.0, None),
-            goal,
-            &[],
-            &params(4.0, 200, 0),
-            PlannerKind::Dpna,
-            &leaving,
-        );
+        let calm = plan_in_the_open(&[]);
+        let d = plan_in_the_open(&leaving);
         assert_eq!(d.evasion, Evasion::None);
         assert_eq!(d.limits, LIMITS);
         assert_eq!(d.local_objective(), calm.local_objective());

@@ -85,6 +85,8 @@ pub struct MoverCheck {
     tail: f32,
     /// The longest motion of a candidate in the r_d disk, plus the tail.
     horizon: f32,
+    /// [`Self::standing_clearance`], exact.
+    standing: f32,
     /// Where the run ends (the last goal): no stay is checked there.
     end: Option<Vec2>,
     /// Gaps below this are found exactly; at or above it, only as at least it (the
@@ -104,6 +106,14 @@ pub struct Prediction {
     pub clearance: f32,
     /// How long the motion keeps clear of every mover, s (infinite: always).
     pub time_to_contact: f32,
+}
+
+impl Prediction {
+    /// No mover comes near: what a check without movers predicts.
+    pub const CLEAR: Prediction = Prediction {
+        clearance: f32::INFINITY,
+        time_to_contact: f32::INFINITY,
+    };
 }
 
 impl MoverCheck {
@@ -141,7 +151,7 @@ impl MoverCheck {
             .map(|m| m.velocity.length())
             .fold(0.0, f32::max);
         let (dt, slack) = Self::step(radius, limits.cruise as f32, fastest);
-        Self {
+        let mut check = Self {
             movers,
             origin,
             heading: heading as f64,
@@ -149,11 +159,14 @@ impl MoverCheck {
             radius,
             tail,
             horizon,
+            standing: f32::INFINITY,
             end: None,
             resolve: f32::INFINITY,
             dt,
             slack,
-        }
+        };
+        check.standing = check.sweep(tail, f32::INFINITY, |_| origin).clearance;
+        check
     }
 
     /// The same check, finding gaps exactly only below `up_to` (the margin, where only
@@ -183,30 +196,11 @@ impl MoverCheck {
     /// the stay there keep `margin` from every mover, the robot keeping it while it waits
     /// too; `None` when no such wait is predicted.
     pub fn wait_before(&self, p: Vec2, margin: f32) -> Option<f32> {
-        let reference = self.limits.reference(
-            (self.origin.x as f64, self.origin.y as f64),
-            self.heading,
-            (p.x as f64, p.y as f64),
-        );
-        let moving = reference.duration() as f32;
-        let stay = if self.end == Some(p) { 0.0 } else { self.tail };
         let step = self.tail / 2.0;
         (1..)
             .map(|k| k as f32 * step)
             .take_while(|&delay| delay <= self.horizon + 1e-3)
-            .find(|&delay| {
-                let gap = self.sweep(delay + moving + stay, self.resolve, |tau| {
-                    if tau < delay {
-                        self.origin
-                    } else if tau - delay >= moving {
-                        p
-                    } else {
-                        let r = reference.at((tau - delay) as f64);
-                        Vec2::new(r.x as f32, r.y as f32)
-                    }
-                });
-                gap.clearance >= margin
-            })
+            .find(|&delay| self.motion_after(delay, p, self.resolve).clearance >= margin)
     }
 
     /// Whether no mover can matter (the check is then free).
@@ -243,11 +237,14 @@ impl MoverCheck {
 
     fn predict_resolving(&self, p: Vec2, resolve: f32) -> Prediction {
         if self.movers.is_empty() {
-            return Prediction {
-                clearance: f32::INFINITY,
-                time_to_contact: f32::INFINITY,
-            };
+            return Prediction::CLEAR;
         }
+        self.motion_after(0.0, p, resolve)
+    }
+
+    /// The gaps while the robot stands at the origin for `delay` s, then drives its reference
+    /// to `p` and stays there (not at the run's end), gaps exact below `resolve`.
+    fn motion_after(&self, delay: f32, p: Vec2, resolve: f32) -> Prediction {
         let reference = self.limits.reference(
             (self.origin.x as f64, self.origin.y as f64),
             self.heading,
@@ -255,21 +252,23 @@ impl MoverCheck {
         );
         let moving = reference.duration() as f32;
         let stay = if self.end == Some(p) { 0.0 } else { self.tail };
-        self.sweep(moving + stay, resolve, |tau| {
-            if tau >= moving {
+        self.sweep(delay + moving + stay, resolve, |tau| {
+            if tau < delay {
+                self.origin
+            } else if tau - delay >= moving {
                 p
             } else {
-                let r = reference.at(tau as f64);
+                let r = reference.at((tau - delay) as f64);
                 Vec2::new(r.x as f32, r.y as f32)
             }
         })
     }
 
     /// The smallest predicted gap if the robot stays where it is for as long as a candidate's
-    /// end must stay clear (the stay [`Self::predict`] promised at arrival).
+    /// end must stay clear (the stay [`Self::predict`] promised at arrival); found once, when
+    /// the check is made (the planner asks it several times).
     pub fn standing_clearance(&self) -> f32 {
-        self.sweep(self.tail, self.resolve, |_| self.origin)
-            .clearance
+        self.standing
     }
 
     /// The gaps over `[0, total]` seconds with the robot at `at(tau)`, every [`Self::step`].
@@ -287,22 +286,17 @@ impl MoverCheck {
         let steps = ((total / self.dt).ceil() as usize).clamp(2, 4096);
         let h = total / steps as f32;
         let cruise = self.limits.cruise as f32;
-        let mut found = Prediction {
-            clearance: f32::INFINITY,
-            time_to_contact: f32::INFINITY,
-        };
+        let mut found = Prediction::CLEAR;
         for m in &self.movers {
             // A touch more than the true rate, against rounding.
             let speed = m.velocity.length();
             let per_step = (1.001 * (cruise + (1.0 + UNCERTAINTY) * speed) + 1e-6) * h;
             let tau_of = |i: usize| total * i as f32 / steps as f32;
             let mut sweep = Sweep {
-                gap_at: |i: usize| {
-                    let tau = tau_of(i);
+                gap_at: |tau: f32| {
                     // [`SensedMover::cautious_distance_at`], its speed taken once.
                     let doubt = (UNCERTAINTY * speed * tau).min(self.radius);
-                    let gap = m.distance_at(at(tau), tau) - doubt - self.radius - self.slack;
-                    (gap, tau)
+                    m.distance_at(at(tau), tau) - doubt - self.radius - self.slack
                 },
                 tau_of,
                 per_step,
@@ -318,8 +312,8 @@ impl MoverCheck {
 }
 
 /// One mover's pass of [`MoverCheck::sweep`]: instants by index, and what is found so far.
-struct Sweep<'a, G: Fn(usize) -> (f32, f32), T: Fn(usize) -> f32> {
-    /// The gap at instant i, and its time.
+struct Sweep<'a, G: Fn(f32) -> f32, T: Fn(usize) -> f32> {
+    /// The gap at a time.
     gap_at: G,
     /// The time of instant i.
     tau_of: T,
@@ -329,10 +323,11 @@ struct Sweep<'a, G: Fn(usize) -> (f32, f32), T: Fn(usize) -> f32> {
     found: &'a mut Prediction,
 }
 
-impl<G: Fn(usize) -> (f32, f32), T: Fn(usize) -> f32> Sweep<'_, G, T> {
+impl<G: Fn(f32) -> f32, T: Fn(usize) -> f32> Sweep<'_, G, T> {
     /// The gap at instant `i`, taken into what is found.
     fn eval(&mut self, i: usize) -> f32 {
-        let (gap, tau) = (self.gap_at)(i);
+        let tau = (self.tau_of)(i);
+        let gap = (self.gap_at)(tau);
         if gap < 0.0 && tau < self.found.time_to_contact {
             self.found.time_to_contact = tau;
         }
@@ -529,10 +524,7 @@ mod tests {
         let moving = reference.duration() as f32;
         let total = moving + if c.end == Some(p) { 0.0 } else { c.tail };
         let steps = ((total / c.dt).ceil() as usize).clamp(2, 4096);
-        let mut found = Prediction {
-            clearance: f32::INFINITY,
-            time_to_contact: f32::INFINITY,
-        };
+        let mut found = Prediction::CLEAR;
         for i in 0..=steps {
             let tau = total * i as f32 / steps as f32;
             let q = if tau >= moving {
