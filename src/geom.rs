@@ -24,6 +24,40 @@ pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {
     (a + ab * t - p).length()
 }
 
+/// Distance between the segments `[a, b]` and `[c, d]` (0 where they cross or touch).
+///
+/// ```
+/// use dpna::geom::segment_distance;
+/// use glam::Vec2;
+/// let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(2.0, 0.0));
+/// assert_eq!(segment_distance(a, b, Vec2::new(1.0, -1.0), Vec2::new(1.0, 1.0)), 0.0);
+/// let d = segment_distance(a, b, Vec2::new(3.0, 1.0), Vec2::new(5.0, 1.0));
+/// assert!((d - 2f32.sqrt()).abs() < 1e-6);
+/// ```
+pub fn segment_distance(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f32 {
+    let side = |p: Vec2, q: Vec2, r: Vec2| (q - p).perp_dot(r - p);
+    let (d1, d2) = (side(a, b, c), side(a, b, d));
+    let (d3, d4) = (side(c, d, a), side(c, d, b));
+    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+        return 0.0;
+    }
+    let squared = |p: Vec2, a: Vec2, b: Vec2| {
+        let ab = b - a;
+        let len2 = ab.length_squared();
+        let t = if len2 > 0.0 {
+            ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + ab * t - p).length_squared()
+    };
+    squared(a, c, d)
+        .min(squared(b, c, d))
+        .min(squared(c, a, b))
+        .min(squared(d, a, b))
+        .sqrt()
+}
+
 /// Whether a closed polygon (vertices in order, last joined to first) crosses or touches
 /// itself.
 ///
@@ -229,6 +263,58 @@ mod tests {
         assert!((polygon_signed_area(&square) - 1.0).abs() < 1e-6);
         assert!(point_in_polygon(Vec2::new(0.5, 0.5), &square));
         assert!(!point_in_polygon(Vec2::new(1.5, 0.5), &square));
+    }
+
+    #[test]
+    fn the_segment_distance_is_the_least_distance_of_their_points() {
+        // Random segment pairs (some crossing, some parallel, some degenerate) against dense
+        // sampling of both: never more than the sampled least distance, and within the
+        // sampling's resolution of it.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32 * 8.0 - 4.0
+        };
+        let (mut crossing, mut apart) = (0, 0);
+        for case in 0..300 {
+            let a = Vec2::new(rand(), rand());
+            let b = if case % 10 == 0 {
+                a
+            } else {
+                Vec2::new(rand(), rand())
+            };
+            let c = Vec2::new(rand(), rand());
+            let d = if case % 7 == 0 {
+                c + (b - a) * 0.5
+            } else {
+                Vec2::new(rand(), rand())
+            };
+            let k = 200;
+            let sampled = (0..=k)
+                .flat_map(|i| (0..=k).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let p = a.lerp(b, i as f32 / k as f32);
+                    let q = c.lerp(d, j as f32 / k as f32);
+                    (p - q).length()
+                })
+                .fold(f32::INFINITY, f32::min);
+            let exact = segment_distance(a, b, c, d);
+            let resolution = ((b - a).length() + (d - c).length()) / k as f32;
+            assert!(exact <= sampled + 1e-5, "case {case}: {exact} > {sampled}");
+            assert!(
+                exact >= sampled - resolution,
+                "case {case}: {exact} < {sampled}"
+            );
+            assert_eq!(exact, segment_distance(c, d, a, b), "case {case}");
+            if exact == 0.0 {
+                crossing += 1
+            } else {
+                apart += 1
+            }
+        }
+        assert!(crossing > 20 && apart > 100, "{crossing} {apart}");
     }
 
     /// The definition, pair by pair: O(n^2), the oracle for the sweep.

@@ -290,7 +290,7 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
             }
             if t.moving_conflict {
                 ui.label(format!(
-                    "meets a moving obstacle where it is predicted then (B = ∞; gap {:.2})",
+                    "meets a moving obstacle where it is predicted then (B = ∞; a gap of {:.2} or less)",
                     t.mover_clearance
                 ));
             }

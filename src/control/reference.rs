@@ -119,6 +119,12 @@ impl Reference {
         self.turn_time
     }
 
+    /// The fastest it drives on the straight part (v_max, or less on a short one whose
+    /// speed profile is a triangle).
+    pub fn peak_speed(&self) -> f64 {
+        self.cruise
+    }
+
     /// Length of the straight part.
     pub fn length(&self) -> f64 {
         self.length

@@ -48,11 +48,16 @@ pub struct Terms {
     /// predicted to be then ([`super::moving`]).
     pub moving_conflict: bool,
     /// The smallest predicted gap between the body and a moving obstacle over that motion
-    /// (infinite when no mover is near), world units: exact below the margin
-    /// ([`MOVER_MARGIN`] R, a conflict) and for the safe candidates an evasion ranked;
-    /// otherwise only known to be at least the margin ([`super::moving::MoverCheck::resolving`]).
+    /// (infinite when no mover is near), world units. Where B alone found it
+    /// ([`super::moving::MoverCheck::deciding`]): below the margin ([`MOVER_MARGIN`] R, a
+    /// conflict) a gap the motion comes to (the smallest is at most that), otherwise only
+    /// known to be at least the margin. Where an evasion ranked by it: exact for the chosen
+    /// one and every one that could have beaten it, for the others a gap below the chosen
+    /// one's ([`super::moving::MoverCheck::predict_unless_below`]).
     pub mover_clearance: f32,
-    /// How long that motion keeps clear of every mover, s (infinite: always).
+    /// How long that motion keeps clear of every mover, s (infinite: always), where the
+    /// evasion ranked by it (when nothing was safe), exact as [`Self::mover_clearance`] is;
+    /// infinite elsewhere (not looked for).
     pub time_to_contact: f32,
     /// d_route, the distance to the goal through the map of sensed obstacles, when the
     /// displacement routes ([`super::memory`]): F's attraction instead of d^of. Infinite when

@@ -294,7 +294,6 @@ pub fn plan(
             robot.radius,
             r_d,
         )
-        .resolving(margin)
         .standing_clearance()
             < margin;
     let limits = if threatened {
@@ -323,8 +322,8 @@ pub fn plan(
             )
             .ending_at(input.last_goal.then_some(input.goal))
             // B asks only whether a motion keeps the margin; the evasion finds the exact
-            // gaps of the safe candidates it ranks.
-            .resolving(margin),
+            // gaps of the candidates it ranks.
+            .deciding(margin),
         )
         .with_route(input.route.clone());
         let (mut candidates, chosen, ga) = match kind {
@@ -359,12 +358,21 @@ pub fn plan(
             .iter()
             .position(|c| !printed && c.point == input.goal && c.terms.f.is_finite());
         let chosen = goal_pick.or(chosen);
-        let (chosen, evasion) = evade(&evaluator, &mut candidates, chosen, input.goal, robot);
-        let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
-        // Nothing safe within r_d from a mover coming: look farther too.
-        let cornered = evasion == Evasion::NothingSafe;
         // The escape rule is ours: the printed reading has none.
-        if !printed && (all_revisits || cornered) && steps < params.escape_growth && r_d < r_pv {
+        let may_grow = !printed && steps < params.escape_growth && r_d < r_pv;
+        // Nothing safe within r_d from a mover coming ([`Evasion::NothingSafe`]): look
+        // farther too, without ranking what is not safe here.
+        let cornered = evaluator
+            .movers()
+            .is_some_and(|check| check.standing_clearance() < margin)
+            && candidates.iter().all(|c| !c.terms.f.is_finite());
+        let (chosen, evasion) = if cornered && may_grow {
+            (chosen, Evasion::NothingSafe)
+        } else {
+            evade(&evaluator, &mut candidates, chosen, input.goal, robot)
+        };
+        let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
+        if may_grow && (all_revisits || cornered) {
             steps += 1;
             r_d = (r_d * 1.5).min(r_pv);
             n = n * 3 / 2;
@@ -422,8 +430,8 @@ pub fn plan(
 /// goal is; when no candidate is safe at all, the goal if its motion is predicted to touch no
 /// mover (only to come within the margin), else among those clear of static obstacles the one
 /// of largest predicted gap (then latest contact) is driven to (the record says so). Otherwise
-/// `chosen` stands. The safe candidates' gaps are found exactly first (the evaluator finds
-/// them only up to the margin).
+/// `chosen` stands. The gaps it ranks by are found exactly first (the evaluator only decides
+/// whether they keep the margin).
 fn evade(
     evaluator: &Evaluator,
     candidates: &mut [Candidate],
@@ -443,8 +451,30 @@ fn evade(
     {
         return (chosen, Evasion::None);
     }
-    for c in candidates.iter_mut().filter(|c| c.terms.f.is_finite()) {
-        c.terms.mover_clearance = check.predict_exact(c.point).clearance;
+    // B only decided which side of the margin each gap is on: the gaps the evasion ranks by
+    // are found again, the safe candidates' or, when none is safe, the gaps and times to
+    // contact of those clear of static obstacles; exactly where the candidate can still
+    // win (a motion that comes below the largest gap found so far cannot), and the goal's
+    // exactly (its time to contact decides).
+    let static_clear = |t: &Terms| !t.outside_dp && !t.unsafe_path;
+    let any_safe = candidates.iter().any(|c| c.terms.f.is_finite());
+    let mut largest = f32::NEG_INFINITY;
+    for c in candidates.iter_mut() {
+        let ranked = if any_safe {
+            c.terms.f.is_finite()
+        } else {
+            static_clear(&c.terms)
+        };
+        if ranked {
+            let found = if c.point == goal {
+                check.predict_exact(c.point)
+            } else {
+                check.predict_unless_below(c.point, largest)
+            };
+            largest = largest.max(found.clearance);
+            c.terms.mover_clearance = found.clearance;
+            c.terms.time_to_contact = found.time_to_contact;
+        }
     }
     let candidates = &*candidates;
     // The largest key, then the smallest F; the first of equals (the GA evaluates a point
@@ -469,7 +499,6 @@ fn evade(
     }
     // None keeps the margin: the goal, if its motion is predicted clear of contact, ends the
     // run there (no stay after it to keep clear).
-    let static_clear = |t: &Terms| !t.outside_dp && !t.unsafe_path;
     let goal_clear = candidates.iter().position(|c| {
         c.point == goal && static_clear(&c.terms) && c.terms.time_to_contact.is_infinite()
     });

@@ -14,6 +14,7 @@
 //! on). While driving, the simulation stops and replans when an obstacle closes in anyway.
 
 use crate::control::ReferenceLimits;
+use crate::geom::{point_segment_distance, segment_distance};
 use crate::world::Shape;
 use crate::world::budget::WHEEL_SHARE;
 use glam::Vec2;
@@ -77,6 +78,8 @@ pub fn evasion_limits(limits: ReferenceLimits, max_wheel_speed: f32) -> Referenc
 #[derive(Debug, Clone)]
 pub struct MoverCheck {
     movers: Vec<SensedMover>,
+    /// A disc round each mover at the scan (centre, radius): its own, or its box's.
+    discs: Vec<(Vec2, f32)>,
     origin: Vec2,
     heading: f64,
     limits: ReferenceLimits,
@@ -89,9 +92,9 @@ pub struct MoverCheck {
     standing: f32,
     /// Where the run ends (the last goal): no stay is checked there.
     end: Option<Vec2>,
-    /// Gaps below this are found exactly; at or above it, only as at least it (the
-    /// sweep skips the instants that cannot come lower, [`Self::resolving`]).
-    resolve: f32,
+    /// What [`Self::predict`] finds: exact gaps, or only whether they keep a margin
+    /// ([`Self::deciding`]).
+    wanted: Wanted,
     /// The step between checked instants, s, and the slack on the distance that covers what
     /// lies between two of them ([`Self::step`]).
     dt: f32,
@@ -151,8 +154,19 @@ impl MoverCheck {
             .map(|m| m.velocity.length())
             .fold(0.0, f32::max);
         let (dt, slack) = Self::step(radius, limits.cruise as f32, fastest);
+        let discs = movers
+            .iter()
+            .map(|m| match m.shape {
+                Shape::Circle { center, radius } => (center, radius),
+                _ => {
+                    let (lo, hi) = m.shape.aabb();
+                    ((lo + hi) / 2.0, (hi - lo).length() / 2.0)
+                }
+            })
+            .collect();
         let mut check = Self {
             movers,
+            discs,
             origin,
             heading: heading as f64,
             limits,
@@ -161,20 +175,24 @@ impl MoverCheck {
             horizon,
             standing: f32::INFINITY,
             end: None,
-            resolve: f32::INFINITY,
+            wanted: Wanted::EXACT,
             dt,
             slack,
         };
-        check.standing = check.sweep(tail, f32::INFINITY, |_| origin).clearance;
+        check.standing = check
+            .sweep(tail, Wanted::EXACT, Driving::STILL, |_| origin)
+            .clearance;
         check
     }
 
-    /// The same check, finding gaps exactly only below `up_to` (the margin, where only
-    /// whether a motion keeps it matters): a predicted clearance at or above it is then only
-    /// known to be at least it. Times to contact stay exact. Much cheaper: the sweep over
-    /// instants skips those at which no mover can have come that near.
-    pub fn resolving(mut self, up_to: f32) -> Self {
-        self.resolve = up_to;
+    /// The same check, only deciding whether each motion keeps `margin` from every mover
+    /// (what B asks): a predicted clearance below it is then the first gap found below it
+    /// (the smallest is at most that), one at or above it only known to be at least it, and
+    /// the time to contact is not looked for (infinite). Much cheaper: the sweep over
+    /// instants stops at the first gap below the margin and skips the instants at which no
+    /// mover can have come that near. [`Self::predict_exact`] still finds both exactly.
+    pub fn deciding(mut self, margin: f32) -> Self {
+        self.wanted = Wanted::deciding(margin);
         self
     }
 
@@ -200,7 +218,10 @@ impl MoverCheck {
         (1..)
             .map(|k| k as f32 * step)
             .take_while(|&delay| delay <= self.horizon + 1e-3)
-            .find(|&delay| self.motion_after(delay, p, self.resolve).clearance >= margin)
+            .find(|&delay| {
+                let wanted = Wanted::deciding(margin);
+                self.motion_after(delay, p, wanted).clearance >= margin
+            })
     }
 
     /// Whether no mover can matter (the check is then free).
@@ -223,28 +244,59 @@ impl MoverCheck {
     }
 
     /// The smallest predicted gap between the body and any mover over the motion to `p` and
-    /// the stay there (negative: they would meet; exact below [`Self::resolving`]'s bound),
-    /// and the first time it is negative.
+    /// the stay there (negative: they would meet), and the first time it is negative; of a
+    /// deciding check ([`Self::deciding`]), only on which side of its margin the gap is.
     pub fn predict(&self, p: Vec2) -> Prediction {
-        self.predict_resolving(p, self.resolve)
+        self.predict_wanting(p, self.wanted)
     }
 
-    /// [`Self::predict`] with the gap found exactly however large (what the evasion ranks
-    /// safe candidates by).
+    /// [`Self::predict`] with the gap and the time to contact found exactly, deciding or not
+    /// (what the evasion ranks candidates by).
     pub fn predict_exact(&self, p: Vec2) -> Prediction {
-        self.predict_resolving(p, f32::INFINITY)
+        self.predict_wanting(p, Wanted::EXACT)
     }
 
-    fn predict_resolving(&self, p: Vec2, resolve: f32) -> Prediction {
-        if self.movers.is_empty() {
+    /// [`Self::predict_exact`], unless the gap comes below `floor`: then the sweep stops at
+    /// the first gap found below it (the smallest is at most that; the time to contact is
+    /// then only the first found so far). What a ranking by the largest gap needs: `floor`
+    /// the largest found so far, a motion that comes below it cannot win.
+    pub fn predict_unless_below(&self, p: Vec2, floor: f32) -> Prediction {
+        self.predict_wanting(
+            p,
+            Wanted {
+                give_up: floor,
+                ..Wanted::EXACT
+            },
+        )
+    }
+
+    fn predict_wanting(&self, p: Vec2, wanted: Wanted) -> Prediction {
+        if self.movers.is_empty() || self.keeps_apart(p, wanted.resolve) {
             return Prediction::CLEAR;
         }
-        self.motion_after(0.0, p, resolve)
+        self.motion_after(0.0, p, wanted)
+    }
+
+    /// Whether every mover's disc keeps `margin` from the straight way to `p` wherever on
+    /// its way within the horizon it is (no instant needs checking, nor the reference
+    /// building); never for exact gaps.
+    fn keeps_apart(&self, p: Vec2, margin: f32) -> bool {
+        margin.is_finite()
+            && self
+                .movers
+                .iter()
+                .zip(&self.discs)
+                .all(|(m, &(center, around))| {
+                    let doubt = (UNCERTAINTY * m.velocity.length() * self.horizon).min(self.radius);
+                    let swept = center + m.velocity * self.horizon;
+                    let apart = segment_distance(self.origin, p, center, swept);
+                    apart - around - doubt - self.radius - self.slack - 1e-4 >= margin
+                })
     }
 
     /// The gaps while the robot stands at the origin for `delay` s, then drives its reference
-    /// to `p` and stays there (not at the run's end), gaps exact below `resolve`.
-    fn motion_after(&self, delay: f32, p: Vec2, resolve: f32) -> Prediction {
+    /// to `p` and stays there (not at the run's end), found as `wanted`.
+    fn motion_after(&self, delay: f32, p: Vec2, wanted: Wanted) -> Prediction {
         let reference = self.limits.reference(
             (self.origin.x as f64, self.origin.y as f64),
             self.heading,
@@ -252,7 +304,12 @@ impl MoverCheck {
         );
         let moving = reference.duration() as f32;
         let stay = if self.end == Some(p) { 0.0 } else { self.tail };
-        self.sweep(delay + moving + stay, resolve, |tau| {
+        let driving = Driving {
+            from: delay + reference.turn_time() as f32,
+            to: delay + moving,
+            speed: reference.peak_speed() as f32,
+        };
+        self.sweep(delay + moving + stay, wanted, driving, |tau| {
             if tau < delay {
                 self.origin
             } else if tau - delay >= moving {
@@ -271,26 +328,38 @@ impl MoverCheck {
         self.standing
     }
 
-    /// The gaps over `[0, total]` seconds with the robot at `at(tau)`, every [`Self::step`].
+    /// The gaps over `[0, total]` seconds with the robot at `at(tau)`, every [`Self::step`],
+    /// the robot moving only while `driving` says.
     ///
-    /// A gap changes by at most (cruise + (1 + [`UNCERTAINTY`]) u) per second for a mover of
-    /// speed u (the robot's reference and the mover both move, and the doubt grows), so
-    /// within a span of instants whose middle one has gap g, none is below g less that rate
-    /// times half the span. Mover by mover, spans are halved from the whole sweep down
+    /// A gap changes by at most (1 + [`UNCERTAINTY`]) u per second for a mover of speed u
+    /// (the mover moves and the doubt grows), and by at most the robot's speed more while
+    /// the robot drives (it stands still during the turn on the spot, a wait and the stay),
+    /// so within a span of instants whose middle one has gap g, none is below g less what
+    /// those rates allow over the span. Mover by mover, spans are halved from the whole sweep down
     /// (the lower half first) and a span is left out once none of its instants can come
-    /// below the floor: the smallest gap found so far, at most `resolve`, and at least 0 for
-    /// a span that begins before the first contact found so far. So the smallest gap below
-    /// `resolve` and the time to contact are exactly those of checking every instant, at a
-    /// fraction of the cost.
-    fn sweep(&self, total: f32, resolve: f32, at: impl Fn(f32) -> Vec2) -> Prediction {
+    /// below the floor: the smallest gap found so far, at most [`Wanted::resolve`], and at
+    /// least 0 for a span that begins before the first contact found so far. So exact
+    /// ([`Wanted::EXACT`]), the smallest gap and the time to contact are exactly those of
+    /// checking every instant, at a fraction of the cost. The sweep stops at the first gap
+    /// below [`Wanted::give_up`]; deciding, the time to contact is not looked for (infinite).
+    fn sweep(
+        &self,
+        total: f32,
+        wanted: Wanted,
+        driving: Driving,
+        at: impl Fn(f32) -> Vec2,
+    ) -> Prediction {
         let steps = ((total / self.dt).ceil() as usize).clamp(2, 4096);
         let h = total / steps as f32;
-        let cruise = self.limits.cruise as f32;
         let mut found = Prediction::CLEAR;
-        for m in &self.movers {
-            // A touch more than the true rate, against rounding.
+        for (m, &(center, around)) in self.movers.iter().zip(&self.discs) {
             let speed = m.velocity.length();
-            let per_step = (1.001 * (cruise + (1.0 + UNCERTAINTY) * speed) + 1e-6) * h;
+            // A touch more than the true rates, against rounding.
+            let per_step = (1.001 * (1.0 + UNCERTAINTY) * speed + 1e-6) * h;
+            let driving = Driving {
+                speed: 1.001 * driving.speed,
+                ..driving
+            };
             let tau_of = |i: usize| total * i as f32 / steps as f32;
             let mut sweep = Sweep {
                 gap_at: |tau: f32| {
@@ -298,32 +367,124 @@ impl MoverCheck {
                     let doubt = (UNCERTAINTY * speed * tau).min(self.radius);
                     m.distance_at(at(tau), tau) - doubt - self.radius - self.slack
                 },
+                // Within [a, b] the robot is on the segment between where it is at a and at b
+                // (it drives straight on, or stands), the mover's disc's centre on the one
+                // between where it is then: their distance bounds every gap from below.
+                gap_within: |a: f32, b: f32| {
+                    let doubt = (UNCERTAINTY * speed * b).min(self.radius);
+                    let (from, to) = (center + m.velocity * a, center + m.velocity * b);
+                    let apart = if driving.travel_within(a, b) > 0.0 {
+                        segment_distance(at(a), at(b), from, to)
+                    } else {
+                        point_segment_distance(at(a), from, to)
+                    };
+                    apart - around - doubt - self.radius - self.slack
+                },
                 tau_of,
                 per_step,
-                resolve,
+                driving,
+                wanted,
                 found: &mut found,
             };
+            if sweep.beyond_floor(0, sweep.at_least(0, steps)) {
+                continue;
+            }
             let mid = steps / 2;
             let g = sweep.eval(mid);
             sweep.span(0, steps, mid, g);
+            if found.clearance < wanted.give_up {
+                break;
+            }
+        }
+        if wanted.resolve.is_finite() {
+            found.time_to_contact = f32::INFINITY;
         }
         found
     }
 }
 
+/// What a sweep finds ([`MoverCheck::sweep`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Wanted {
+    /// Gaps at or above this are only known to be at least it (infinite: found exactly).
+    resolve: f32,
+    /// The sweep stops at the first gap found below this.
+    give_up: f32,
+}
+
+impl Wanted {
+    /// Every gap found exactly, and the time to contact.
+    const EXACT: Wanted = Wanted {
+        resolve: f32::INFINITY,
+        give_up: f32::NEG_INFINITY,
+    };
+
+    /// Only whether every gap keeps `margin`.
+    fn deciding(margin: f32) -> Wanted {
+        Wanted {
+            resolve: margin,
+            give_up: margin,
+        }
+    }
+}
+
+/// How the robot moves in a sweep: it stands until `from` (s from the sweep's start: a
+/// wait, the turn on the spot), drives straight on until `to` at most `speed`, then stands
+/// (the stay).
+#[derive(Debug, Clone, Copy)]
+struct Driving {
+    from: f32,
+    to: f32,
+    speed: f32,
+}
+
+impl Driving {
+    /// The robot standing where it is all the while.
+    const STILL: Driving = Driving {
+        from: 0.0,
+        to: 0.0,
+        speed: 0.0,
+    };
+
+    /// The most the robot moves within `[a, b]`, s.
+    fn travel_within(&self, a: f32, b: f32) -> f32 {
+        self.speed * (b.min(self.to) - a.max(self.from)).max(0.0)
+    }
+}
+
 /// One mover's pass of [`MoverCheck::sweep`]: instants by index, and what is found so far.
-struct Sweep<'a, G: Fn(f32) -> f32, T: Fn(usize) -> f32> {
+struct Sweep<'a, G: Fn(f32) -> f32, W: Fn(f32, f32) -> f32, T: Fn(usize) -> f32> {
     /// The gap at a time.
     gap_at: G,
+    /// A lower bound on the gaps at the times within `[a, b]`.
+    gap_within: W,
     /// The time of instant i.
     tau_of: T,
-    /// The most a gap changes from one instant to the next.
+    /// The most a gap changes from one instant to the next by the mover's motion and doubt.
     per_step: f32,
-    resolve: f32,
+    /// The robot's motion, which changes the gap by at most its travel.
+    driving: Driving,
+    wanted: Wanted,
     found: &'a mut Prediction,
 }
 
-impl<G: Fn(f32) -> f32, T: Fn(usize) -> f32> Sweep<'_, G, T> {
+impl<G: Fn(f32) -> f32, W: Fn(f32, f32) -> f32, T: Fn(usize) -> f32> Sweep<'_, G, W, T> {
+    /// [`Self::gap_within`] instants `lo..=hi`.
+    fn at_least(&self, lo: usize, hi: usize) -> f32 {
+        (self.gap_within)((self.tau_of)(lo), (self.tau_of)(hi))
+    }
+
+    /// Whether no instant of a span from `lo`, whose gaps are at least `bound`, can come below the
+    /// floor: the smallest gap found so far, at most the margin decided, and at least 0
+    /// while the span begins before the first contact found so far.
+    fn beyond_floor(&self, lo: usize, bound: f32) -> bool {
+        let mut floor = self.found.clearance.min(self.wanted.resolve);
+        if (self.tau_of)(lo) < self.found.time_to_contact {
+            floor = floor.max(0.0);
+        }
+        bound - 1e-4 >= floor
+    }
+
     /// The gap at instant `i`, taken into what is found.
     fn eval(&mut self, i: usize) -> f32 {
         let tau = (self.tau_of)(i);
@@ -337,12 +498,17 @@ impl<G: Fn(f32) -> f32, T: Fn(usize) -> f32> Sweep<'_, G, T> {
 
     /// Instants `lo..=hi`, whose instant `mid` (gap `g`) is already taken.
     fn span(&mut self, lo: usize, hi: usize, mid: usize, g: f32) {
-        let mut floor = self.found.clearance.min(self.resolve);
-        if (self.tau_of)(lo) < self.found.time_to_contact {
-            floor = floor.max(0.0);
+        if self.found.clearance < self.wanted.give_up {
+            return;
         }
         let reach = (mid - lo).max(hi - mid) as f32;
-        if g - self.per_step * reach - 1e-4 >= floor {
+        let travel = self
+            .driving
+            .travel_within((self.tau_of)(lo), (self.tau_of)(hi));
+        // The bound by positions costs about two gaps: not worth it on the smallest spans.
+        if self.beyond_floor(lo, g - self.per_step * reach - travel)
+            || (hi - lo >= 4 && self.beyond_floor(lo, self.at_least(lo, hi)))
+        {
             return;
         }
         let halves = [(lo, mid.wrapping_sub(1)), (mid + 1, hi)];
@@ -548,8 +714,9 @@ mod tests {
     fn the_pruned_sweep_finds_what_checking_every_instant_finds() {
         // Random movers (discs, boxes, triangles; up to three, any way, up to 6 units/s)
         // round a robot of radius 1, random targets within r_d = 6: the exact prediction
-        // equals checking every instant; resolved only up to a margin, it equals it below
-        // the margin and is at least the margin above it; the time to contact is exact.
+        // equals checking every instant. Deciding a margin, it is on the same side of the
+        // margin, below it a gap the motion comes to. Unless below a random floor, it is
+        // exact when the least gap keeps the floor, else a gap the motion comes to below it.
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
         let mut rand = move || {
             seed ^= seed << 13;
@@ -588,21 +755,31 @@ mod tests {
                 .collect();
             let heading = rand() * 6.0 - 3.0;
             let check = MoverCheck::new(&movers, Vec2::ZERO, heading, limits(), 1.0, 6.0);
-            let resolved = check.clone().resolving(margin);
+            let deciding = check.clone().deciding(margin);
             for _ in 0..8 {
                 let p = Vec2::from_angle(rand() * 6.3) * rand() * 6.0;
                 let all = every_instant(&check, p);
                 assert_eq!(check.predict_exact(p), all, "case {case}, {p}");
                 assert_eq!(check.predict(p), all, "case {case}, {p}");
-                let cheap = resolved.predict(p);
-                assert_eq!(
-                    cheap.time_to_contact, all.time_to_contact,
-                    "case {case}, {p}"
-                );
+                let cheap = deciding.predict(p);
+                assert_eq!(cheap.time_to_contact, f32::INFINITY, "case {case}, {p}");
                 if all.clearance < margin {
-                    assert_eq!(cheap.clearance, all.clearance, "case {case}, {p}");
+                    assert!(
+                        (all.clearance..margin).contains(&cheap.clearance),
+                        "case {case}, {p}: {cheap:?} {all:?}"
+                    );
                 } else {
                     assert!(cheap.clearance >= margin, "case {case}, {p}");
+                }
+                let floor = rand() * 4.0 - 1.0;
+                let unless = deciding.predict_unless_below(p, floor);
+                if all.clearance >= floor {
+                    assert_eq!(unless, all, "case {case}, {p}, floor {floor}");
+                } else {
+                    assert!(
+                        (all.clearance..floor).contains(&unless.clearance),
+                        "case {case}, {p}, floor {floor}: {unless:?} {all:?}"
+                    );
                 }
                 match all.clearance {
                     g if g < 0.0 => contacts += 1,
