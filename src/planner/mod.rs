@@ -492,8 +492,8 @@ fn evade(
         }
         best
     };
-    // Safe ones: the largest predicted gap. None safe: the longest time before a predicted
-    // contact (time to act again), then the largest gap.
+    // Safe ones: the largest predicted gap. None safe: the goal if untouched, else the
+    // largest gap, then the latest predicted contact (time to act again).
     if let Some(i) = best(&|t| t.f.is_finite(), &|t| (t.mover_clearance, 0.0)) {
         return (Some(i), Evasion::Evaded);
     }
@@ -1132,6 +1132,90 @@ mod tests {
         assert!(r.terms.revisited, "the runner-up is a revisit: {r:?}");
         assert!(r.terms.f - r.terms.revisit < c.terms.f - c.terms.revisit);
         assert_eq!(by, DecidedBy::RevisitPenalty);
+    }
+
+    #[test]
+    fn the_evasion_chooses_by_the_exact_gaps_of_every_candidate() {
+        // B only decides the margin and the evasion stops finding a gap once it cannot win:
+        // the choice must still be the one the exact gaps of every candidate give. A disc
+        // coming head-on (safe candidates aside: the largest gap wins), and a large fast
+        // one from the side with another head-on (none safe: the goal if untouched, else
+        // the largest gap, then the latest contact), for both planners.
+        let goal = Vec2::new(20.0, 0.0);
+        let disc = |at: Vec2, velocity: Vec2, radius: f32| SensedMover {
+            index: 0,
+            shape: crate::world::Shape::Circle { center: at, radius },
+            velocity,
+        };
+        let scenes = [
+            vec![disc(Vec2::new(7.0, 0.0), Vec2::new(-4.0, 0.0), 1.0)],
+            vec![
+                disc(Vec2::new(0.0, 5.0), Vec2::new(0.0, -12.0), 3.0),
+                disc(Vec2::new(5.0, 0.0), Vec2::new(-12.0, 0.0), 2.5),
+            ],
+        ];
+        let mut seen = Vec::new();
+        for movers in &scenes {
+            for kind in [PlannerKind::Dpna, PlannerKind::DpnaGa] {
+                let d = plan_among(
+                    scan(9.0, None),
+                    goal,
+                    &[],
+                    &params(4.0, 200, 0),
+                    kind,
+                    movers,
+                );
+                let check = MoverCheck::new(
+                    movers,
+                    d.position,
+                    d.heading,
+                    d.limits,
+                    0.5,
+                    d.search_radius,
+                )
+                .ending_at(Some(goal));
+                let exact: Vec<moving::Prediction> = d
+                    .candidates
+                    .iter()
+                    .map(|c| check.predict_exact(c.point))
+                    .collect();
+                let best =
+                    |ok: &dyn Fn(&Candidate) -> bool,
+                     key: &dyn Fn(&moving::Prediction) -> (f32, f32)| {
+                        let mut best: Option<usize> = None;
+                        for (i, c) in d.candidates.iter().enumerate().filter(|(_, c)| ok(c)) {
+                            let better = best.is_none_or(|b| {
+                                let (k, kb) = (key(&exact[i]), key(&exact[b]));
+                                k > kb || (k == kb && c.terms.f < d.candidates[b].terms.f)
+                            });
+                            if better {
+                                best = Some(i);
+                            }
+                        }
+                        best
+                    };
+                let expected = match d.evasion {
+                    Evasion::Evaded => best(&|c| c.terms.f.is_finite(), &|p| (p.clearance, 0.0)),
+                    Evasion::NothingSafe => {
+                        let clear = |c: &Candidate| !c.terms.outside_dp && !c.terms.unsafe_path;
+                        let untouched = d.candidates.iter().enumerate().position(|(i, c)| {
+                            c.point == goal && clear(c) && exact[i].time_to_contact.is_infinite()
+                        });
+                        untouched.or(best(&clear, &|p| (p.clearance, p.time_to_contact)))
+                    }
+                    other => panic!("{kind:?}: {other:?}"),
+                };
+                assert_eq!(d.chosen, expected, "{kind:?} {:?}", d.evasion);
+                // The chosen one's gap is the exact one.
+                let i = d.chosen.unwrap();
+                assert_eq!(d.candidates[i].terms.mover_clearance, exact[i].clearance);
+                seen.push(d.evasion);
+            }
+        }
+        assert!(
+            seen.contains(&Evasion::Evaded) && seen.contains(&Evasion::NothingSafe),
+            "{seen:?}"
+        );
     }
 
     #[test]
