@@ -233,7 +233,16 @@ pub fn wrap_2pi(angle: f32) -> f32 {
 
 /// Wraps an angle into `(-pi, pi]`.
 pub fn wrap_pi(angle: f64) -> f64 {
-    let mut a = angle.rem_euclid(std::f64::consts::TAU);
+    use std::f64::consts::TAU;
+    // What rem_euclid gives, without its fmod where the angle is within one turn (a
+    // heading difference, nearly always): there fmod returns the angle itself, exactly.
+    let mut a = if (0.0..TAU).contains(&angle) {
+        angle
+    } else if angle < 0.0 && angle > -TAU {
+        angle + TAU
+    } else {
+        angle.rem_euclid(TAU)
+    };
     if a > std::f64::consts::PI {
         a -= std::f64::consts::TAU;
     }
@@ -442,5 +451,30 @@ mod tests {
     fn wrapping() {
         assert!((wrap_2pi(-0.5) - (std::f32::consts::TAU - 0.5)).abs() < 1e-5);
         assert!((wrap_pi(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-9);
+    }
+
+    #[test]
+    fn wrap_pi_is_rem_euclid_bit_for_bit() {
+        // The short cut within one turn gives exactly what rem_euclid gives, at the turn's
+        // ends, at zero of either sign and far out too.
+        use std::f64::consts::{PI, TAU};
+        let slow = |angle: f64| {
+            let mut a = angle.rem_euclid(TAU);
+            if a > PI {
+                a -= TAU;
+            }
+            a
+        };
+        let mut angles = vec![0.0, -0.0, PI, -PI, TAU, -TAU, 1e-300, -1e-300, 40.0, -40.0];
+        angles.extend([TAU, -TAU, PI, -PI].iter().flat_map(|&a| {
+            [
+                f64::from_bits(a.to_bits() - 1),
+                f64::from_bits(a.to_bits() + 1),
+            ]
+        }));
+        angles.extend((0..2000).map(|i| (i as f64 - 1000.0) * 0.01337));
+        for a in angles {
+            assert_eq!(wrap_pi(a).to_bits(), slow(a).to_bits(), "{a}");
+        }
     }
 }

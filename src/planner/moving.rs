@@ -386,9 +386,6 @@ impl MoverCheck {
                 wanted,
                 found: &mut found,
             };
-            if sweep.beyond_floor(0, sweep.at_least(0, steps)) {
-                continue;
-            }
             let mid = steps / 2;
             let g = sweep.eval(mid);
             sweep.span(0, steps, mid, g);
