@@ -429,7 +429,9 @@ pub fn plan(
 /// candidate whose motion keeps the largest predicted gap to every mover wins, wherever the
 /// goal is; when no candidate is safe at all, the goal if its motion is predicted to touch no
 /// mover (only to come within the margin), else among those clear of static obstacles the one
-/// of largest predicted gap (then latest contact) is driven to (the record says so). Otherwise
+/// of largest predicted gap (then latest contact) is driven to (the record says so); when even
+/// that one is predicted to meet a mover, they are ranked again with the stay after each motion
+/// only as long as the next turn on the spot can take ([`MoverCheck::flight`]). Otherwise
 /// `chosen` stands. The gaps it ranks by are found exactly first (the evaluator only decides
 /// whether they keep the margin).
 fn evade(
@@ -452,58 +454,79 @@ fn evade(
         return (chosen, Evasion::None);
     }
     // B only decided which side of the margin each gap is on: the gaps the evasion ranks by
-    // are found again, the safe candidates' or, when none is safe, the gaps and times to
-    // contact of those clear of static obstacles; exactly where the candidate can still
-    // win (a motion that comes below the largest gap found so far cannot), and the goal's
-    // exactly (its time to contact decides).
+    // are found again, the safe candidates' or, when none is safe, those of the candidates
+    // clear of static obstacles.
     let static_clear = |t: &Terms| !t.outside_dp && !t.unsafe_path;
-    let any_safe = candidates.iter().any(|c| c.terms.f.is_finite());
-    let mut largest = f32::NEG_INFINITY;
-    for c in candidates.iter_mut() {
-        let ranked = if any_safe {
-            c.terms.f.is_finite()
-        } else {
-            static_clear(&c.terms)
-        };
-        if ranked {
-            let found = if c.point == goal {
-                check.predict_exact(c.point)
-            } else {
-                check.predict_unless_below(c.point, largest)
-            };
-            largest = largest.max(found.clearance);
-            c.terms.mover_clearance = found.clearance;
-            c.terms.time_to_contact = found.time_to_contact;
-        }
-    }
-    let candidates = &*candidates;
-    // The largest key, then the smallest F; the first of equals (the GA evaluates a point
-    // more than once).
-    let best = |ok: &dyn Fn(&Terms) -> bool, key: &dyn Fn(&Terms) -> (f32, f32)| {
-        let mut best: Option<usize> = None;
-        for (i, c) in candidates.iter().enumerate().filter(|(_, c)| ok(&c.terms)) {
-            let better = best.is_none_or(|b| {
-                let (k, kb) = (key(&c.terms), key(&candidates[b].terms));
-                k > kb || (k == kb && c.terms.f < candidates[b].terms.f)
-            });
-            if better {
-                best = Some(i);
-            }
-        }
-        best
-    };
-    // Safe ones: the largest predicted gap. None safe: the goal if untouched, else the
-    // largest gap, then the latest predicted contact (time to act again).
-    if let Some(i) = best(&|t| t.f.is_finite(), &|t| (t.mover_clearance, 0.0)) {
-        return (Some(i), Evasion::Evaded);
+    let finite = |t: &Terms| t.f.is_finite();
+    // Safe ones: the largest predicted gap.
+    if candidates.iter().any(|c| finite(&c.terms)) {
+        find_gaps(check, candidates, &finite, goal);
+        let best = best_by(candidates, &finite, &|t| (t.mover_clearance, 0.0));
+        return (best, Evasion::Evaded);
     }
     // None keeps the margin: the goal, if its motion is predicted clear of contact, ends the
-    // run there (no stay after it to keep clear).
+    // run there (no stay after it to keep clear); else the largest gap, then the latest
+    // predicted contact (time to act again).
+    find_gaps(check, candidates, &static_clear, goal);
     let goal_clear = candidates.iter().position(|c| {
         c.point == goal && static_clear(&c.terms) && c.terms.time_to_contact.is_infinite()
     });
-    let fleeing = best(&static_clear, &|t| (t.mover_clearance, t.time_to_contact));
+    let flee = |candidates: &[Candidate]| {
+        best_by(candidates, &static_clear, &|t| {
+            (t.mover_clearance, t.time_to_contact)
+        })
+    };
+    let mut fleeing = flee(candidates);
+    // Even the best way out meets a mover within its motion and the stay of a whole
+    // displacement: the flight ranks by the next turn's stay ([`MoverCheck::flight`]).
+    if goal_clear.is_none() && fleeing.is_some_and(|i| candidates[i].terms.mover_clearance < 0.0) {
+        find_gaps(&check.flight(), candidates, &static_clear, goal);
+        fleeing = flee(candidates);
+    }
     (goal_clear.or(fleeing).or(chosen), Evasion::NothingSafe)
+}
+
+/// The predicted gaps and times to contact of the candidates `ranked` picks, for a ranking
+/// by the largest gap: exact where the candidate can still win (a motion that comes below
+/// the largest gap found so far cannot, [`MoverCheck::predict_unless_below`]), the goal's
+/// always (its time to contact decides whether it ends the run).
+fn find_gaps(
+    check: &MoverCheck,
+    candidates: &mut [Candidate],
+    ranked: &dyn Fn(&Terms) -> bool,
+    goal: Vec2,
+) {
+    let mut largest = f32::NEG_INFINITY;
+    for c in candidates.iter_mut().filter(|c| ranked(&c.terms)) {
+        let found = if c.point == goal {
+            check.predict_exact(c.point)
+        } else {
+            check.predict_unless_below(c.point, largest)
+        };
+        largest = largest.max(found.clearance);
+        c.terms.mover_clearance = found.clearance;
+        c.terms.time_to_contact = found.time_to_contact;
+    }
+}
+
+/// Among the candidates `ok` picks, the largest `key`, then the smallest F; the first of
+/// equals (the GA evaluates a point more than once).
+fn best_by(
+    candidates: &[Candidate],
+    ok: &dyn Fn(&Terms) -> bool,
+    key: &dyn Fn(&Terms) -> (f32, f32),
+) -> Option<usize> {
+    let mut best: Option<usize> = None;
+    for (i, c) in candidates.iter().enumerate().filter(|(_, c)| ok(&c.terms)) {
+        let better = best.is_none_or(|b| {
+            let (k, kb) = (key(&c.terms), key(&candidates[b].terms));
+            k > kb || (k == kb && c.terms.f < candidates[b].terms.f)
+        });
+        if better {
+            best = Some(i);
+        }
+    }
+    best
 }
 
 /// Waiting (beyond the paper): where the robot stands clear of every mover and a mover rules
@@ -1138,9 +1161,11 @@ mod tests {
     fn the_evasion_chooses_by_the_exact_gaps_of_every_candidate() {
         // B only decides the margin and the evasion stops finding a gap once it cannot win:
         // the choice must still be the one the exact gaps of every candidate give. A disc
-        // coming head-on (safe candidates aside: the largest gap wins), and a large fast
-        // one from the side with another head-on (none safe: the goal if untouched, else
-        // the largest gap, then the latest contact), for both planners.
+        // coming head-on (safe candidates aside: the largest gap wins), the same nearer
+        // (none safe: the goal if untouched, else the largest gap, then the latest contact)
+        // and a large fast one from the side with another head-on (none safe, and even the
+        // best way out is predicted to meet one: ranked again with the flight's short stay),
+        // for both planners.
         let goal = Vec2::new(20.0, 0.0);
         let disc = |at: Vec2, velocity: Vec2, radius: f32| SensedMover {
             index: 0,
@@ -1149,6 +1174,8 @@ mod tests {
         };
         let scenes = [
             vec![disc(Vec2::new(7.0, 0.0), Vec2::new(-4.0, 0.0), 1.0)],
+            // Nearer: nothing keeps the margin, the best way out keeps a gap of about 0.1.
+            vec![disc(Vec2::new(4.5, 0.0), Vec2::new(-4.0, 0.0), 1.0)],
             vec![
                 disc(Vec2::new(0.0, 5.0), Vec2::new(0.0, -12.0), 3.0),
                 disc(Vec2::new(5.0, 0.0), Vec2::new(-12.0, 0.0), 2.5),
@@ -1174,18 +1201,21 @@ mod tests {
                     d.search_radius,
                 )
                 .ending_at(Some(goal));
-                let exact: Vec<moving::Prediction> = d
-                    .candidates
-                    .iter()
-                    .map(|c| check.predict_exact(c.point))
-                    .collect();
+                let exact = |check: &MoverCheck| -> Vec<moving::Prediction> {
+                    d.candidates
+                        .iter()
+                        .map(|c| check.predict_exact(c.point))
+                        .collect()
+                };
+                let (whole, flight) = (exact(&check), exact(&check.flight()));
                 let best =
-                    |ok: &dyn Fn(&Candidate) -> bool,
+                    |gaps: &[moving::Prediction],
+                     ok: &dyn Fn(&Candidate) -> bool,
                      key: &dyn Fn(&moving::Prediction) -> (f32, f32)| {
                         let mut best: Option<usize> = None;
                         for (i, c) in d.candidates.iter().enumerate().filter(|(_, c)| ok(c)) {
                             let better = best.is_none_or(|b| {
-                                let (k, kb) = (key(&exact[i]), key(&exact[b]));
+                                let (k, kb) = (key(&gaps[i]), key(&gaps[b]));
                                 k > kb || (k == kb && c.terms.f < d.candidates[b].terms.f)
                             });
                             if better {
@@ -1194,28 +1224,43 @@ mod tests {
                         }
                         best
                     };
-                let expected = match d.evasion {
-                    Evasion::Evaded => best(&|c| c.terms.f.is_finite(), &|p| (p.clearance, 0.0)),
+                let clear = |c: &Candidate| !c.terms.outside_dp && !c.terms.unsafe_path;
+                let by_gap = |p: &moving::Prediction| (p.clearance, p.time_to_contact);
+                let (expected, gaps) = match d.evasion {
+                    Evasion::Evaded => (
+                        best(&whole, &|c| c.terms.f.is_finite(), &|p| (p.clearance, 0.0)),
+                        &whole,
+                    ),
                     Evasion::NothingSafe => {
-                        let clear = |c: &Candidate| !c.terms.outside_dp && !c.terms.unsafe_path;
                         let untouched = d.candidates.iter().enumerate().position(|(i, c)| {
-                            c.point == goal && clear(c) && exact[i].time_to_contact.is_infinite()
+                            c.point == goal && clear(c) && whole[i].time_to_contact.is_infinite()
                         });
-                        untouched.or(best(&clear, &|p| (p.clearance, p.time_to_contact)))
+                        match (untouched, best(&whole, &clear, &by_gap)) {
+                            // Even the best way out meets a mover with the whole stay: the
+                            // flight's short stay ranks.
+                            (None, Some(b)) if whole[b].clearance < 0.0 => {
+                                (best(&flight, &clear, &by_gap), &flight)
+                            }
+                            (u, b) => (u.or(b), &whole),
+                        }
                     }
                     other => panic!("{kind:?}: {other:?}"),
                 };
                 assert_eq!(d.chosen, expected, "{kind:?} {:?}", d.evasion);
                 // The chosen one's gap is the exact one.
                 let i = d.chosen.unwrap();
-                assert_eq!(d.candidates[i].terms.mover_clearance, exact[i].clearance);
-                seen.push(d.evasion);
+                assert_eq!(d.candidates[i].terms.mover_clearance, gaps[i].clearance);
+                seen.push((d.evasion, std::ptr::eq(gaps, &flight)));
             }
         }
-        assert!(
-            seen.contains(&Evasion::Evaded) && seen.contains(&Evasion::NothingSafe),
-            "{seen:?}"
-        );
+        // Each rule is met: the evasion, the flight with the whole stay, the short one.
+        for rule in [
+            (Evasion::Evaded, false),
+            (Evasion::NothingSafe, false),
+            (Evasion::NothingSafe, true),
+        ] {
+            assert!(seen.contains(&rule), "{rule:?} in {seen:?}");
+        }
     }
 
     #[test]

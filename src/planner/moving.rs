@@ -203,6 +203,22 @@ impl MoverCheck {
         self
     }
 
+    /// The check for a flight, when nothing is safe ([`Evasion::NothingSafe`]): the stay
+    /// after each motion only as long as the next displacement's turn on the spot can take
+    /// (a half turn, 1.5 pi / turn rate), not as long as the longest displacement: the robot
+    /// scans again where it arrives and leaves at once. What the flight ranks by when even its
+    /// best way out with the whole stay is predicted to meet a mover: then every way out looks
+    /// as bad, and the choice kept the least room for the next one (random rooms, seeds 300
+    /// to 699: 9 of 400 with a graze, against 27 with the whole stay and 15 with the short
+    /// stay always, which also made head-on's run longer and closer).
+    pub fn flight(&self) -> MoverCheck {
+        let turn = 1.5 * std::f64::consts::PI / self.limits.turn_rate;
+        MoverCheck {
+            tail: turn as f32,
+            ..self.clone()
+        }
+    }
+
     /// How long the robot may stay at a point the check found clear, s: the stay at u_lo it
     /// checks after each motion, and the shortest wait of [`Evasion::Waited`].
     pub fn stay(&self) -> f32 {
@@ -541,7 +557,8 @@ pub enum Evasion {
     /// A mover was predicted to reach the robot and no candidate is clear of every obstacle
     /// and mover: the goal if its motion is predicted to touch no mover (it ends the run),
     /// else among those clear of static obstacles the one of largest predicted gap (then
-    /// latest contact) was chosen.
+    /// latest contact) was chosen; ranked with [`MoverCheck::flight`]'s short stay when even
+    /// that one is predicted to meet a mover.
     NothingSafe,
     /// The robot stood clear of every mover and one ruled out a candidate nearer the goal:
     /// the least F of the others won (the place it leads to is no revisit later: the mover,
