@@ -258,3 +258,67 @@ path = [[28.54660869617634, 7.623016425589254], [27.941625835870507, 23.03965794
 speed = 1.7588828044462101
 mode = "ping-pong"
 "#;
+
+/// Found by the property above (seed 346, 2026-12-21): the robot waits beside a loop corner
+/// of the largest of five movers, which turns there towards it; nothing is safe, and with the
+/// whole stay counted every way out looked as bad (the flight kept the least room; a graze of
+/// -0.009 cm at t = 28.46 s in stop mode). Clear since a flight whose best way out is
+/// predicted to meet a mover is ranked with the next turn's stay (`MoverCheck::flight`).
+#[test]
+fn five_movers_round_a_corner_do_not_touch_the_robot() {
+    let mut world = dpna::world::parse_world(FIVE_MOVERS, "five_movers.toml").unwrap();
+    for motion in dpna::world::Motion::ALL {
+        world.controller.motion = motion;
+        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+        let (clearance, at) = mover_clearance(&run);
+        assert!(
+            clearance >= 0.0,
+            "{motion:?}: touched at t = {at:.2} s ({clearance:.3})"
+        );
+        assert_eq!(run.status.name(), "reached", "{motion:?}");
+    }
+}
+
+const FIVE_MOVERS: &str = r#"
+name = "movers"
+units = "cm"
+bounds = { min = [0.0, 0.0], max = [80, 50] }
+start = { position = [6, 26.550489074044247], heading_deg = 0.0 }
+goal = [74, 22.603782151491792]
+[robot]
+radius = 2.75
+wheel_base = 5.3
+max_wheel_speed = 20.0
+[planner]
+max_range = 12.0
+search_radius = 4.0
+max_displacements = 200
+seed = 207677537652161730
+[controller]
+reference_speed = 5
+[[moving_obstacles]]
+circle = { center = [45.34045057417756, 17.078702812088512], radius = 2.962174025225362 }
+path = [[45.34045057417756, 17.078702812088512], [36.29151350028165, 26.429708893719685], [45.64251958191283, 35.47864596761559], [54.691456655808736, 26.127639885984415], [45.34045057417756, 17.078702812088512]]
+speed = 3.708685582864131
+mode = "loop"
+[[moving_obstacles]]
+circle = { center = [28.094091808720954, 19.524655444912046], radius = 1.3662913370655811 }
+path = [[28.094091808720954, 19.524655444912046], [20.63691485104048, 28.512280837421496], [29.62454024354993, 35.969457795101974], [37.081717201230404, 26.98183240259252], [28.094091808720954, 19.524655444912046]]
+speed = 1.7258925372796539
+mode = "once"
+[[moving_obstacles]]
+circle = { center = [46.9641625407771, 13.716902892459814], radius = 1.194964022084826 }
+path = [[46.9641625407771, 13.716902892459814], [39.038117824391826, 26.05180134404314], [51.373016275975154, 33.97784606042842], [59.29906099236043, 21.64294760884509], [46.9641625407771, 13.716902892459814]]
+speed = 3.520316981133993
+mode = "loop"
+[[moving_obstacles]]
+circle = { center = [31.543881463766052, 11.057814371811741], radius = 1.7679217349965974 }
+path = [[31.543881463766052, 11.057814371811741], [35.14104751696295, 39.23578025490062]]
+speed = 3.3942590956075342
+mode = "ping-pong"
+[[moving_obstacles]]
+circle = { center = [38.147589833702376, 10.185851137774387], radius = 1.0727860874590691 }
+path = [[38.147589833702376, 10.185851137774387], [28.10339646569583, 41.177828850146845]]
+speed = 0.8245263655942421
+mode = "once"
+"#;
