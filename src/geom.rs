@@ -14,6 +14,11 @@ use glam::Vec2;
 /// assert!((d - 1.0).abs() < 1e-6);
 /// ```
 pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {
+    point_segment_distance_squared(p, a, b).sqrt()
+}
+
+/// The square of [`point_segment_distance`] (no root: for comparing several).
+fn point_segment_distance_squared(p: Vec2, a: Vec2, b: Vec2) -> f32 {
     let ab = b - a;
     let len2 = ab.length_squared();
     let t = if len2 > 0.0 {
@@ -21,7 +26,7 @@ pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f32 {
     } else {
         0.0
     };
-    (a + ab * t - p).length()
+    (a + ab * t - p).length_squared()
 }
 
 /// Distance between the segments `[a, b]` and `[c, d]` (0 where they cross or touch).
@@ -41,16 +46,7 @@ pub fn segment_distance(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> f32 {
     if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
         return 0.0;
     }
-    let squared = |p: Vec2, a: Vec2, b: Vec2| {
-        let ab = b - a;
-        let len2 = ab.length_squared();
-        let t = if len2 > 0.0 {
-            ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (a + ab * t - p).length_squared()
-    };
+    let squared = point_segment_distance_squared;
     squared(a, c, d)
         .min(squared(b, c, d))
         .min(squared(c, a, b))
@@ -279,13 +275,8 @@ mod tests {
         // Random segment pairs (some crossing, some parallel, some degenerate) against dense
         // sampling of both: never more than the sampled least distance, and within the
         // sampling's resolution of it.
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut rand = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32 * 8.0 - 4.0
-        };
+        let mut rng = crate::rng::Rng::new(0x2545_f491_4f6c_dd1d, 0);
+        let mut rand = move || rng.next_f32() * 8.0 - 4.0;
         let (mut crossing, mut apart) = (0, 0);
         for case in 0..300 {
             let a = Vec2::new(rand(), rand());

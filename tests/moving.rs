@@ -95,7 +95,9 @@ impl Mover {
     }
 }
 
-fn world_text(movers: &[Mover], start: (f64, f64), goal: (f64, f64), seed: u64) -> String {
+/// The room every generated world is in, with its start, goal and sampling seed: the robot,
+/// the planner and the controller as the property test sets them, no mover yet.
+fn room(start: (f64, f64), goal: (f64, f64), seed: u64) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "name = \"movers\"\nunits = \"cm\"");
     let _ = writeln!(s, "bounds = {{ min = [0.0, 0.0], max = [{W}, {H}] }}");
@@ -114,6 +116,12 @@ fn world_text(movers: &[Mover], start: (f64, f64), goal: (f64, f64), seed: u64) 
         "[planner]\nmax_range = 12.0\nsearch_radius = 4.0\nmax_displacements = 200\nseed = {seed}"
     );
     let _ = writeln!(s, "[controller]\nreference_speed = {V_R}");
+    s
+}
+
+/// A generated world: its [`room`], then the movers.
+fn world_text(movers: &[Mover], start: (f64, f64), goal: (f64, f64), seed: u64) -> String {
+    let mut s = room(start, goal, seed);
     for m in movers {
         let (cx, cy) = m.path()[0];
         let path: Vec<String> = m
@@ -211,7 +219,7 @@ proptest! {
 /// when nothing is safe, flees to the largest predicted gap.
 #[test]
 fn four_crossing_movers_do_not_touch_the_robot() {
-    let world = dpna::world::parse_world(FOUR_MOVERS, "four_movers.toml").unwrap();
+    let world = four_movers_world();
     let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
     let (clearance, at) = mover_clearance(&run);
     assert!(
@@ -220,23 +228,8 @@ fn four_crossing_movers_do_not_touch_the_robot() {
     );
 }
 
+/// The movers of [`four_movers_world`].
 const FOUR_MOVERS: &str = r#"
-name = "movers"
-units = "cm"
-bounds = { min = [0.0, 0.0], max = [80, 50] }
-start = { position = [6, 18.868107420906238], heading_deg = 0.0 }
-goal = [74, 13.474923867542833]
-[robot]
-radius = 2.75
-wheel_base = 5.3
-max_wheel_speed = 20.0
-[planner]
-max_range = 12.0
-search_radius = 4.0
-max_displacements = 200
-seed = 4149823583210986651
-[controller]
-reference_speed = 5
 [[moving_obstacles]]
 circle = { center = [38.834494418254344, 5.636618925615204], radius = 1.4353709971179933 }
 path = [[38.834494418254344, 5.636618925615204], [30.927478790424562, 13.811334949741532], [39.10219481455089, 21.718350577571314], [47.00921044238068, 13.543634553444988], [38.834494418254344, 5.636618925615204]]
@@ -259,6 +252,14 @@ speed = 1.7588828044462101
 mode = "ping-pong"
 "#;
 
+/// The room of FOUR_MOVERS, where the property test found it.
+fn four_movers_world() -> dpna::world::World {
+    let start = (6.0, 18.868107420906238);
+    let goal = (74.0, 13.474923867542833);
+    let text = room(start, goal, 4149823583210986651) + FOUR_MOVERS;
+    dpna::world::parse_world(&text, "four_movers.toml").unwrap()
+}
+
 /// Found by the property above (seed 346, 2026-12-21): the robot waits beside a loop corner
 /// of the largest of five movers, which turns there towards it; nothing is safe, and with the
 /// whole stay counted every way out looked as bad (the flight kept the least room; a graze of
@@ -266,7 +267,7 @@ mode = "ping-pong"
 /// predicted to meet a mover is ranked with the next turn's stay (`MoverCheck::flight`).
 #[test]
 fn five_movers_round_a_corner_do_not_touch_the_robot() {
-    let mut world = dpna::world::parse_world(FIVE_MOVERS, "five_movers.toml").unwrap();
+    let mut world = five_movers_world();
     for motion in dpna::world::Motion::ALL {
         world.controller.motion = motion;
         let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
@@ -279,23 +280,8 @@ fn five_movers_round_a_corner_do_not_touch_the_robot() {
     }
 }
 
+/// The movers of [`five_movers_world`].
 const FIVE_MOVERS: &str = r#"
-name = "movers"
-units = "cm"
-bounds = { min = [0.0, 0.0], max = [80, 50] }
-start = { position = [6, 26.550489074044247], heading_deg = 0.0 }
-goal = [74, 22.603782151491792]
-[robot]
-radius = 2.75
-wheel_base = 5.3
-max_wheel_speed = 20.0
-[planner]
-max_range = 12.0
-search_radius = 4.0
-max_displacements = 200
-seed = 207677537652161730
-[controller]
-reference_speed = 5
 [[moving_obstacles]]
 circle = { center = [45.34045057417756, 17.078702812088512], radius = 2.962174025225362 }
 path = [[45.34045057417756, 17.078702812088512], [36.29151350028165, 26.429708893719685], [45.64251958191283, 35.47864596761559], [54.691456655808736, 26.127639885984415], [45.34045057417756, 17.078702812088512]]
@@ -322,3 +308,11 @@ path = [[38.147589833702376, 10.185851137774387], [28.10339646569583, 41.1778288
 speed = 0.8245263655942421
 mode = "once"
 "#;
+
+/// The room of FIVE_MOVERS, where the property test found it.
+fn five_movers_world() -> dpna::world::World {
+    let start = (6.0, 26.550489074044247);
+    let goal = (74.0, 22.603782151491792);
+    let text = room(start, goal, 207677537652161730) + FIVE_MOVERS;
+    dpna::world::parse_world(&text, "five_movers.toml").unwrap()
+}

@@ -326,6 +326,10 @@ pub fn plan(
             .deciding(margin),
         )
         .with_route(input.route.clone());
+        // A mover reaches the robot where it stands, within this round's stay.
+        let threatened_here = evaluator
+            .movers()
+            .is_some_and(|check| check.standing_clearance() < margin);
         let (mut candidates, chosen, ga) = match kind {
             // The classics command a motion per period ([`classic::step`], driven by the
             // simulation); asked for candidates, they get DPNA's.
@@ -342,10 +346,7 @@ pub fn plan(
                 // The GA's population gathers where F is least, in the mover's way when
                 // one comes: an evasion ([`evade`]) also gets DPNA's N samples over the
                 // whole disk.
-                let evading = evaluator
-                    .movers()
-                    .is_some_and(|check| check.standing_clearance() < margin);
-                if evading {
+                if threatened_here {
                     c.extend(dpna::choose(&evaluator, n, params, input.index).0);
                 }
                 (c, i, Some(trace))
@@ -362,10 +363,7 @@ pub fn plan(
         let may_grow = !printed && steps < params.escape_growth && r_d < r_pv;
         // Nothing safe within r_d from a mover coming ([`Evasion::NothingSafe`]): look
         // farther too, without ranking what is not safe here.
-        let cornered = evaluator
-            .movers()
-            .is_some_and(|check| check.standing_clearance() < margin)
-            && candidates.iter().all(|c| !c.terms.f.is_finite());
+        let cornered = threatened_here && candidates.iter().all(|c| !c.terms.f.is_finite());
         let (chosen, evasion) = if cornered && may_grow {
             (chosen, Evasion::NothingSafe)
         } else {
@@ -829,12 +827,17 @@ mod tests {
     /// DPNA in open space (walls 9 away), goal 20 straight ahead, r_d = 4, N = 200, among
     /// `movers`.
     fn plan_in_the_open(movers: &[SensedMover]) -> Displacement {
+        plan_in_the_open_by(PlannerKind::Dpna, movers)
+    }
+
+    /// [`plan_in_the_open`] by `kind`.
+    fn plan_in_the_open_by(kind: PlannerKind, movers: &[SensedMover]) -> Displacement {
         plan_among(
             scan(9.0, None),
             Vec2::new(20.0, 0.0),
             &[],
             &params(4.0, 200, 0),
-            PlannerKind::Dpna,
+            kind,
             movers,
         )
     }
@@ -860,14 +863,7 @@ mod tests {
             let calm = plan_with(scan(9.0, None), goal, &[], &params(4.0, 200, 0), kind);
             let ahead = calm.local_objective().unwrap();
             assert!(ahead.x > 3.0 && ahead.y.abs() < 1.0, "{kind:?}: {ahead}");
-            let d = plan_among(
-                scan(9.0, None),
-                goal,
-                &[],
-                &params(4.0, 200, 0),
-                kind,
-                &coming,
-            );
+            let d = plan_in_the_open_by(kind, &coming);
             assert_eq!(d.evasion, Evasion::Evaded, "{kind:?}");
             // It leaves at the evasion's cruise, 0.8 of the wheel limit V_max = 20.
             assert_eq!(d.limits.cruise, 16.0, "{kind:?}");
@@ -1184,14 +1180,7 @@ mod tests {
         let mut seen = Vec::new();
         for movers in &scenes {
             for kind in [PlannerKind::Dpna, PlannerKind::DpnaGa] {
-                let d = plan_among(
-                    scan(9.0, None),
-                    goal,
-                    &[],
-                    &params(4.0, 200, 0),
-                    kind,
-                    movers,
-                );
+                let d = plan_in_the_open_by(kind, movers);
                 let check = MoverCheck::new(
                     movers,
                     d.position,

@@ -42,16 +42,22 @@ fn vec2<S: serde::Serializer>(v: &Vec2, s: S) -> Result<S::Ok, S::Error> {
 /// (a corner, a ping-pong end) before the robot's next scan sees it.
 pub const UNCERTAINTY: f32 = 0.35;
 
+/// The prediction's doubt `tau` s after the scan about a mover of `speed`: [`UNCERTAINTY`]
+/// of the way it goes, at most `cap`.
+pub fn doubt(speed: f32, tau: f32, cap: f32) -> f32 {
+    (UNCERTAINTY * speed * tau).min(cap)
+}
+
 impl SensedMover {
     /// Distance from `p` to the obstacle predicted `tau` seconds after the scan.
     pub fn distance_at(&self, p: Vec2, tau: f32) -> f32 {
         self.shape.distance_to_point(p - self.velocity * tau)
     }
 
-    /// [`Self::distance_at`], less the prediction's doubt ([`UNCERTAINTY`]), which grows
-    /// with `tau` up to `cap`.
+    /// [`Self::distance_at`], less the prediction's doubt ([`doubt`]), which grows with `tau`
+    /// up to `cap`.
     pub fn cautious_distance_at(&self, p: Vec2, tau: f32, cap: f32) -> f32 {
-        self.distance_at(p, tau) - (UNCERTAINTY * self.velocity.length() * tau).min(cap)
+        self.distance_at(p, tau) - doubt(self.velocity.length(), tau, cap)
     }
 
     /// Its predicted outline `tau` seconds after the scan.
@@ -303,7 +309,7 @@ impl MoverCheck {
                 .iter()
                 .zip(&self.discs)
                 .all(|(m, &(center, around))| {
-                    let doubt = (UNCERTAINTY * m.velocity.length() * self.horizon).min(self.radius);
+                    let doubt = doubt(m.velocity.length(), self.horizon, self.radius);
                     let swept = center + m.velocity * self.horizon;
                     let apart = segment_distance(self.origin, p, center, swept);
                     apart - around - doubt - self.radius - self.slack - 1e-4 >= margin
@@ -380,14 +386,14 @@ impl MoverCheck {
             let mut sweep = Sweep {
                 gap_at: |tau: f32| {
                     // [`SensedMover::cautious_distance_at`], its speed taken once.
-                    let doubt = (UNCERTAINTY * speed * tau).min(self.radius);
+                    let doubt = doubt(speed, tau, self.radius);
                     m.distance_at(at(tau), tau) - doubt - self.radius - self.slack
                 },
                 // Within [a, b] the robot is on the segment between where it is at a and at b
                 // (it drives straight on, or stands), the mover's disc's centre on the one
                 // between where it is then: their distance bounds every gap from below.
                 gap_within: |a: f32, b: f32| {
-                    let doubt = (UNCERTAINTY * speed * b).min(self.radius);
+                    let doubt = doubt(speed, b, self.radius);
                     let (from, to) = (center + m.velocity * a, center + m.velocity * b);
                     let apart = if driving.travel_within(a, b) > 0.0 {
                         segment_distance(at(a), at(b), from, to)
@@ -731,13 +737,8 @@ mod tests {
         // equals checking every instant. Deciding a margin, it is on the same side of the
         // margin, below it a gap the motion comes to. Unless below a random floor, it is
         // exact when the least gap keeps the floor, else a gap the motion comes to below it.
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut rand = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::rng::Rng::new(0x9e37_79b9_7f4a_7c15, 0);
+        let mut rand = move || rng.next_f32();
         let margin = 0.5;
         let (mut contacts, mut near, mut far) = (0, 0, 0);
         for case in 0..400 {
