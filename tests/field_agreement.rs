@@ -184,7 +184,7 @@ fn planner_cpu_mirror_and_gpu_field_agree_at_every_candidate_of_every_shipped_wo
                     let planner_blocked = t.outside_dp || (body && t.unsafe_path);
                     assert_eq!(
                         t.b.is_infinite(),
-                        planner_blocked || t.moving_conflict,
+                        planner_blocked || t.moving_conflict(),
                         "B's reasons: {at}"
                     );
                     let planner_finite = t.d_of + t.repulsion + t.revisit;

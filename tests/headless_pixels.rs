@@ -345,6 +345,9 @@ fn stepped_export_makes_the_files_dpna_render_makes() {
                 ExportStep::Working { done, total } => {
                     assert!(done >= last_done && done <= total, "{done} of {total}");
                     last_done = done;
+                    // A page frame passes between steps: lavapipe renders meanwhile (without
+                    // the pause, a loaded machine ran out of steps before a frame came back).
+                    std::thread::sleep(std::time::Duration::from_millis(1));
                 }
             }
         }

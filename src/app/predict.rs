@@ -104,7 +104,7 @@ fn difference(d: &Displacement, i: usize) -> String {
     };
     let (c, g) = (&chosen.terms, &guess.terms);
     if !g.b.is_finite() {
-        let what = if g.moving_conflict {
+        let what = if g.moving_conflict() {
             "it meets a moving obstacle where one is predicted then"
         } else if g.outside_dp {
             "it lies outside the delimiting polygon"

@@ -6,6 +6,7 @@ use egui::RichText;
 use super::DpnaApp;
 use super::view::fmt_f;
 use crate::planner::Displacement;
+use crate::planner::eval::MoverVerdict;
 use crate::world::World;
 
 /// The explanation of displacement `d` of a run of `world`, one paragraph per step.
@@ -91,7 +92,12 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
     let by_movers = d
         .candidates
         .iter()
-        .filter(|c| c.terms.moving_conflict)
+        .filter(|c| c.terms.moving_conflict())
+        .count();
+    let unchecked = d
+        .candidates
+        .iter()
+        .filter(|c| c.terms.mover == MoverVerdict::Unchecked)
         .count();
     let movers = if d.movers.is_empty() {
         String::new()
@@ -99,9 +105,17 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
         format!(
             " {} moving obstacle(s) are sensed (where they are, how fast they go) and predicted \
              straight on for {:.1} s: B = ∞ also where the motion to a candidate would meet one \
-             ({by_movers} candidates, drawn in orange).{}",
+             ({by_movers} candidates, drawn in orange{}).{}",
             d.movers.len(),
             d.prediction_horizon,
+            if unchecked > 0 {
+                format!(
+                    "; checked in order of F up to the first safe one, the {unchecked} with a \
+                     larger F are not checked"
+                )
+            } else {
+                String::new()
+            },
             match d.evasion {
                 crate::planner::Evasion::None => "",
                 crate::planner::Evasion::Evaded => {

@@ -10,6 +10,7 @@ use egui::{Color32, PointerButton, Pos2, Sense, Stroke};
 use glam::Vec2;
 
 use super::{DpnaApp, FrameMode, Gesture, Tool};
+use crate::planner::eval::MoverVerdict;
 use crate::render::Camera2D;
 use crate::render::callback::SceneCallback;
 use crate::render::overlay::{self, PxToPoints};
@@ -288,11 +289,20 @@ pub(super) fn world_view(app: &mut DpnaApp, ui: &mut egui::Ui) {
             if t.unsafe_path {
                 ui.label("unsafe path for the body (B = ∞)");
             }
-            if t.moving_conflict {
-                ui.label(format!(
-                    "meets a moving obstacle where it is predicted then (B = ∞; a gap of {:.2} or less)",
-                    t.mover_clearance
-                ));
+            match t.mover {
+                MoverVerdict::Conflict => {
+                    ui.label(format!(
+                        "meets a moving obstacle where it is predicted then (B = ∞; a gap of {:.2} or less)",
+                        t.mover_clearance
+                    ));
+                }
+                MoverVerdict::Unchecked => {
+                    ui.label(
+                        "not checked against the moving obstacles: its F without them is not \
+                         below the chosen one's, so none could make it win",
+                    );
+                }
+                MoverVerdict::Clear => {}
             }
         });
     } else if app.tool != Tool::Select && app.tool != Tool::Pan {

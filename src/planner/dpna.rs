@@ -2,7 +2,7 @@
 //! (eq. 7-8), each evaluated by F; the smallest finite F wins.
 
 use super::Candidate;
-use super::eval::Evaluator;
+use super::eval::{Evaluator, MoverVerdict};
 use crate::rng::Rng;
 use crate::world::{PlannerParams, Sampler};
 use glam::Vec2;
@@ -48,13 +48,28 @@ pub fn sample_disk(
     })
 }
 
+/// Which candidates' motions [`choose`] checks against the predicted moving obstacles
+/// ([`Evaluator::check_movers`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Checking {
+    /// Every statically safe candidate (what an evasion ranks by).
+    Every,
+    /// In order of F without the movers, up to the first whose motion keeps clear: that one is
+    /// argmin F, and a mover could make no later one win (they are left
+    /// [`super::eval::MoverVerdict::Unchecked`]). The goal, when it is a candidate, always
+    /// (the goal-in-reach rule asks whether it is safe).
+    InOrderOfF,
+}
+
 /// Evaluates the N samples (plus the goal when it lies within r_d) and returns them with the
-/// index of the smallest finite F (ties: lowest index).
+/// index of the smallest finite F (ties: lowest index), their motions checked against the
+/// movers as `checking` says.
 pub fn choose(
     e: &Evaluator,
     n: usize,
     params: &PlannerParams,
     m: usize,
+    checking: Checking,
 ) -> (Vec<Candidate>, Option<usize>) {
     let origin = e.origin();
     let mut candidates: Vec<Candidate> = Vec::with_capacity(n + 1);
@@ -63,7 +78,7 @@ pub fn choose(
             let point = origin + dir * rho;
             Candidate {
                 point,
-                terms: e.evaluate_polar(point, rho, phi),
+                terms: e.evaluate_static(point, rho, phi),
             }
         }),
     );
@@ -72,6 +87,40 @@ pub fn choose(
             point: e.goal(),
             terms: e.evaluate(e.goal()),
         });
+    }
+    if e.movers().is_some() {
+        let mut unchecked: Vec<usize> = (0..candidates.len())
+            .filter(|&i| {
+                let t = &candidates[i].terms;
+                t.mover == MoverVerdict::Unchecked && t.f.is_finite()
+            })
+            .collect();
+        if checking == Checking::InOrderOfF {
+            // Ties as best_index breaks them: the lowest index.
+            unchecked.sort_unstable_by(|&a, &b| {
+                candidates[a]
+                    .terms
+                    .f
+                    .total_cmp(&candidates[b].terms.f)
+                    .then(a.cmp(&b))
+            });
+        }
+        // The goal is checked already: nothing above its F can win.
+        let best_checked = best_by(&candidates, |c| match c.terms.mover {
+            MoverVerdict::Unchecked => f32::INFINITY,
+            _ => c.terms.f,
+        })
+        .map_or(f32::INFINITY, |i| candidates[i].terms.f);
+        for i in unchecked {
+            let Candidate { point, terms } = &mut candidates[i];
+            if checking == Checking::InOrderOfF && terms.f > best_checked {
+                break;
+            }
+            e.check_movers(*point, terms);
+            if checking == Checking::InOrderOfF && terms.f.is_finite() {
+                break;
+            }
+        }
     }
     let chosen = best_index(&candidates);
     (candidates, chosen)
@@ -141,7 +190,7 @@ mod choice_tests {
                     unsafe_path: false,
                     revisited: false,
                     visits: 0,
-                    moving_conflict: false,
+                    mover: MoverVerdict::Clear,
                     mover_clearance: f32::INFINITY,
                     time_to_contact: f32::INFINITY,
                     d_route: f32::INFINITY,

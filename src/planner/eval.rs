@@ -44,11 +44,12 @@ pub struct Terms {
     pub revisited: bool,
     /// How many earlier positions lie within r_d (C = T * visits when > 0).
     pub visits: u32,
-    /// B = inf because the motion to this point would meet a moving obstacle where it is
-    /// predicted to be then ([`super::moving`]).
-    pub moving_conflict: bool,
+    /// What the space-time check of moving obstacles found ([`super::moving`]):
+    /// [`MoverVerdict::Conflict`] is one reason for B = inf.
+    pub mover: MoverVerdict,
     /// The smallest predicted gap between the body and a moving obstacle over that motion
-    /// (infinite when no mover is near), world units. Where B alone found it
+    /// (infinite when no mover is near, or when the motion was not checked,
+    /// [`MoverVerdict::Unchecked`]), world units. Where B alone found it
     /// ([`super::moving::MoverCheck::deciding`]): below the margin ([`MOVER_MARGIN`] R, a
     /// conflict) a gap the motion comes to (the smallest is at most that), otherwise only
     /// known to be at least the margin. Where an evasion ranked by it: exact for the chosen
@@ -66,7 +67,27 @@ pub struct Terms {
     pub d_route: f32,
 }
 
+/// What the space-time check of moving obstacles found for one candidate's motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum MoverVerdict {
+    /// No mover is near, or the motion keeps the margin from every predicted one (or the
+    /// point is ruled out statically: outside the DP or an unsafe path, nothing to check).
+    Clear,
+    /// The motion would meet a moving obstacle where it is predicted to be then: B = inf.
+    Conflict,
+    /// Not checked: DPNA checks the statically safe candidates in order of F and stops at the
+    /// first whose motion keeps clear ([`super::dpna::choose`]); this one's F without the
+    /// movers is not below that one's, so no mover could make it win.
+    Unchecked,
+}
+
 impl Terms {
+    /// B = inf because the motion to this point would meet a moving obstacle where it is
+    /// predicted to be then ([`MoverVerdict::Conflict`]).
+    pub fn moving_conflict(&self) -> bool {
+        self.mover == MoverVerdict::Conflict
+    }
+
     /// The terms a classic planner's period records for where its arc ends, `end`: d^of and
     /// d^O to `points` (the rest of F is DPNA's and stays 0; F is d^of).
     pub fn of_motion(end: Vec2, goal: Vec2, points: &[Vec2]) -> Self {
@@ -85,7 +106,7 @@ impl Terms {
             unsafe_path: false,
             revisited: false,
             visits: 0,
-            moving_conflict: false,
+            mover: MoverVerdict::Clear,
             mover_clearance: f32::INFINITY,
             time_to_contact: f32::INFINITY,
             d_route: f32::INFINITY,
@@ -275,6 +296,15 @@ impl Evaluator {
     /// [`Self::evaluate`] for a point whose distance `rho` and world angle `phi` from u_R are
     /// already known (the sampler knows them; saves an atan2 per candidate).
     pub fn evaluate_polar(&self, p: Vec2, rho: f32, phi: f32) -> Terms {
+        let mut terms = self.evaluate_static(p, rho, phi);
+        self.check_movers(p, &mut terms);
+        terms
+    }
+
+    /// [`Self::evaluate_polar`] without the space-time check of moving obstacles: where a
+    /// mover is near and nothing static rules `p` out, the terms are
+    /// [`MoverVerdict::Unchecked`] until [`Self::check_movers`] checks them.
+    pub fn evaluate_static(&self, p: Vec2, rho: f32, phi: f32) -> Terms {
         let d_of = (p - self.goal).length();
         let d_o = self.nearest_obstacle(p);
         let visits = if p == self.goal {
@@ -304,15 +334,12 @@ impl Evaluator {
             phi,
         );
         // The space-time check only where nothing static rules the point out already.
-        let (mover_clearance, time_to_contact) = match &self.movers {
-            Some(check) if !outside_dp && !unsafe_path => {
-                let predicted = check.predict(p);
-                (predicted.clearance, predicted.time_to_contact)
-            }
-            _ => (f32::INFINITY, f32::INFINITY),
+        let mover = if self.movers.is_some() && !outside_dp && !unsafe_path {
+            MoverVerdict::Unchecked
+        } else {
+            MoverVerdict::Clear
         };
-        let moving_conflict = mover_clearance < self.mover_margin;
-        let b = if blocked(self.reading, outside_dp, unsafe_path, moving_conflict) {
+        let b = if blocked(self.reading, outside_dp, unsafe_path, false) {
             f32::INFINITY
         } else {
             0.0
@@ -328,10 +355,40 @@ impl Evaluator {
             unsafe_path,
             revisited: visits > 0,
             visits: visits as u32,
-            moving_conflict,
-            mover_clearance,
-            time_to_contact,
+            mover,
+            mover_clearance: f32::INFINITY,
+            time_to_contact: f32::INFINITY,
             d_route,
+        }
+    }
+
+    /// The space-time check of moving obstacles for terms of `p` that
+    /// [`Self::evaluate_static`] left [`MoverVerdict::Unchecked`]: the predicted gap, and
+    /// B = inf where the motion comes within the margin of a mover (others are left as
+    /// they are).
+    pub fn check_movers(&self, p: Vec2, terms: &mut Terms) {
+        let Some(check) = &self.movers else {
+            return;
+        };
+        if terms.mover != MoverVerdict::Unchecked {
+            return;
+        }
+        let predicted = check.predict(p);
+        terms.mover_clearance = predicted.clearance;
+        terms.time_to_contact = predicted.time_to_contact;
+        terms.mover = if predicted.clearance < self.mover_margin {
+            MoverVerdict::Conflict
+        } else {
+            MoverVerdict::Clear
+        };
+        if blocked(
+            self.reading,
+            terms.outside_dp,
+            terms.unsafe_path,
+            terms.moving_conflict(),
+        ) {
+            terms.b = f32::INFINITY;
+            terms.f = f32::INFINITY;
         }
     }
 }
@@ -359,7 +416,7 @@ pub fn f_under(t: &Terms, reading: Reading, revisit_penalty: f32) -> f32 {
         Reading::Sum => alpha,
         Reading::Paper => 0.0,
     };
-    if blocked(reading, t.outside_dp, t.unsafe_path, t.moving_conflict) {
+    if blocked(reading, t.outside_dp, t.unsafe_path, t.moving_conflict()) {
         f32::INFINITY
     } else {
         t.d_of + t.repulsion + revisit

@@ -338,7 +338,14 @@ pub fn plan(
             | PlannerKind::Vfh
             | PlannerKind::Dwa
             | PlannerKind::Bug2 => {
-                let (c, i) = dpna::choose(&evaluator, n, params, input.index);
+                // An evasion ranks every candidate by its gap; otherwise argmin F is all
+                // that is asked, and the check can stop at the first safe one.
+                let checking = if threatened_here {
+                    dpna::Checking::Every
+                } else {
+                    dpna::Checking::InOrderOfF
+                };
+                let (c, i) = dpna::choose(&evaluator, n, params, input.index, checking);
                 (c, i, None)
             }
             PlannerKind::DpnaGa => {
@@ -347,7 +354,9 @@ pub fn plan(
                 // one comes: an evasion ([`evade`]) also gets DPNA's N samples over the
                 // whole disk.
                 if threatened_here {
-                    c.extend(dpna::choose(&evaluator, n, params, input.index).0);
+                    c.extend(
+                        dpna::choose(&evaluator, n, params, input.index, dpna::Checking::Every).0,
+                    );
                 }
                 (c, i, Some(trace))
             }
@@ -528,7 +537,8 @@ fn best_by(
 }
 
 /// Waiting (beyond the paper): where the robot stands clear of every mover and a mover rules
-/// out a candidate nearer the goal, a safe choice must bring the robot at least r_d/4 nearer
+/// out a candidate nearer the goal (of those checked: DPNA checks in order of F, so one
+/// that would have beaten the choice), a safe choice must bring the robot at least r_d/4 nearer
 /// (or be the goal); else the robot waits where it stands (no local objective,
 /// [`Evasion::Waited`]) until the best ruled-out candidate (least finite part of F) is
 /// predicted clear, [`MoverCheck::wait_before`], and scans again: a mover's blockade passes,
@@ -560,7 +570,7 @@ fn wait_for_movers(
         .iter()
         .filter(|c| {
             let t = &c.terms;
-            t.moving_conflict && !t.outside_dp && !t.unsafe_path && t.attraction() < here
+            t.moving_conflict() && !t.outside_dp && !t.unsafe_path && t.attraction() < here
         })
         .min_by(|a, b| finite_part(&a.terms).total_cmp(&finite_part(&b.terms)));
     match blocked {
@@ -882,7 +892,7 @@ mod tests {
                 .candidates
                 .iter()
                 .filter(|c| c.point.x > 1.0 && c.point.y.abs() < 0.5)
-                .all(|c| c.terms.moving_conflict && c.terms.b.is_infinite());
+                .all(|c| c.terms.moving_conflict() && c.terms.b.is_infinite());
             assert!(blocked_ahead, "{kind:?}");
             assert_eq!(d.movers.len(), 1);
             assert!(d.prediction_horizon > 1.0);
@@ -908,7 +918,7 @@ mod tests {
             d.candidates
                 .iter()
                 .filter(|c| c.point.x > 1.0 && c.point.y.abs() < 1.0)
-                .all(|c| c.terms.moving_conflict)
+                .all(|c| c.terms.moving_conflict())
         );
         assert_eq!(decision(&d).1, DecidedBy::MoverWait);
         // After the wait, the disc as sensed then (moved on) no longer blocks: it goes ahead.
@@ -937,7 +947,7 @@ mod tests {
         assert!(c.point.x > 1.0 && c.point.y.abs() > 1.0, "{}", c.point);
         // Nearer the goal than the choice, a candidate ruled out by the mover alone.
         assert!(d.candidates.iter().any(|o| {
-            o.terms.moving_conflict
+            o.terms.moving_conflict()
                 && !o.terms.outside_dp
                 && !o.terms.unsafe_path
                 && o.terms.attraction() < c.terms.attraction()
@@ -1250,6 +1260,83 @@ mod tests {
         ] {
             assert!(seen.contains(&rule), "{rule:?} in {seen:?}");
         }
+    }
+
+    #[test]
+    fn checking_in_order_of_f_chooses_what_checking_every_candidate_chooses() {
+        use dpna::Checking;
+        use eval::MoverVerdict;
+        let robot = RobotParams {
+            radius: 0.5,
+            ..Default::default()
+        };
+        let params = params(4.0, 200, 0);
+        let scan = scan(9.0, Some(7.0));
+        let points = scan.obstacle_points(params.virtual_radius());
+        let mut rng = crate::rng::Rng::new(11, 1);
+        let mut r = |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();
+        let (mut left_out, mut nothing_safe, mut passed_over) = (0, 0, 0);
+        for case in 0..60 {
+            let movers = [
+                mover(
+                    Vec2::new(r(1.0, 8.0), r(-6.0, 6.0)),
+                    Vec2::new(r(-3.0, 3.0), r(-3.0, 3.0)),
+                ),
+                mover(
+                    Vec2::new(r(1.0, 8.0), r(-6.0, 6.0)),
+                    Vec2::new(r(-3.0, 3.0), r(-3.0, 3.0)),
+                ),
+            ];
+            // The goal far ahead, or within r_d (then it is always checked).
+            let goal = if case % 3 == 0 {
+                Vec2::new(r(1.0, 3.0), r(-2.0, 2.0))
+            } else {
+                Vec2::new(20.0, r(-5.0, 5.0))
+            };
+            let check = MoverCheck::new(&movers, scan.origin, 0.0, LIMITS, robot.radius, 4.0)
+                .deciding(eval::MOVER_MARGIN * robot.radius);
+            let e =
+                Evaluator::new(&scan, &points, goal, &[], &params, &robot, 4.0).with_movers(check);
+            let (every, best) = dpna::choose(&e, 200, &params, case, Checking::Every);
+            let (lazy, chosen) = dpna::choose(&e, 200, &params, case, Checking::InOrderOfF);
+            assert_eq!(chosen, best, "case {case}");
+            assert!(
+                every
+                    .iter()
+                    .all(|c| c.terms.mover != MoverVerdict::Unchecked)
+            );
+            for (all, some) in every.iter().zip(&lazy) {
+                if some.terms.mover == MoverVerdict::Unchecked {
+                    // Left out only where the movers could not make it win.
+                    let least = chosen.map(|i| lazy[i].terms.f);
+                    assert!(least.is_some_and(|f| some.terms.f >= f), "case {case}");
+                    left_out += 1;
+                } else {
+                    assert_eq!(all.terms, some.terms, "case {case}");
+                }
+            }
+            // Checking stops at the first safe one (or the goal, checked first).
+            let checked_safe = (0..lazy.len()).filter(|&i| {
+                let t = &lazy[i].terms;
+                t.mover == MoverVerdict::Clear && !t.outside_dp && !t.unsafe_path
+            });
+            for i in checked_safe {
+                assert!(
+                    Some(i) == chosen || lazy[i].point == goal,
+                    "case {case}: {i}"
+                );
+            }
+            nothing_safe += usize::from(chosen.is_none());
+            // A mover ruled out a point of smaller F than the choice.
+            passed_over +=
+                usize::from(chosen.is_some() && lazy.iter().any(|c| c.terms.moving_conflict()));
+        }
+        assert!(left_out > 1000, "the cases leave checks out: {left_out}");
+        assert!(
+            passed_over > 10,
+            "movers rule out better points: {passed_over}"
+        );
+        assert!(nothing_safe < 60, "the cases are not all cornered");
     }
 
     #[test]

@@ -791,7 +791,7 @@ fn candidates(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
     // B = inf first, in one batch: one draw call per marker shape, not per candidate; those
     // a predicted mover rules out in their own colour.
     for c in d.candidates.iter().filter(|c| !c.terms.f.is_finite()) {
-        let b = if c.terms.moving_conflict {
+        let b = if c.terms.moving_conflict() {
             st.mover_blocked
         } else {
             st.blocked
