@@ -6,6 +6,8 @@ use super::eval::{Evaluator, MoverVerdict};
 use crate::rng::Rng;
 use crate::world::{PlannerParams, Sampler};
 use glam::Vec2;
+use std::cmp::{Ordering, Reverse};
+use std::collections::BinaryHeap;
 
 /// The golden angle, radians: successive sunflower points turn by it.
 const GOLDEN_ANGLE: f32 = 2.399_963_2;
@@ -89,41 +91,62 @@ pub fn choose(
         });
     }
     if e.movers().is_some() {
-        let mut unchecked: Vec<usize> = (0..candidates.len())
-            .filter(|&i| {
-                let t = &candidates[i].terms;
-                t.mover == MoverVerdict::Unchecked && t.f.is_finite()
-            })
-            .collect();
-        if checking == Checking::InOrderOfF {
-            // Ties as best_index breaks them: the lowest index.
-            unchecked.sort_unstable_by(|&a, &b| {
-                candidates[a]
-                    .terms
-                    .f
-                    .total_cmp(&candidates[b].terms.f)
-                    .then(a.cmp(&b))
-            });
-        }
-        // The goal is checked already: nothing above its F can win.
-        let best_checked = best_by(&candidates, |c| match c.terms.mover {
-            MoverVerdict::Unchecked => f32::INFINITY,
-            _ => c.terms.f,
-        })
-        .map_or(f32::INFINITY, |i| candidates[i].terms.f);
-        for i in unchecked {
-            let Candidate { point, terms } = &mut candidates[i];
-            if checking == Checking::InOrderOfF && terms.f > best_checked {
-                break;
+        let unchecked = (0..candidates.len()).filter(|&i| {
+            let t = &candidates[i].terms;
+            t.mover == MoverVerdict::Unchecked && t.f.is_finite()
+        });
+        match checking {
+            Checking::Every => {
+                for i in unchecked.collect::<Vec<_>>() {
+                    let Candidate { point, terms } = &mut candidates[i];
+                    e.check_movers(*point, terms);
+                }
             }
-            e.check_movers(*point, terms);
-            if checking == Checking::InOrderOfF && terms.f.is_finite() {
-                break;
+            Checking::InOrderOfF => {
+                // The goal is checked already: nothing above its F can win.
+                let best_checked = best_by(&candidates, |c| match c.terms.mover {
+                    MoverVerdict::Unchecked => f32::INFINITY,
+                    _ => c.terms.f,
+                })
+                .map_or(f32::INFINITY, |i| candidates[i].terms.f);
+                // Popped in order of F, ties by the lowest index (as best_index breaks
+                // them), without sorting the many that are never reached.
+                let mut order: BinaryHeap<Reverse<ByF>> = unchecked
+                    .map(|i| Reverse(ByF(candidates[i].terms.f, i)))
+                    .collect();
+                while let Some(Reverse(ByF(f, i))) = order.pop() {
+                    if f > best_checked {
+                        break;
+                    }
+                    let Candidate { point, terms } = &mut candidates[i];
+                    e.check_movers(*point, terms);
+                    if terms.f.is_finite() {
+                        break;
+                    }
+                }
             }
         }
     }
     let chosen = best_index(&candidates);
     (candidates, chosen)
+}
+
+/// A candidate's F and index, ordered by F (total order), then index.
+#[derive(PartialEq)]
+struct ByF(f32, usize);
+
+impl Eq for ByF {}
+
+impl PartialOrd for ByF {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for ByF {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+    }
 }
 
 /// Index of the smallest finite F (ties: lowest index).

@@ -566,8 +566,8 @@ pub enum Evasion {
     /// latest contact) was chosen; ranked with [`MoverCheck::flight`]'s short stay when even
     /// that one is predicted to meet a mover.
     NothingSafe,
-    /// The robot stood clear of every mover and one ruled out a candidate nearer the goal:
-    /// the least F of the others won (the place it leads to is no revisit later: the mover,
+    /// The robot stood clear of every mover and one ruled out a candidate nearer the goal
+    /// that F preferred (of smaller F than the choice): the least F of the others won (the place it leads to is no revisit later: the mover,
     /// not a trap, sent the robot there).
     Detoured,
     /// The robot stood clear of every mover, but one ruled out the way nearer the goal and no
