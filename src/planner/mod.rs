@@ -503,8 +503,19 @@ fn find_gaps(
     ranked: &dyn Fn(&Terms) -> bool,
     goal: Vec2,
 ) {
+    // Largest first by what B found (the least gap at the instants it looked at, at least
+    // the smallest; infinite where every mover kept apart): the largest gap is found early,
+    // and the rest stop at the first gap below it.
+    let mut order: Vec<usize> = (0..candidates.len())
+        .filter(|&i| ranked(&candidates[i].terms))
+        .collect();
+    order.sort_unstable_by(|&a, &b| {
+        let key = |i: usize| candidates[i].terms.mover_clearance;
+        key(b).total_cmp(&key(a)).then(a.cmp(&b))
+    });
     let mut largest = f32::NEG_INFINITY;
-    for c in candidates.iter_mut().filter(|c| ranked(&c.terms)) {
+    for i in order {
+        let c = &mut candidates[i];
         let found = if c.point == goal {
             check.predict_exact(c.point)
         } else {
