@@ -76,7 +76,7 @@ pub enum MoverVerdict {
     /// The motion would meet a moving obstacle where it is predicted to be then: B = inf.
     Conflict,
     /// Not checked: DPNA checks the statically safe candidates in order of F and stops at the
-    /// first whose motion keeps clear ([`super::dpna::choose`]); this one's F without the
+    /// first whose motion keeps clear (DPNA's choice); this one's F without the
     /// movers is not below that one's, so no mover could make it win.
     Unchecked,
 }
