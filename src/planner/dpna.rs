@@ -91,15 +91,10 @@ pub fn choose(
         });
     }
     if e.movers().is_some() {
-        let unchecked = (0..candidates.len()).filter(|&i| {
-            let t = &candidates[i].terms;
-            t.mover == MoverVerdict::Unchecked && t.f.is_finite()
-        });
         match checking {
             Checking::Every => {
-                for i in unchecked.collect::<Vec<_>>() {
-                    let Candidate { point, terms } = &mut candidates[i];
-                    e.check_movers(*point, terms);
+                for c in candidates.iter_mut().filter(|c| c.terms.f.is_finite()) {
+                    e.check_movers(c.point, &mut c.terms);
                 }
             }
             Checking::InOrderOfF => {
@@ -111,7 +106,11 @@ pub fn choose(
                 .map_or(f32::INFINITY, |i| candidates[i].terms.f);
                 // Popped in order of F, ties by the lowest index (as best_index breaks
                 // them), without sorting the many that are never reached.
-                let mut order: BinaryHeap<Reverse<ByF>> = unchecked
+                let mut order: BinaryHeap<Reverse<ByF>> = (0..candidates.len())
+                    .filter(|&i| {
+                        let t = &candidates[i].terms;
+                        t.mover == MoverVerdict::Unchecked && t.f.is_finite()
+                    })
                     .map(|i| Reverse(ByF(candidates[i].terms.f, i)))
                     .collect();
                 while let Some(Reverse(ByF(f, i))) = order.pop() {
@@ -132,8 +131,13 @@ pub fn choose(
 }
 
 /// A candidate's F and index, ordered by F (total order), then index.
-#[derive(PartialEq)]
 struct ByF(f32, usize);
+
+impl PartialEq for ByF {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
 
 impl Eq for ByF {}
 
