@@ -254,10 +254,18 @@ mode = "ping-pong"
 
 /// The room of FOUR_MOVERS, where the property test found it.
 fn four_movers_world() -> dpna::world::World {
-    let start = (6.0, 18.868107420906238);
-    let goal = (74.0, 13.474923867542833);
-    let text = room(start, goal, 4149823583210986651) + FOUR_MOVERS;
-    dpna::world::parse_world(&text, "four_movers.toml").unwrap()
+    found_room(
+        (6.0, 18.868107420906238),
+        (74.0, 13.474923867542833),
+        4149823583210986651,
+        FOUR_MOVERS,
+    )
+}
+
+/// A [`room`] the property test found a case in, with its `movers` (world-file text).
+fn found_room(start: (f64, f64), goal: (f64, f64), seed: u64, movers: &str) -> dpna::world::World {
+    let text = room(start, goal, seed) + movers;
+    dpna::world::parse_world(&text, "found.toml").unwrap()
 }
 
 /// Found by the property above (seed 346, 2026-12-21): the robot waits beside a loop corner
@@ -311,8 +319,10 @@ mode = "once"
 
 /// The room of FIVE_MOVERS, where the property test found it.
 fn five_movers_world() -> dpna::world::World {
-    let start = (6.0, 26.550489074044247);
-    let goal = (74.0, 22.603782151491792);
-    let text = room(start, goal, 207677537652161730) + FIVE_MOVERS;
-    dpna::world::parse_world(&text, "five_movers.toml").unwrap()
+    found_room(
+        (6.0, 26.550489074044247),
+        (74.0, 22.603782151491792),
+        207677537652161730,
+        FIVE_MOVERS,
+    )
 }

@@ -3,10 +3,10 @@
 
 use super::Candidate;
 use super::eval::{Evaluator, MoverVerdict};
+use super::heap::SmallestFirst;
 use crate::rng::Rng;
 use crate::world::{PlannerParams, Sampler};
 use glam::Vec2;
-use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
 /// The golden angle, radians: successive sunflower points turn by it.
@@ -93,7 +93,7 @@ pub fn choose(
     if e.movers().is_some() {
         match checking {
             Checking::Every => {
-                for c in candidates.iter_mut().filter(|c| c.terms.f.is_finite()) {
+                for c in &mut candidates {
                     e.check_movers(c.point, &mut c.terms);
                 }
             }
@@ -106,14 +106,11 @@ pub fn choose(
                 .map_or(f32::INFINITY, |i| candidates[i].terms.f);
                 // Popped in order of F, ties by the lowest index (as best_index breaks
                 // them), without sorting the many that are never reached.
-                let mut order: BinaryHeap<Reverse<ByF>> = (0..candidates.len())
-                    .filter(|&i| {
-                        let t = &candidates[i].terms;
-                        t.mover == MoverVerdict::Unchecked && t.f.is_finite()
-                    })
-                    .map(|i| Reverse(ByF(candidates[i].terms.f, i)))
+                let mut order: BinaryHeap<SmallestFirst> = (0..candidates.len())
+                    .filter(|&i| candidates[i].terms.mover == MoverVerdict::Unchecked)
+                    .map(|i| SmallestFirst(candidates[i].terms.f, i))
                     .collect();
-                while let Some(Reverse(ByF(f, i))) = order.pop() {
+                while let Some(SmallestFirst(f, i)) = order.pop() {
                     if f > best_checked {
                         break;
                     }
@@ -128,29 +125,6 @@ pub fn choose(
     }
     let chosen = best_index(&candidates);
     (candidates, chosen)
-}
-
-/// A candidate's F and index, ordered by F (total order), then index.
-struct ByF(f32, usize);
-
-impl PartialEq for ByF {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for ByF {}
-
-impl PartialOrd for ByF {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for ByF {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
-    }
 }
 
 /// Index of the smallest finite F (ties: lowest index).

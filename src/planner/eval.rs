@@ -75,9 +75,10 @@ pub enum MoverVerdict {
     Clear,
     /// The motion would meet a moving obstacle where it is predicted to be then: B = inf.
     Conflict,
-    /// Not checked: DPNA checks the statically safe candidates in order of F and stops at the
-    /// first whose motion keeps clear (DPNA's choice); this one's F without the
-    /// movers is not below that one's, so no mover could make it win.
+    /// Not checked (yet): the point is statically safe, so its F without the movers is
+    /// finite. DPNA checks such candidates in order of F and stops at the first whose motion
+    /// keeps clear (DPNA's choice); this one's F is not below that one's, so no mover could
+    /// make it win.
     Unchecked,
 }
 

@@ -16,11 +16,11 @@
 //! around the traps, and every new scan refines the map.
 
 use super::SensedMover;
+use super::heap::SmallestFirst;
 use crate::sensing::Scan;
 use crate::world::Escape;
 use crate::world::budget::MAX_ROUTE_POINTS;
 use glam::Vec2;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 /// Most cells of a map: the cell grows beyond R/3 in worlds larger than this many cells
@@ -205,10 +205,10 @@ impl ObstacleMap {
         if let Some((gx, gy)) = self.cell_of(goal) {
             let i = gy * self.nx + gx;
             dist[i] = (self.center(gx, gy) - goal).length();
-            heap.push(Open(dist[i], i));
+            heap.push(SmallestFirst(dist[i], i));
         }
         let diagonal = self.cell * std::f32::consts::SQRT_2;
-        while let Some(Open(d, i)) = heap.pop() {
+        while let Some(SmallestFirst(d, i)) = heap.pop() {
             if d > dist[i] {
                 continue;
             }
@@ -247,7 +247,7 @@ impl ObstacleMap {
                 };
                 if d + step < dist[j] {
                     dist[j] = d + step;
-                    heap.push(Open(dist[j], j));
+                    heap.push(SmallestFirst(dist[j], j));
                 }
             }
         }
@@ -301,26 +301,6 @@ const NEIGHBOURS: [(isize, isize); 8] = [
     (-1, 1),
     (-1, -1),
 ];
-
-/// A cell on Dijkstra's frontier, smallest distance first.
-struct Open(f32, usize);
-
-impl PartialEq for Open {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Open {}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Open {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-    }
-}
 
 /// The map's distance to the goal, d_route, from every cell.
 #[derive(Debug, Clone, PartialEq)]

@@ -11,6 +11,7 @@ pub mod classic;
 mod dpna;
 pub mod eval;
 mod ga;
+mod heap;
 pub mod memory;
 pub mod moving;
 
@@ -1288,16 +1289,10 @@ mod tests {
         let mut r = |lo: f32, hi: f32| lo + (hi - lo) * rng.next_f32();
         let (mut left_out, mut nothing_safe, mut passed_over) = (0, 0, 0);
         for case in 0..60 {
-            let movers = [
-                mover(
-                    Vec2::new(r(1.0, 8.0), r(-6.0, 6.0)),
-                    Vec2::new(r(-3.0, 3.0), r(-3.0, 3.0)),
-                ),
-                mover(
-                    Vec2::new(r(1.0, 8.0), r(-6.0, 6.0)),
-                    Vec2::new(r(-3.0, 3.0), r(-3.0, 3.0)),
-                ),
-            ];
+            let movers: [SensedMover; 2] = std::array::from_fn(|_| {
+                let at = Vec2::new(r(1.0, 8.0), r(-6.0, 6.0));
+                mover(at, Vec2::new(r(-3.0, 3.0), r(-3.0, 3.0)))
+            });
             // The goal far ahead, or within r_d (then it is always checked).
             let goal = if case % 3 == 0 {
                 Vec2::new(r(1.0, 3.0), r(-2.0, 2.0))
