@@ -76,13 +76,13 @@ pub fn choose(
                 let a = population[rng.below(j)];
                 let b = population[rng.below(j)];
                 if cost(&evaluated[a as usize]) <= cost(&evaluated[b as usize]) {
-                    evaluated[a as usize].point
+                    a
                 } else {
-                    evaluated[b as usize].point
+                    b
                 }
             };
-            let pa = pick(&mut rng);
-            let pb = pick(&mut rng);
+            let (ia, ib) = (pick(&mut rng), pick(&mut rng));
+            let (pa, pb) = (evaluated[ia as usize].point, evaluated[ib as usize].point);
             let mut child = if rng.next_f32() < params.ga_crossover_rate {
                 let l = rng.next_f32();
                 pa * l + pb * (1.0 - l)
@@ -94,7 +94,20 @@ pub fn choose(
                     child[axis] += rng.normal() * r_d * 0.1;
                 }
             }
-            next.push(eval(clamp(child), &mut evaluated));
+            let child = clamp(child);
+            // A child that is one of its parents (no crossover and no mutation, or both
+            // parents alike) has its F already: F is a function of the point.
+            let same = [ia, ib]
+                .into_iter()
+                .find(|&i| evaluated[i as usize].point == child);
+            next.push(match same {
+                Some(i) => {
+                    let copy = evaluated[i as usize];
+                    evaluated.push(copy);
+                    (evaluated.len() - 1) as u32
+                }
+                None => eval(child, &mut evaluated),
+            });
         }
         population = next;
         best_f.push(evaluated[best_of(&population, &evaluated) as usize].terms.f);
@@ -117,39 +130,47 @@ mod tests {
     use crate::sensing::Scan;
     use crate::world::RobotParams;
 
-    /// Runs the GA at the origin of an open scan with a wall ahead, goal far away.
+    /// F at the origin of an open scan with a wall ahead, goal far away, r_d = 2.
+    fn evaluator(params: &PlannerParams) -> Evaluator {
+        let scan = Scan::around_origin(
+            (0..360)
+                .map(|i| if !(20..340).contains(&i) { 3.0 } else { 10.0 })
+                .collect(),
+        );
+        let u_o = scan.obstacle_points(params.virtual_radius());
+        Evaluator::new(
+            &scan,
+            &u_o,
+            Vec2::new(0.0, 30.0),
+            &[],
+            params,
+            &RobotParams {
+                radius: 0.5,
+                ..Default::default()
+            },
+            2.0,
+        )
+    }
+
+    fn params(crossover: f32, mutation: f32, j: u32, h: u32) -> PlannerParams {
+        PlannerParams {
+            ga_population: j,
+            ga_generations: h,
+            ga_crossover_rate: crossover,
+            ga_mutation_rate: mutation,
+            ..Default::default()
+        }
+    }
+
+    /// Runs the GA in [`evaluator`]'s scan.
     fn run_with(
         crossover: f32,
         mutation: f32,
         j: u32,
         h: u32,
     ) -> (Vec<Candidate>, Option<usize>, GaTrace, usize) {
-        let scan = Scan::around_origin(
-            (0..360)
-                .map(|i| if !(20..340).contains(&i) { 3.0 } else { 10.0 })
-                .collect(),
-        );
-        let params = PlannerParams {
-            ga_population: j,
-            ga_generations: h,
-            ga_crossover_rate: crossover,
-            ga_mutation_rate: mutation,
-            ..Default::default()
-        };
-        let u_o = scan.obstacle_points(params.virtual_radius());
-        let e = Evaluator::new(
-            &scan,
-            &u_o,
-            Vec2::new(0.0, 30.0),
-            &[],
-            &params,
-            &RobotParams {
-                radius: 0.5,
-                ..Default::default()
-            },
-            2.0,
-        );
-        let (c, i, t) = choose(&e, &params, 2);
+        let params = params(crossover, mutation, j, h);
+        let (c, i, t) = choose(&evaluator(&params), &params, 2);
         // Most of the disk is safe, so every comparison below compares finite F.
         let finite = c.iter().filter(|c| c.terms.f.is_finite()).count();
         assert!(finite * 10 > c.len() * 9, "{finite} of {} finite", c.len());
@@ -173,6 +194,23 @@ mod tests {
                 (a + ab * t - p).length() < 1e-4
             })
         })
+    }
+
+    #[test]
+    fn every_individual_has_f_at_its_point_those_copied_from_a_parent_too() {
+        // Rc = 0.5 and a low mutation rate: many children are copies of a parent.
+        let params = params(0.5, 0.05, 8, 12);
+        let e = evaluator(&params);
+        let (evaluated, _, _) = choose(&e, &params, 2);
+        let copies = evaluated
+            .iter()
+            .enumerate()
+            .filter(|(i, c)| evaluated[..*i].iter().any(|d| d.point == c.point))
+            .count();
+        assert!(copies > 20, "{copies} copies");
+        for c in &evaluated {
+            assert_eq!(c.terms, e.evaluate(c.point), "at {}", c.point);
+        }
     }
 
     #[test]
