@@ -265,8 +265,9 @@ pub struct PlanInput<'a> {
 /// Plans one displacement with `kind`: evaluates candidates and picks u_lo(m).
 ///
 /// Escape rule (beyond the paper, DESIGN.md section 4): when every safe candidate is a revisit
-/// (C = T), or a moving obstacle corners the robot ([`Evasion::NothingSafe`]), r_d and N grow
-/// by 1.5x (r_d at most r_pv) up to `escape_growth` times.
+/// (C = T), r_d and N grow by 1.5x (r_d at most r_pv) up to `escape_growth` times; when a
+/// moving obstacle corners the robot ([`Evasion::NothingSafe`]), to the last of those steps at
+/// once (each step between would be a whole evaluation, every candidate checked).
 /// Goal in reach: when the goal lies within r_d and its F is finite (inside the DP, safe
 /// segment), it is chosen: the run ends there.
 pub fn plan(
@@ -381,9 +382,15 @@ pub fn plan(
         };
         let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
         if may_grow && (all_revisits || cornered) {
-            steps += 1;
-            r_d = (r_d * 1.5).min(r_pv);
-            n = n * 3 / 2;
+            // Cornered: to the last step at once.
+            loop {
+                steps += 1;
+                r_d = (r_d * 1.5).min(r_pv);
+                n = n * 3 / 2;
+                if !cornered || steps >= params.escape_growth || r_d >= r_pv {
+                    break;
+                }
+            }
             continue;
         }
         break (evaluator, candidates, chosen, ga, evasion);
