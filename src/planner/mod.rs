@@ -579,7 +579,10 @@ fn wait_for_movers(
     if evasion != Evasion::None || check.standing_clearance() < margin {
         return (chosen, evasion, 0.0);
     }
-    let here = evaluator.evaluate(evaluator.origin()).attraction();
+    // The attraction where the robot stands (its motion is not what is asked).
+    let here = evaluator
+        .evaluate_static(evaluator.origin(), 0.0, 0.0)
+        .attraction();
     let progress = chosen.is_some_and(|i| {
         let c = &candidates[i];
         c.point == goal || here - c.terms.attraction() >= r_d / 4.0
