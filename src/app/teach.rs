@@ -69,8 +69,19 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                 if d.escape_steps > 0 {
                     format!(
                         " (the file's N = {} and r_d = {:.2}, grown {} times by 1.5× because \
-                         every safe point was a revisit)",
-                        p.candidates, p.search_radius, d.escape_steps
+                         {})",
+                        p.candidates,
+                        p.search_radius,
+                        d.escape_steps,
+                        if matches!(
+                            d.evasion,
+                            crate::planner::Evasion::Evaded | crate::planner::Evasion::NothingSafe
+                        ) {
+                            "nothing within r_d was safe from a mover coming, or every safe \
+                             point was a revisit"
+                        } else {
+                            "every safe point was a revisit"
+                        }
                     )
                 } else {
                     String::new()
@@ -737,6 +748,17 @@ mod tests {
             )),
             "{text}"
         );
+        assert!(text.contains("every safe point was a revisit"), "{text}");
+        assert!(!text.contains("mover"), "{text}");
+        // Head-on: a mover corners the robot, and r_d grows for that too.
+        let head_on = run("head_on");
+        let cornered = head_on
+            .displacements
+            .iter()
+            .find(|d| d.escape_steps > 0 && d.evasion == crate::planner::Evasion::NothingSafe)
+            .expect("the disc corners the robot once");
+        let text = &explain(&head_on.world, cornered)[2].1;
+        assert!(text.contains("safe from a mover coming"), "{text}");
     }
 
     #[test]
