@@ -1356,6 +1356,35 @@ mod tests {
     }
 
     #[test]
+    fn a_mover_cornering_the_robot_grows_r_d_to_the_last_step_at_once() {
+        // A disc 7 ahead comes head-on at 4: nothing within r_d = 2 keeps clear of it,
+        // something within 1.5 r_d = 3 does.
+        let coming = [mover(Vec2::new(7.0, 0.0), Vec2::new(-4.0, 0.0))];
+        let plan = |growth| {
+            plan_among(
+                scan(9.0, None),
+                Vec2::new(20.0, 0.0),
+                &[],
+                &params(2.0, 200, growth),
+                PlannerKind::Dpna,
+                &coming,
+            )
+        };
+        let one = plan(1);
+        assert_eq!(
+            (one.evasion, one.escape_steps, one.search_radius),
+            (Evasion::Evaded, 1, 3.0)
+        );
+        // Allowed three steps, it takes the three at once (the disk of 3 is not evaluated).
+        let three = plan(3);
+        assert_eq!(
+            (three.evasion, three.escape_steps, three.search_radius),
+            (Evasion::Evaded, 3, 6.75)
+        );
+        assert_eq!(three.candidates.len(), 200 * 3 / 2 * 3 / 2 * 3 / 2);
+    }
+
+    #[test]
     fn nothing_safe_means_no_objective() {
         // Walls at 0.4 all around a robot of radius 0.5: no segment keeps the body clear.
         let d = plan_with(
