@@ -371,7 +371,8 @@ pub fn plan(
             .position(|c| !printed && c.point == input.goal && c.terms.f.is_finite());
         let chosen = goal_pick.or(chosen);
         // The escape rule is ours: the printed reading has none.
-        let may_grow = !printed && steps < params.escape_growth && r_d < r_pv;
+        let room_to_grow = |steps: u32, r_d: f32| steps < params.escape_growth && r_d < r_pv;
+        let may_grow = !printed && room_to_grow(steps, r_d);
         // Nothing safe within r_d from a mover coming ([`Evasion::NothingSafe`]): look
         // farther too, without ranking what is not safe here.
         let cornered = threatened_here && candidates.iter().all(|c| !c.terms.f.is_finite());
@@ -382,12 +383,12 @@ pub fn plan(
         };
         let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
         if may_grow && (all_revisits || cornered) {
-            // Cornered: to the last step at once.
+            // One step; cornered, to the last step at once.
             loop {
                 steps += 1;
                 r_d = (r_d * 1.5).min(r_pv);
                 n = n * 3 / 2;
-                if !cornered || steps >= params.escape_growth || r_d >= r_pv {
+                if !(cornered && room_to_grow(steps, r_d)) {
                     break;
                 }
             }
