@@ -326,3 +326,50 @@ fn five_movers_world() -> dpna::world::World {
         FIVE_MOVERS,
     )
 }
+
+/// A graze the planner does not yet avoid (seed 305 of the property above, 2026-12-23; one of
+/// the rooms README's "not yet clear on every seed" counts), continuous motion: two slow discs
+/// rise side by side towards the top wall, 4.4 cm apart (the robot is 5.5 wide). Threatened at
+/// t = 12.0 s, the evasion takes the safe point of largest predicted gap, against the wall
+/// straight up their way (the prediction sees a clear stay there, not the dead end); from
+/// t = 14.1 s nothing is safe and a run of flights of a fraction of R each ends in a touch
+/// (-0.023 cm at t = 17.24 s). Reported honestly: the run says `collided`. Ignored so CI
+/// stays green; `cargo test --release --test moving -- --ignored` runs it, for whoever works
+/// on a look-ahead that sees where the robot can still leave from.
+#[test]
+#[ignore = "a known graze: the evasion does not see the dead end it takes (README)"]
+fn two_movers_rising_to_a_wall_do_not_pin_the_robot_there() {
+    let mut world = found_room(
+        (6.0, 36.826020096948284),
+        (74.0, 26.496316341681815),
+        5862820083469210078,
+        RISING_TO_A_WALL,
+    );
+    world.controller.motion = dpna::world::Motion::Continuous;
+    let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+    let (clearance, at) = mover_clearance(&run);
+    assert!(
+        clearance >= 0.0,
+        "touched at t = {at:.2} s ({clearance:.3}), status {}",
+        run.status.name()
+    );
+}
+
+/// The movers of [`two_movers_rising_to_a_wall_do_not_pin_the_robot_there`].
+const RISING_TO_A_WALL: &str = r#"
+[[moving_obstacles]]
+circle = { center = [44.43641198074608, 20.93726696569764], radius = 2.634360984729976 }
+path = [[44.43641198074608, 20.93726696569764], [30.77285902606124, 30.007601835164024], [39.84319389552763, 43.67115478984886], [53.506746850212465, 34.60081992038248], [44.43641198074608, 20.93726696569764]]
+speed = 2.125399072645623
+mode = "ping-pong"
+[[moving_obstacles]]
+circle = { center = [44.3019857226602, 19.655866077340733], radius = 1 }
+path = [[44.3019857226602, 19.655866077340733], [48.10851550591354, 44.71408956504327]]
+speed = 1.4699814822551578
+mode = "ping-pong"
+[[moving_obstacles]]
+circle = { center = [50.1245348573844, 16.038964026629834], radius = 1 }
+path = [[50.1245348573844, 16.038964026629834], [54.307012961799664, 43.57203930531206]]
+speed = 1.7755436958188353
+mode = "once"
+"#;
