@@ -219,13 +219,20 @@ proptest! {
 /// when nothing is safe, flees to the largest predicted gap.
 #[test]
 fn four_crossing_movers_do_not_touch_the_robot() {
-    let world = four_movers_world();
-    let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+    run_untouched(&four_movers_world(), "");
+}
+
+/// Runs `world` with DPNA and asserts that no mover touches the robot at any integration step
+/// ([`mover_clearance`]); `what` leads the message. Returns the run, for further checks.
+fn run_untouched(world: &dpna::world::World, what: &str) -> dpna::sim::Run {
+    let run = dpna::sim::simulate(world, PlannerKind::Dpna);
     let (clearance, at) = mover_clearance(&run);
     assert!(
         clearance >= 0.0,
-        "touched at t = {at:.2} s ({clearance:.3})"
+        "{what}touched at t = {at:.2} s ({clearance:.3}), status {}",
+        run.status.name()
     );
+    run
 }
 
 /// The movers of [`four_movers_world`].
@@ -278,12 +285,7 @@ fn five_movers_round_a_corner_do_not_touch_the_robot() {
     let mut world = five_movers_world();
     for motion in dpna::world::Motion::ALL {
         world.controller.motion = motion;
-        let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
-        let (clearance, at) = mover_clearance(&run);
-        assert!(
-            clearance >= 0.0,
-            "{motion:?}: touched at t = {at:.2} s ({clearance:.3})"
-        );
+        let run = run_untouched(&world, &format!("{motion:?}: "));
         assert_eq!(run.status.name(), "reached", "{motion:?}");
     }
 }
@@ -346,13 +348,7 @@ fn two_movers_rising_to_a_wall_do_not_pin_the_robot_there() {
         RISING_TO_A_WALL,
     );
     world.controller.motion = dpna::world::Motion::Continuous;
-    let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
-    let (clearance, at) = mover_clearance(&run);
-    assert!(
-        clearance >= 0.0,
-        "touched at t = {at:.2} s ({clearance:.3}), status {}",
-        run.status.name()
-    );
+    run_untouched(&world, "");
 }
 
 /// The movers of [`two_movers_rising_to_a_wall_do_not_pin_the_robot_there`].
