@@ -133,10 +133,13 @@ pub fn run_min_clearance(run: &dpna::sim::Run) -> f64 {
 }
 
 /// The proptest configuration of the simulation properties: `cases` cases from a fixed seed,
-/// so CI is reproducible (a run that passes passes again). `DPNA_PROPTEST_SEED=<n>` runs
-/// seed n, `DPNA_PROPTEST_SEED=random` a fresh one (to explore; a failure prints its case,
-/// which goes into a named test or the regressions file).
+/// so CI is reproducible (a run that passes passes again), after the cases of the checked-in
+/// regressions file. `DPNA_PROPTEST_SEED=<n>` runs seed n, `DPNA_PROPTEST_SEED=random` a
+/// fresh one (to explore; a failure prints its case, which goes into a named test or the
+/// regressions file by hand). Exploring neither reads nor writes that file: a failure it
+/// wrote would be replayed first by every later seed, and every seed would fail on it.
 pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    let exploring = std::env::var_os("DPNA_PROPTEST_SEED").is_some();
     let seed = match std::env::var("DPNA_PROPTEST_SEED").as_deref() {
         Err(_) => 0,
         Ok("random") => {
@@ -151,6 +154,11 @@ pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
     proptest::test_runner::Config {
         cases,
         rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        failure_persistence: if exploring {
+            None
+        } else {
+            proptest::test_runner::Config::default().failure_persistence
+        },
         ..proptest::test_runner::Config::default()
     }
 }
