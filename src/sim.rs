@@ -1158,7 +1158,8 @@ pub fn simulate(world: &World, kind: PlannerKind) -> Run {
 ///
 /// `goals` is the whole goal list after the edit, leg for leg (empty: unchanged). The goals
 /// reached before `t` stay reached: the robot continues on the leg it was on (goal i of the
-/// new list, at most the last), and only that leg's earlier positions count as revisits.
+/// new list, at most the last), and only that leg's earlier positions count as revisits
+/// (as in the run: not those of displacements a mover decided, [`Evasion`]).
 pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
     let mut world = run.world.clone();
     if !goals.is_empty() {
@@ -1188,9 +1189,10 @@ pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
         .last()
         .map_or(0, |d| d.goal_index)
         .min(world.goals.len() - 1);
+    // As the run counted them: a place left because a mover came is no revisit.
     let leg_positions = displacements
         .iter()
-        .filter(|d| d.goal_index == leg)
+        .filter(|d| d.goal_index == leg && d.evasion == Evasion::None)
         .map(|d| d.position)
         .collect();
     let dt = world.controller.dt as f64;

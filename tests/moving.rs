@@ -369,3 +369,31 @@ path = [[50.1245348573844, 16.038964026629834], [54.307012961799664, 43.57203930
 speed = 1.7755436958188353
 mode = "once"
 "#;
+
+/// A goal edited while the robot drives among movers ([`dpna::sim::replan_from`]) resumes
+/// with the revisit memory the run had: the places it left only because a mover came (an
+/// evasion, a wait) are no revisits there either. Replanned at the scan after each such
+/// displacement of head-on, with the goals unchanged, the next displacement counts the same
+/// earlier positions as the run did, and so chooses the same local objective.
+#[test]
+fn a_replan_among_movers_keeps_the_revisit_memory_of_the_run() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/head_on.toml");
+    let world = dpna::world::load_world(path).unwrap();
+    let run = dpna::sim::simulate(&world, PlannerKind::Dpna);
+    let d = &run.displacements;
+    let after_evasion: Vec<usize> = (1..d.len())
+        .filter(|&k| d[k - 1].evasion != dpna::planner::Evasion::None)
+        .filter(|&k| d[k].goal_index == d[k - 1].goal_index)
+        .collect();
+    assert!(after_evasion.len() >= 2, "head-on evades and waits");
+    for k in after_evasion {
+        let mut resumed = dpna::sim::replan_from(&run, d[k].time, vec![]);
+        resumed.step_displacement();
+        let resumed = resumed.finish();
+        let again = &resumed.displacements[k];
+        assert_eq!(again.index, d[k].index);
+        assert_eq!(again.position, d[k].position, "m = {k}");
+        assert_eq!(again.earlier_positions, d[k].earlier_positions, "m = {k}");
+        assert_eq!(again.local_objective(), d[k].local_objective(), "m = {k}");
+    }
+}
