@@ -356,8 +356,7 @@ impl Simulation {
         };
         d.motion_end = end;
         d.arrival = Some(arrival);
-        // A place left because a moving obstacle came is no trap: it is not a revisit later.
-        if d.evasion == Evasion::None {
+        if is_visit(&d) {
             self.leg_positions.push(d.position);
         }
         self.waypoints.push(arrival);
@@ -772,7 +771,7 @@ impl Simulation {
             r.route(goal, near)
         });
         let mut earlier = self.leg_positions.clone();
-        if d.evasion == Evasion::None {
+        if is_visit(d) {
             earlier.push(d.position);
         }
         let input = PlanInput {
@@ -1147,6 +1146,13 @@ impl Routing {
     }
 }
 
+/// Whether the place displacement `d` left from counts as a visit, for the revisit term of
+/// later displacements on its leg: not when a moving obstacle decided it (an evasion, a wait,
+/// a detour, [`Evasion`]): a place left because a mover came is no trap.
+fn is_visit(d: &Displacement) -> bool {
+    d.evasion == Evasion::None
+}
+
 /// Simulates `world` with `kind` to the end.
 pub fn simulate(world: &World, kind: PlannerKind) -> Run {
     Simulation::new(world.clone(), kind).run()
@@ -1159,7 +1165,7 @@ pub fn simulate(world: &World, kind: PlannerKind) -> Run {
 /// `goals` is the whole goal list after the edit, leg for leg (empty: unchanged). The goals
 /// reached before `t` stay reached: the robot continues on the leg it was on (goal i of the
 /// new list, at most the last), and only that leg's earlier positions count as revisits
-/// (as in the run: not those of displacements a mover decided, [`Evasion`]).
+/// (those the run counted, [`is_visit`]).
 pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
     let mut world = run.world.clone();
     if !goals.is_empty() {
@@ -1189,10 +1195,9 @@ pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
         .last()
         .map_or(0, |d| d.goal_index)
         .min(world.goals.len() - 1);
-    // As the run counted them: a place left because a mover came is no revisit.
     let leg_positions = displacements
         .iter()
-        .filter(|d| d.goal_index == leg && d.evasion == Evasion::None)
+        .filter(|d| d.goal_index == leg && is_visit(d))
         .map(|d| d.position)
         .collect();
     let dt = world.controller.dt as f64;

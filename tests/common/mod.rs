@@ -139,8 +139,8 @@ pub fn run_min_clearance(run: &dpna::sim::Run) -> f64 {
 /// regressions file by hand). Exploring neither reads nor writes that file: a failure it
 /// wrote would be replayed first by every later seed, and every seed would fail on it.
 pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
-    let exploring = std::env::var_os("DPNA_PROPTEST_SEED").is_some();
-    let seed = match std::env::var("DPNA_PROPTEST_SEED").as_deref() {
+    let asked = std::env::var("DPNA_PROPTEST_SEED");
+    let seed = match asked.as_deref() {
         Err(_) => 0,
         Ok("random") => {
             use std::hash::{BuildHasher, RandomState};
@@ -151,14 +151,13 @@ pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
             .expect("DPNA_PROPTEST_SEED must be unset, \"random\" or an integer"),
     };
     eprintln!("DPNA_PROPTEST_SEED={seed}");
-    proptest::test_runner::Config {
+    let mut config = proptest::test_runner::Config {
         cases,
         rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
-        failure_persistence: if exploring {
-            None
-        } else {
-            proptest::test_runner::Config::default().failure_persistence
-        },
         ..proptest::test_runner::Config::default()
+    };
+    if asked.is_ok() {
+        config.failure_persistence = None;
     }
+    config
 }
