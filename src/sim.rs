@@ -1165,7 +1165,7 @@ pub fn simulate(world: &World, kind: PlannerKind) -> Run {
 /// `goals` is the whole goal list after the edit, leg for leg (empty: unchanged). The goals
 /// reached before `t` stay reached: the robot continues on the leg it was on (goal i of the
 /// new list, at most the last), and only that leg's earlier positions count as revisits
-/// (those the run counted, [`is_visit`]).
+/// (those the run counted: not those of displacements a mover decided, [`Evasion`]).
 pub fn replan_from(run: &Run, t: f64, goals: Vec<Vec2>) -> Simulation {
     let mut world = run.world.clone();
     if !goals.is_empty() {
