@@ -503,33 +503,43 @@ fn evade(
 }
 
 /// The predicted gaps and times to contact of the candidates `ranked` picks, for a ranking
-/// by the largest gap: exact where the candidate can still win (a motion that comes below
-/// the largest gap found so far cannot, [`MoverCheck::predict_unless_below`]), the goal's
-/// always (its time to contact decides whether it ends the run).
+/// by the largest gap: exact where the candidate can still win, the goal's always (its time
+/// to contact decides whether it ends the run). A branch and bound: the candidates in order
+/// of an upper bound on their gap ([`MoverCheck::gap_bound`]), largest first; one whose
+/// motion comes below the largest gap found so far cannot win
+/// ([`MoverCheck::predict_unless_below`] stops there), and once the bound is below it
+/// neither can any that follows (its gap is then the bound: one the motion comes to).
 fn find_gaps(
     check: &MoverCheck,
     candidates: &mut [Candidate],
     ranked: &dyn Fn(&Terms) -> bool,
     goal: Vec2,
 ) {
-    // Largest first by what B found (the least gap at the instants it looked at, at least
-    // the smallest; infinite where every mover kept apart): the largest gap is found early,
-    // and the rest stop at the first gap below it.
-    let mut order: Vec<usize> = (0..candidates.len())
-        .filter(|&i| ranked(&candidates[i].terms))
-        .collect();
-    order.sort_unstable_by(|&a, &b| {
-        let key = |i: usize| candidates[i].terms.mover_clearance;
-        key(b).total_cmp(&key(a)).then(a.cmp(&b))
-    });
     let mut largest = f32::NEG_INFINITY;
-    for i in order {
-        let c = &mut candidates[i];
-        let found = if c.point == goal {
-            check.predict_exact(c.point)
+    let mut order: Vec<(f32, usize)> = Vec::new();
+    for (i, c) in candidates.iter_mut().enumerate() {
+        if !ranked(&c.terms) {
+            continue;
+        }
+        if c.point == goal {
+            let found = check.predict_exact(c.point);
+            largest = largest.max(found.clearance);
+            c.terms.mover_clearance = found.clearance;
+            c.terms.time_to_contact = found.time_to_contact;
         } else {
-            check.predict_unless_below(c.point, largest)
-        };
+            order.push((check.gap_bound(c.point), i));
+        }
+    }
+    order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    for (bound, i) in order {
+        let c = &mut candidates[i];
+        // A touch of room for the rounding between the bound and the sweep.
+        if bound + 1e-4 < largest {
+            c.terms.mover_clearance = bound;
+            c.terms.time_to_contact = f32::INFINITY;
+            continue;
+        }
+        let found = check.predict_unless_below(c.point, largest);
         largest = largest.max(found.clearance);
         c.terms.mover_clearance = found.clearance;
         c.terms.time_to_contact = found.time_to_contact;

@@ -13,7 +13,7 @@
 //! faster than the robot can leave), or one that turns or stops (its path is not straight
 //! on). While driving, the simulation stops and replans when an obstacle closes in anyway.
 
-use crate::control::ReferenceLimits;
+use crate::control::{Reference, ReferenceLimits};
 use crate::geom::{point_segment_distance, segment_distance};
 use crate::world::Shape;
 use crate::world::budget::WHEEL_SHARE;
@@ -319,13 +319,7 @@ impl MoverCheck {
     /// The gaps while the robot stands at the origin for `delay` s, then drives its reference
     /// to `p` and stays there (not at the run's end), found as `wanted`.
     fn motion_after(&self, delay: f32, p: Vec2, wanted: Wanted) -> Prediction {
-        let reference = self.limits.reference(
-            (self.origin.x as f64, self.origin.y as f64),
-            self.heading,
-            (p.x as f64, p.y as f64),
-        );
-        let moving = reference.duration() as f32;
-        let stay = if self.end == Some(p) { 0.0 } else { self.tail };
+        let (reference, moving, stay) = self.motion_to(p);
         let driving = Driving {
             from: delay + reference.turn_time() as f32,
             to: delay + moving,
@@ -341,6 +335,72 @@ impl MoverCheck {
                 Vec2::new(r.x as f32, r.y as f32)
             }
         })
+    }
+
+    /// The reference to `p`, how long it takes, s, and the stay checked after it.
+    fn motion_to(&self, p: Vec2) -> (Reference, f32, f32) {
+        let reference = self.limits.reference(
+            (self.origin.x as f64, self.origin.y as f64),
+            self.heading,
+            (p.x as f64, p.y as f64),
+        );
+        let moving = reference.duration() as f32;
+        let stay = if self.end == Some(p) { 0.0 } else { self.tail };
+        (reference, moving, stay)
+    }
+
+    /// An upper bound on the gap [`Self::predict_exact`] finds for the motion to `p`, for a
+    /// ranking by the largest gap to skip the motions that cannot win: the least gap at three
+    /// of the instants its sweep looks at (the last one of the turn on the spot, the middle
+    /// one and the end of the stay), found as the sweep finds them, without the sweep.
+    pub fn gap_bound(&self, p: Vec2) -> f32 {
+        if self.movers.is_empty() {
+            return f32::INFINITY;
+        }
+        let (reference, moving, stay) = self.motion_to(p);
+        let total = moving + stay;
+        let (steps, _) = self.instants(total);
+        let tau_of = |i: usize| total * i as f32 / steps as f32;
+        let turn = reference.turn_time() as f32;
+        // The last instant at most `turn` (the rounding of the guess corrected).
+        let mut turned = ((turn / total * steps as f32) as usize).min(steps);
+        while turned > 0 && tau_of(turned) > turn {
+            turned -= 1;
+        }
+        while turned < steps && tau_of(turned + 1) <= turn {
+            turned += 1;
+        }
+        let at = |tau: f32| {
+            if tau >= moving {
+                p
+            } else {
+                let r = reference.at(tau as f64);
+                Vec2::new(r.x as f32, r.y as f32)
+            }
+        };
+        let mut bound = f32::INFINITY;
+        for i in [turned, steps / 2, steps] {
+            let tau = tau_of(i);
+            let q = at(tau);
+            for m in &self.movers {
+                bound = bound.min(self.gap(m, m.velocity.length(), q, tau));
+            }
+        }
+        bound
+    }
+
+    /// The instants of a sweep over `total` s: their number less one, and the step, s.
+    fn instants(&self, total: f32) -> (usize, f32) {
+        let steps = ((total / self.dt).ceil() as usize).clamp(2, 4096);
+        (steps, total / steps as f32)
+    }
+
+    /// The gap between the body at `q` and mover `m` (of `speed`) `tau` s after the scan,
+    /// less the prediction's doubt and the slack between instants: what a sweep finds there.
+    fn gap(&self, m: &SensedMover, speed: f32, q: Vec2, tau: f32) -> f32 {
+        // [`SensedMover::cautious_distance_at`], its speed taken once.
+        let doubt = doubt(speed, tau, self.radius);
+        m.distance_at(q, tau) - doubt - self.radius - self.slack
     }
 
     /// The smallest predicted gap if the robot stays where it is for as long as a candidate's
@@ -371,8 +431,7 @@ impl MoverCheck {
         driving: Driving,
         at: impl Fn(f32) -> Vec2,
     ) -> Prediction {
-        let steps = ((total / self.dt).ceil() as usize).clamp(2, 4096);
-        let h = total / steps as f32;
+        let (steps, h) = self.instants(total);
         let mut found = Prediction::CLEAR;
         for (m, &(center, around)) in self.movers.iter().zip(&self.discs) {
             let speed = m.velocity.length();
@@ -384,11 +443,7 @@ impl MoverCheck {
             };
             let tau_of = |i: usize| total * i as f32 / steps as f32;
             let mut sweep = Sweep {
-                gap_at: |tau: f32| {
-                    // [`SensedMover::cautious_distance_at`], its speed taken once.
-                    let doubt = doubt(speed, tau, self.radius);
-                    m.distance_at(at(tau), tau) - doubt - self.radius - self.slack
-                },
+                gap_at: |tau: f32| self.gap(m, speed, at(tau), tau),
                 // Within [a, b] the robot is on the segment between where it is at a and at b
                 // (it drives straight on, or stands), the mover's disc's centre on the one
                 // between where it is then: their distance bounds every gap from below.
@@ -700,8 +755,9 @@ mod tests {
         assert_eq!(c.wait_before(p, margin), None);
     }
 
-    /// [`MoverCheck::predict`] the slow way: every instant, every mover.
-    fn every_instant(c: &MoverCheck, p: Vec2) -> Prediction {
+    /// [`MoverCheck::predict`] the slow way: every instant, every mover; with the least gap
+    /// at each instant and the last instant of the turn on the spot.
+    fn every_instant(c: &MoverCheck, p: Vec2) -> (Prediction, Vec<f32>, usize) {
         let reference = c.limits.reference(
             (c.origin.x as f64, c.origin.y as f64),
             c.heading,
@@ -711,8 +767,13 @@ mod tests {
         let total = moving + if c.end == Some(p) { 0.0 } else { c.tail };
         let steps = ((total / c.dt).ceil() as usize).clamp(2, 4096);
         let mut found = Prediction::CLEAR;
-        for i in 0..=steps {
+        let mut gaps = vec![f32::INFINITY; steps + 1];
+        let mut turned = 0;
+        for (i, least) in gaps.iter_mut().enumerate() {
             let tau = total * i as f32 / steps as f32;
+            if tau <= reference.turn_time() as f32 {
+                turned = i;
+            }
             let q = if tau >= moving {
                 p
             } else {
@@ -725,9 +786,10 @@ mod tests {
                     found.time_to_contact = tau;
                 }
                 found.clearance = found.clearance.min(gap);
+                *least = least.min(gap);
             }
         }
-        found
+        (found, gaps, turned)
     }
 
     #[test]
@@ -773,7 +835,16 @@ mod tests {
             let deciding = check.clone().deciding(margin);
             for _ in 0..8 {
                 let p = Vec2::from_angle(rand() * 6.3) * rand() * 6.0;
-                let all = every_instant(&check, p);
+                let (all, gaps, turned) = every_instant(&check, p);
+                // The bound a ranking skips by: the least gap at three of the instants.
+                let steps = gaps.len() - 1;
+                let at_three = gaps[turned].min(gaps[steps / 2]).min(gaps[steps]);
+                let bound = check.gap_bound(p);
+                assert!(
+                    bound >= all.clearance && (bound - at_three).abs() <= 1e-5,
+                    "case {case}, {p}: bound {bound}, least {}, at the three {at_three}",
+                    all.clearance
+                );
                 assert_eq!(check.predict_exact(p), all, "case {case}, {p}");
                 assert_eq!(check.predict(p), all, "case {case}, {p}");
                 let cheap = deciding.predict(p);
