@@ -1,9 +1,10 @@
 //! DPNA's choice of the local objective (paper section III.C): N points in the r_d disk
 //! (eq. 7-8), each evaluated by F; the smallest finite F wins.
 
-use super::Candidate;
-use super::eval::{Evaluator, MoverVerdict};
+use super::eval::{Evaluator, MoverVerdict, Terms};
 use super::heap::SmallestFirst;
+use super::moving::Prediction;
+use super::{Candidate, GapFound};
 use crate::rng::Rng;
 use crate::world::{PlannerParams, Sampler};
 use glam::Vec2;
@@ -54,13 +55,51 @@ pub fn sample_disk(
 /// ([`Evaluator::check_movers`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Checking {
-    /// Every statically safe candidate (what an evasion ranks by).
+    /// Every statically safe candidate, ranked by its predicted gap (what an evasion ranks
+    /// by): exact where it can still win, B decided for all.
     Every,
     /// In order of F without the movers, up to the first whose motion keeps clear: that one is
     /// argmin F, and a mover could make no later one win (they are left
     /// [`super::eval::MoverVerdict::Unchecked`]). The goal, when it is a candidate, always
     /// (the goal-in-reach rule asks whether it is safe).
     InOrderOfF,
+}
+
+/// [`Checking::Every`]: the statically safe candidates' motions ranked by their predicted
+/// gaps ([`super::find_gaps`]: exact where one can still win), and B decided from what that
+/// found: a gap below the margin rules the motion out; where the ranking only knows that the
+/// motion comes to a gap at or above the margin, below the largest, the margin is checked
+/// ([`Evaluator::check_movers`]), the ranking's gap kept (it cannot win). The evasion then
+/// ranks by these gaps as they are.
+fn rank_by_gap(e: &Evaluator, candidates: &mut [Candidate]) {
+    let Some(check) = e.movers() else {
+        return;
+    };
+    let static_clear = |t: &Terms| !t.outside_dp && !t.unsafe_path;
+    let found = super::find_gaps(check, candidates, &static_clear, e.goal());
+    for (c, how) in candidates.iter_mut().zip(found) {
+        let ranked = Prediction {
+            clearance: c.terms.mover_clearance,
+            time_to_contact: c.terms.time_to_contact,
+        };
+        if c.terms.mover != MoverVerdict::Unchecked && how != GapFound::Exact {
+            continue;
+        }
+        match how {
+            GapFound::Exact => e.take_prediction(ranked, &mut c.terms),
+            GapFound::Below if ranked.clearance < e.mover_margin() => {
+                e.take_prediction(ranked, &mut c.terms)
+            }
+            GapFound::Below => {
+                e.check_movers(c.point, &mut c.terms);
+                if c.terms.mover == MoverVerdict::Clear {
+                    c.terms.mover_clearance = ranked.clearance;
+                    c.terms.time_to_contact = ranked.time_to_contact;
+                }
+            }
+            GapFound::NotRanked => e.check_movers(c.point, &mut c.terms),
+        }
+    }
 }
 
 /// Evaluates the N samples (plus the goal when it lies within r_d) and returns them with the
@@ -92,11 +131,7 @@ pub fn choose(
     }
     if e.movers().is_some() {
         match checking {
-            Checking::Every => {
-                for c in &mut candidates {
-                    e.check_movers(c.point, &mut c.terms);
-                }
-            }
+            Checking::Every => rank_by_gap(e, &mut candidates),
             Checking::InOrderOfF => {
                 // The goal is checked already: nothing above its F can win.
                 let best_checked = best_by(&candidates, |c| match c.terms.mover {

@@ -15,7 +15,7 @@
 //! evaluation-field shader reads the same table, so the field and the candidates agree.
 
 use super::memory::Route;
-use super::moving::MoverCheck;
+use super::moving::{MoverCheck, Prediction};
 use crate::sensing::Scan;
 use crate::world::{PlannerParams, Reading, RobotParams};
 use glam::Vec2;
@@ -250,6 +250,11 @@ impl Evaluator {
         self
     }
 
+    /// The gap every motion must keep from a predicted mover, cm (B = inf below it).
+    pub fn mover_margin(&self) -> f32 {
+        self.mover_margin
+    }
+
     /// The mover check in force, if any mover is near.
     pub fn movers(&self) -> Option<&MoverCheck> {
         self.movers.as_ref()
@@ -374,7 +379,13 @@ impl Evaluator {
         if terms.mover != MoverVerdict::Unchecked {
             return;
         }
-        let predicted = check.predict(p);
+        self.take_prediction(check.predict(p), terms);
+    }
+
+    /// B and F of `terms` from `predicted`, what the movers' check found of the motion to its
+    /// point (exactly, or a gap it comes to below the margin): B = inf where it comes within
+    /// the margin of a mover.
+    pub fn take_prediction(&self, predicted: Prediction, terms: &mut Terms) {
         terms.mover_clearance = predicted.clearance;
         terms.time_to_contact = predicted.time_to_contact;
         terms.mover = if predicted.clearance < self.mover_margin {

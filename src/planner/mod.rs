@@ -22,7 +22,9 @@ use crate::control::ReferenceLimits;
 use crate::sensing::Scan;
 use crate::world::{PlannerParams, RobotParams};
 use glam::Vec2;
+use heap::SmallestFirst;
 use serde::Serialize;
+use std::collections::BinaryHeap;
 
 /// Which planner picks the local objective (or, for the classics, the command).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
@@ -332,6 +334,11 @@ pub fn plan(
         let threatened_here = evaluator
             .movers()
             .is_some_and(|check| check.standing_clearance() < margin);
+        // DPNA's evasion has its candidates ranked by their gaps already (over those clear
+        // of static obstacles, which in the printed reading are not all that F leaves).
+        let ranked_by_gap = threatened_here
+            && kind != PlannerKind::DpnaGa
+            && params.reading != crate::world::Reading::Paper;
         let (mut candidates, chosen, ga) = match kind {
             // The classics command a motion per period ([`classic::step`], driven by the
             // simulation); asked for candidates, they get DPNA's.
@@ -379,7 +386,13 @@ pub fn plan(
         let (chosen, evasion) = if cornered && may_grow {
             (chosen, Evasion::NothingSafe)
         } else {
-            evade(&evaluator, &mut candidates, chosen, input.goal, robot)
+            evade(
+                &evaluator,
+                &mut candidates,
+                (chosen, ranked_by_gap),
+                input.goal,
+                robot,
+            )
         };
         let all_revisits = chosen.is_some_and(|i| candidates[i].terms.revisited);
         if may_grow && (all_revisits || cornered) {
@@ -449,11 +462,12 @@ pub fn plan(
 /// that one is predicted to meet a mover, they are ranked again with the stay after each motion
 /// only as long as the next turn on the spot can take ([`MoverCheck::flight`]). Otherwise
 /// `chosen` stands. The gaps it ranks by are found exactly first (the evaluator only decides
-/// whether they keep the margin).
+/// whether they keep the margin), unless `ranked`: the choice ranked the candidates clear of
+/// static obstacles by their gaps already ([`dpna::Checking::Every`]).
 fn evade(
     evaluator: &Evaluator,
     candidates: &mut [Candidate],
-    chosen: Option<usize>,
+    (chosen, ranked): (Option<usize>, bool),
     goal: Vec2,
     robot: &RobotParams,
 ) -> (Option<usize>, Evasion) {
@@ -476,14 +490,18 @@ fn evade(
     let finite = |t: &Terms| t.f.is_finite();
     // Safe ones: the largest predicted gap.
     if candidates.iter().any(|c| finite(&c.terms)) {
-        find_gaps(check, candidates, &finite, goal);
+        if !ranked {
+            find_gaps(check, candidates, &finite, goal);
+        }
         let best = best_by(candidates, &finite, &|t| (t.mover_clearance, 0.0));
         return (best, Evasion::Evaded);
     }
     // None keeps the margin: the goal, if its motion is predicted clear of contact, ends the
     // run there (no stay after it to keep clear); else the largest gap, then the latest
     // predicted contact (time to act again).
-    find_gaps(check, candidates, &static_clear, goal);
+    if !ranked {
+        find_gaps(check, candidates, &static_clear, goal);
+    }
     let goal_clear = candidates.iter().position(|c| {
         c.point == goal && static_clear(&c.terms) && c.terms.time_to_contact.is_infinite()
     });
@@ -502,6 +520,17 @@ fn evade(
     (goal_clear.or(fleeing).or(chosen), Evasion::NothingSafe)
 }
 
+/// How [`find_gaps`] found a candidate's predicted gap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum GapFound {
+    /// Not ranked: as B found it.
+    NotRanked,
+    /// Exactly, and the time to contact.
+    Exact,
+    /// Only a gap the motion comes to, below the largest found: it cannot win.
+    Below,
+}
+
 /// The predicted gaps and times to contact of the candidates `ranked` picks, for a ranking
 /// by the largest gap: exact where the candidate can still win, the goal's always (its time
 /// to contact decides whether it ends the run). A branch and bound: the candidates in order
@@ -509,14 +538,18 @@ fn evade(
 /// motion comes below the largest gap found so far cannot win
 /// ([`MoverCheck::predict_unless_below`] stops there), and once the bound is below it
 /// neither can any that follows (its gap is then the bound: one the motion comes to).
+/// Returns how each candidate's gap was found.
 fn find_gaps(
     check: &MoverCheck,
     candidates: &mut [Candidate],
     ranked: &dyn Fn(&Terms) -> bool,
     goal: Vec2,
-) {
+) -> Vec<GapFound> {
+    let mut how = vec![GapFound::NotRanked; candidates.len()];
     let mut largest = f32::NEG_INFINITY;
-    let mut order: Vec<(f32, usize)> = Vec::new();
+    // Largest bound first (the bound negated), ties by the lowest index; popped only as far
+    // as the ranking goes (no sort of the many it skips).
+    let mut order: BinaryHeap<SmallestFirst> = BinaryHeap::new();
     for (i, c) in candidates.iter_mut().enumerate() {
         if !ranked(&c.terms) {
             continue;
@@ -526,24 +559,37 @@ fn find_gaps(
             largest = largest.max(found.clearance);
             c.terms.mover_clearance = found.clearance;
             c.terms.time_to_contact = found.time_to_contact;
+            how[i] = GapFound::Exact;
         } else {
-            order.push((check.gap_bound(c.point), i));
+            order.push(SmallestFirst(-check.gap_bound(c.point), i));
         }
     }
-    order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-    for (bound, i) in order {
+    while let Some(SmallestFirst(negated, i)) = order.pop() {
         let c = &mut candidates[i];
+        let bound = -negated;
         // A touch of room for the rounding between the bound and the sweep.
         if bound + 1e-4 < largest {
-            c.terms.mover_clearance = bound;
-            c.terms.time_to_contact = f32::INFINITY;
-            continue;
+            // Neither this one nor any after it can win.
+            for SmallestFirst(negated, i) in
+                std::iter::once(SmallestFirst(negated, i)).chain(order.drain())
+            {
+                candidates[i].terms.mover_clearance = -negated;
+                candidates[i].terms.time_to_contact = f32::INFINITY;
+                how[i] = GapFound::Below;
+            }
+            break;
         }
         let found = check.predict_unless_below(c.point, largest);
+        how[i] = if found.clearance >= largest {
+            GapFound::Exact
+        } else {
+            GapFound::Below
+        };
         largest = largest.max(found.clearance);
         c.terms.mover_clearance = found.clearance;
         c.terms.time_to_contact = found.time_to_contact;
     }
+    how
 }
 
 /// Among the candidates `ok` picks, the largest `key`, then the smallest F; the first of
@@ -1339,7 +1385,21 @@ mod tests {
                     assert!(least.is_some_and(|f| some.terms.f >= f), "case {case}");
                     left_out += 1;
                 } else {
-                    assert_eq!(all.terms, some.terms, "case {case}");
+                    // The same B and F; the gaps as each found them (the ranking's exact
+                    // where one can win, B's only on the same side of the margin).
+                    let margin = eval::MOVER_MARGIN * robot.radius;
+                    let side = |t: &Terms| t.mover_clearance >= margin;
+                    assert_eq!(side(&all.terms), side(&some.terms), "case {case}");
+                    let without_gaps = |t: &Terms| Terms {
+                        mover_clearance: 0.0,
+                        time_to_contact: 0.0,
+                        ..*t
+                    };
+                    assert_eq!(
+                        without_gaps(&all.terms),
+                        without_gaps(&some.terms),
+                        "case {case}"
+                    );
                 }
             }
             // Checking stops at the first safe one (or the goal, checked first).

@@ -350,9 +350,9 @@ impl MoverCheck {
     }
 
     /// An upper bound on the gap [`Self::predict_exact`] finds for the motion to `p`, for a
-    /// ranking by the largest gap to skip the motions that cannot win: the least gap at three
-    /// of the instants its sweep looks at (the last one of the turn on the spot, the middle
-    /// one and the end of the stay), found as the sweep finds them, without the sweep.
+    /// ranking by the largest gap to skip the motions that cannot win: the least gap at two
+    /// of the instants its sweep looks at (the last one of the turn on the spot and the end
+    /// of the stay), found as the sweep finds them, without the sweep.
     pub fn gap_bound(&self, p: Vec2) -> f32 {
         if self.movers.is_empty() {
             return f32::INFINITY;
@@ -379,7 +379,7 @@ impl MoverCheck {
             }
         };
         let mut bound = f32::INFINITY;
-        for i in [turned, steps / 2, steps] {
+        for i in [turned, steps] {
             let tau = tau_of(i);
             let q = at(tau);
             for m in &self.movers {
@@ -836,13 +836,12 @@ mod tests {
             for _ in 0..8 {
                 let p = Vec2::from_angle(rand() * 6.3) * rand() * 6.0;
                 let (all, gaps, turned) = every_instant(&check, p);
-                // The bound a ranking skips by: the least gap at three of the instants.
-                let steps = gaps.len() - 1;
-                let at_three = gaps[turned].min(gaps[steps / 2]).min(gaps[steps]);
+                // The bound a ranking skips by: the least gap at two of the instants.
+                let at_two = gaps[turned].min(gaps[gaps.len() - 1]);
                 let bound = check.gap_bound(p);
                 assert!(
-                    bound >= all.clearance && (bound - at_three).abs() <= 1e-5,
-                    "case {case}, {p}: bound {bound}, least {}, at the three {at_three}",
+                    bound >= all.clearance && (bound - at_two).abs() <= 1e-5,
+                    "case {case}, {p}: bound {bound}, least {}, at the two {at_two}",
                     all.clearance
                 );
                 assert_eq!(check.predict_exact(p), all, "case {case}, {p}");
