@@ -1148,12 +1148,9 @@ impl Routing {
 
 /// Whether the place displacement `d` left from counts as a visit, for the revisit term of
 /// later displacements on its leg: not when a moving obstacle decided it (an evasion, a wait,
-/// a detour, [`Evasion`]), nor when one was sensed there at all: a place left because a mover
-/// came, or where one shaped the way, is no trap (DPNA-GA on head-on, dodging the disc to and
-/// fro, marked the whole corridor visited and was pushed back round it: 46 displacements,
-/// 25 without those places).
+/// a detour, [`Evasion`]): a place left because a mover came is no trap.
 fn is_visit(d: &Displacement) -> bool {
-    d.evasion == Evasion::None && d.movers.is_empty()
+    d.evasion == Evasion::None
 }
 
 /// Simulates `world` with `kind` to the end.

@@ -397,27 +397,3 @@ fn a_replan_among_movers_keeps_the_revisit_memory_of_the_run() {
         assert_eq!(again.local_objective(), d[k].local_objective(), "m = {k}");
     }
 }
-
-#[test]
-fn a_place_where_a_mover_was_sensed_is_no_visit() {
-    // The revisit memory is for static traps: DPNA-GA on head-on dodges the disc to and fro,
-    // and only the places where it sensed none count as visits later.
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/head_on.toml");
-    let world = dpna::world::load_world(path).unwrap();
-    let run = dpna::sim::simulate(&world, PlannerKind::DpnaGa);
-    let d = &run.displacements;
-    let sensed_unevaded = d
-        .iter()
-        .filter(|d| !d.movers.is_empty() && d.evasion == dpna::planner::Evasion::None)
-        .count();
-    assert!(sensed_unevaded > 0, "a mover is sensed where none decides");
-    for (k, now) in d.iter().enumerate() {
-        let visits: Vec<_> = d[..k]
-            .iter()
-            .filter(|e| e.goal_index == now.goal_index)
-            .filter(|e| e.movers.is_empty() && e.evasion == dpna::planner::Evasion::None)
-            .map(|e| e.position)
-            .collect();
-        assert_eq!(now.earlier_positions, visits, "m = {k}");
-    }
-}
