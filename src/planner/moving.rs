@@ -105,6 +105,9 @@ pub struct MoverCheck {
     /// lies between two of them ([`Self::step`]).
     dt: f32,
     slack: f32,
+    /// How fast the prediction's doubt grows, a fraction of a mover's speed: [`UNCERTAINTY`],
+    /// none in a flight's ranking ([`Self::flight`]).
+    uncertainty: f32,
 }
 
 /// What [`MoverCheck::predict`] finds over the motion to one point.
@@ -184,6 +187,7 @@ impl MoverCheck {
             wanted: Wanted::EXACT,
             dt,
             slack,
+            uncertainty: UNCERTAINTY,
         };
         check.standing = check
             .sweep(tail, Wanted::EXACT, Driving::STILL, |_| origin)
@@ -216,11 +220,15 @@ impl MoverCheck {
     /// best way out with the whole stay is predicted to meet a mover: then every way out looks
     /// as bad, and the choice kept the least room for the next one (random rooms, seeds 300
     /// to 699: 9 of 400 with a graze, against 27 with the whole stay and 15 with the short
-    /// stay always, which also made head-on's run longer and closer).
+    /// stay always, which also made head-on's run longer and closer). And without the
+    /// prediction's doubt: it grows with the time ahead, so with it every way out that takes
+    /// longer looks worse, and the flights were steps on the spot while the movers closed in
+    /// (seeds 300 to 1499: 17 of 1 200 with a graze, against 26 with the doubt).
     pub fn flight(&self) -> MoverCheck {
         let turn = 1.5 * std::f64::consts::PI / self.limits.turn_rate;
         MoverCheck {
             tail: turn as f32,
+            uncertainty: 0.0,
             ..self.clone()
         }
     }
@@ -309,7 +317,7 @@ impl MoverCheck {
                 .iter()
                 .zip(&self.discs)
                 .all(|(m, &(center, around))| {
-                    let doubt = doubt(m.velocity.length(), self.horizon, self.radius);
+                    let doubt = self.doubt(m.velocity.length(), self.horizon);
                     let swept = center + m.velocity * self.horizon;
                     let apart = segment_distance(self.origin, p, center, swept);
                     apart - around - doubt - self.radius - self.slack - 1e-4 >= margin
@@ -389,6 +397,12 @@ impl MoverCheck {
         bound
     }
 
+    /// The prediction's doubt `tau` s after the scan about a mover of `speed`, capped at R:
+    /// [`doubt`] at this check's rate.
+    fn doubt(&self, speed: f32, tau: f32) -> f32 {
+        (self.uncertainty * speed * tau).min(self.radius)
+    }
+
     /// The instants of a sweep over `total` s: their number less one, and the step, s.
     fn instants(&self, total: f32) -> (usize, f32) {
         let steps = ((total / self.dt).ceil() as usize).clamp(2, 4096);
@@ -399,7 +413,7 @@ impl MoverCheck {
     /// less the prediction's doubt and the slack between instants: what a sweep finds there.
     fn gap(&self, m: &SensedMover, speed: f32, q: Vec2, tau: f32) -> f32 {
         // [`SensedMover::cautious_distance_at`], its speed taken once.
-        let doubt = doubt(speed, tau, self.radius);
+        let doubt = self.doubt(speed, tau);
         m.distance_at(q, tau) - doubt - self.radius - self.slack
     }
 
@@ -448,7 +462,7 @@ impl MoverCheck {
                 // (it drives straight on, or stands), the mover's disc's centre on the one
                 // between where it is then: their distance bounds every gap from below.
                 gap_within: |a: f32, b: f32| {
-                    let doubt = doubt(speed, b, self.radius);
+                    let doubt = self.doubt(speed, b);
                     let (from, to) = (center + m.velocity * a, center + m.velocity * b);
                     let apart = if driving.travel_within(a, b) > 0.0 {
                         segment_distance(at(a), at(b), from, to)
@@ -755,9 +769,10 @@ mod tests {
         assert_eq!(c.wait_before(p, margin), None);
     }
 
-    /// [`MoverCheck::predict`] the slow way: every instant, every mover; with the least gap
-    /// at each instant and the last instant of the turn on the spot.
-    fn every_instant(c: &MoverCheck, p: Vec2) -> (Prediction, Vec<f32>, usize) {
+    /// [`MoverCheck::predict`] the slow way: every instant, every mover, the doubt growing by
+    /// `uncertainty` of a mover's speed per second; with the least gap at each instant and
+    /// the last instant of the turn on the spot.
+    fn every_instant(c: &MoverCheck, p: Vec2, uncertainty: f32) -> (Prediction, Vec<f32>, usize) {
         let reference = c.limits.reference(
             (c.origin.x as f64, c.origin.y as f64),
             c.heading,
@@ -781,7 +796,8 @@ mod tests {
                 Vec2::new(r.x as f32, r.y as f32)
             };
             for m in &c.movers {
-                let gap = m.cautious_distance_at(q, tau, c.radius) - c.radius - c.slack;
+                let doubt = (uncertainty * m.velocity.length() * tau).min(c.radius);
+                let gap = m.distance_at(q, tau) - doubt - c.radius - c.slack;
                 if gap < 0.0 && found.time_to_contact.is_infinite() {
                     found.time_to_contact = tau;
                 }
@@ -835,7 +851,15 @@ mod tests {
             let deciding = check.clone().deciding(margin);
             for _ in 0..8 {
                 let p = Vec2::from_angle(rand() * 6.3) * rand() * 6.0;
-                let (all, gaps, turned) = every_instant(&check, p);
+                let (all, gaps, turned) = every_instant(&check, p, UNCERTAINTY);
+                // A flight ranks by the straight-on prediction, without the doubt, and the
+                // short stay.
+                let flight = check.flight();
+                assert_eq!(
+                    flight.predict_exact(p),
+                    every_instant(&flight, p, 0.0).0,
+                    "case {case}, {p}"
+                );
                 // The bound a ranking skips by: the least gap at two of the instants.
                 let at_two = gaps[turned].min(gaps[gaps.len() - 1]);
                 let bound = check.gap_bound(p);
