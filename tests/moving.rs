@@ -329,17 +329,14 @@ fn five_movers_world() -> dpna::world::World {
     )
 }
 
-/// A graze the planner does not yet avoid (seed 305 of the property above, 2026-12-23; one of
-/// the rooms README's "not yet clear on every seed" counts), continuous motion: two slow discs
-/// rise side by side towards the top wall, 4.4 cm apart (the robot is 5.5 wide). Threatened at
-/// t = 12.0 s, the evasion takes the safe point of largest predicted gap, against the wall
-/// straight up their way (the prediction sees a clear stay there, not the dead end); from
-/// t = 14.1 s nothing is safe and a run of flights of a fraction of R each ends in a touch
-/// (-0.023 cm at t = 17.24 s). Reported honestly: the run says `collided`. Ignored so CI
-/// stays green; `cargo test --release --test moving -- --ignored` runs it, for whoever works
-/// on a look-ahead that sees where the robot can still leave from.
+/// A graze the planner did not avoid (seed 305 of the property above, 2026-12-23),
+/// continuous motion: two slow discs rise side by side towards the top wall, 4.4 cm apart
+/// (the robot is 5.5 wide). Threatened at t = 12.0 s, the evasion takes the safe point of
+/// largest predicted gap, against the wall straight up their way (the prediction sees a clear
+/// stay there, not the dead end); from t = 14.1 s nothing is safe. With the doubt in the
+/// flight's ranking, a run of flights of a fraction of R each ended in a touch (-0.023 cm at
+/// t = 17.24 s); ranked by the straight-on prediction alone, the flights get out.
 #[test]
-#[ignore = "a known graze: the evasion does not see the dead end it takes (README)"]
 fn two_movers_rising_to_a_wall_do_not_pin_the_robot_there() {
     let mut world = found_room(
         (6.0, 36.826020096948284),
