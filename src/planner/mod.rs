@@ -389,7 +389,8 @@ pub fn plan(
             evade(
                 &evaluator,
                 &mut candidates,
-                (chosen, ranked_by_gap),
+                chosen,
+                ranked_by_gap,
                 input.goal,
                 robot,
             )
@@ -467,7 +468,8 @@ pub fn plan(
 fn evade(
     evaluator: &Evaluator,
     candidates: &mut [Candidate],
-    (chosen, ranked): (Option<usize>, bool),
+    chosen: Option<usize>,
+    ranked: bool,
     goal: Vec2,
     robot: &RobotParams,
 ) -> (Option<usize>, Evasion) {

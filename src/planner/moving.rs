@@ -42,22 +42,10 @@ fn vec2<S: serde::Serializer>(v: &Vec2, s: S) -> Result<S::Ok, S::Error> {
 /// (a corner, a ping-pong end) before the robot's next scan sees it.
 pub const UNCERTAINTY: f32 = 0.35;
 
-/// The prediction's doubt `tau` s after the scan about a mover of `speed`: [`UNCERTAINTY`]
-/// of the way it goes, at most `cap`.
-pub fn doubt(speed: f32, tau: f32, cap: f32) -> f32 {
-    (UNCERTAINTY * speed * tau).min(cap)
-}
-
 impl SensedMover {
     /// Distance from `p` to the obstacle predicted `tau` seconds after the scan.
     pub fn distance_at(&self, p: Vec2, tau: f32) -> f32 {
         self.shape.distance_to_point(p - self.velocity * tau)
-    }
-
-    /// [`Self::distance_at`], less the prediction's doubt ([`doubt`]), which grows with `tau`
-    /// up to `cap`.
-    pub fn cautious_distance_at(&self, p: Vec2, tau: f32, cap: f32) -> f32 {
-        self.distance_at(p, tau) - doubt(self.velocity.length(), tau, cap)
     }
 
     /// Its predicted outline `tau` seconds after the scan.
@@ -336,11 +324,8 @@ impl MoverCheck {
         self.sweep(delay + moving + stay, wanted, driving, |tau| {
             if tau < delay {
                 self.origin
-            } else if tau - delay >= moving {
-                p
             } else {
-                let r = reference.at((tau - delay) as f64);
-                Vec2::new(r.x as f32, r.y as f32)
+                along(&reference, moving, p, tau - delay)
             }
         })
     }
@@ -378,18 +363,10 @@ impl MoverCheck {
         while turned < steps && tau_of(turned + 1) <= turn {
             turned += 1;
         }
-        let at = |tau: f32| {
-            if tau >= moving {
-                p
-            } else {
-                let r = reference.at(tau as f64);
-                Vec2::new(r.x as f32, r.y as f32)
-            }
-        };
         let mut bound = f32::INFINITY;
         for i in [turned, steps] {
             let tau = tau_of(i);
-            let q = at(tau);
+            let q = along(&reference, moving, p, tau);
             for m in &self.movers {
                 bound = bound.min(self.gap(m, m.velocity.length(), q, tau));
             }
@@ -397,8 +374,8 @@ impl MoverCheck {
         bound
     }
 
-    /// The prediction's doubt `tau` s after the scan about a mover of `speed`, capped at R:
-    /// [`doubt`] at this check's rate.
+    /// The prediction's doubt `tau` s after the scan about a mover of `speed`: this check's
+    /// rate ([`UNCERTAINTY`], or none) of the way it goes, at most R.
     fn doubt(&self, speed: f32, tau: f32) -> f32 {
         (self.uncertainty * speed * tau).min(self.radius)
     }
@@ -412,7 +389,6 @@ impl MoverCheck {
     /// The gap between the body at `q` and mover `m` (of `speed`) `tau` s after the scan,
     /// less the prediction's doubt and the slack between instants: what a sweep finds there.
     fn gap(&self, m: &SensedMover, speed: f32, q: Vec2, tau: f32) -> f32 {
-        // [`SensedMover::cautious_distance_at`], its speed taken once.
         let doubt = self.doubt(speed, tau);
         m.distance_at(q, tau) - doubt - self.radius - self.slack
     }
@@ -488,6 +464,17 @@ impl MoverCheck {
             found.time_to_contact = f32::INFINITY;
         }
         found
+    }
+}
+
+/// Where the robot is `tau` s into its motion to `p` (the reference, which takes `moving` s),
+/// or after it: at `p`.
+fn along(reference: &Reference, moving: f32, p: Vec2, tau: f32) -> Vec2 {
+    if tau >= moving {
+        p
+    } else {
+        let r = reference.at(tau as f64);
+        Vec2::new(r.x as f32, r.y as f32)
     }
 }
 
