@@ -610,7 +610,7 @@ impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "{:<14} {:<8} {:<10} {:<18} {:>4} {:>9} {:>9} {:>10} {:>7} {:>7} {:>6} {:>8}",
+            "{:<14} {:<8} {:<10} {:<18} {:>4} {:>9} {:>9} {:>10} {:>9} {:>7} {:>7} {:>6} {:>8}",
             "world",
             "planner",
             "motion",
@@ -619,6 +619,7 @@ impl std::fmt::Display for BenchReport {
             "length",
             "clear",
             "plan ms",
+            "us/disp",
             "t_opt",
             "time",
             "score",
@@ -628,7 +629,7 @@ impl std::fmt::Display for BenchReport {
         for row in &self.results {
             writeln!(
                 f,
-                "{:<14} {:<8} {:<10} {:<18} {:>4} {:>9.2} {:>9} {:>10.3} {:>7} {:>7} {:>6.3} {:>8}",
+                "{:<14} {:<8} {:<10} {:<18} {:>4} {:>9.2} {:>9} {:>10.3} {:>9.1} {:>7} {:>7} {:>6.3} {:>8}",
                 row.world,
                 row.planner,
                 row.motion,
@@ -637,6 +638,7 @@ impl std::fmt::Display for BenchReport {
                 row.path_length,
                 fmt_opt(row.min_clearance),
                 row.planning_time_ms,
+                row.time_per_displacement_us,
                 secs(row.t_opt_s),
                 secs(row.time_s),
                 row.score,
@@ -841,6 +843,25 @@ mod tests {
             score: 0.0,
             max_tracking_error: 0.01,
         }
+    }
+
+    #[test]
+    fn the_table_shows_the_planning_time_of_the_run_and_per_displacement() {
+        let report = BenchReport {
+            results: vec![BenchRow {
+                time_per_displacement_us: 666.7,
+                ..row("dpna", "reached", 0.5, Some(1.0))
+            }],
+            summary: Vec::new(),
+        };
+        let text = report.to_string();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split_whitespace().collect();
+        let cells: Vec<&str> = lines.next().unwrap().split_whitespace().collect();
+        let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        // "plan ms" is two words in the header: the cells after it sit one to the left.
+        assert_eq!(cells[at("plan")], "2.000", "{text}");
+        assert_eq!(cells[at("us/disp") - 1], "666.7", "{text}");
     }
 
     #[test]
