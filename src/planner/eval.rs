@@ -591,11 +591,17 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
         let t_arc = (r - c).max(0.0);
         if t_arc <= r_d {
             let (first, last) = bin_range(a0, a0 + gamma);
-            for i in first..=last {
-                let b = i.rem_euclid(bins as i64) as usize;
+            for b in bins_from_to(first, last, bins) {
                 free_len[b] = free_len[b].min(t_arc);
             }
         }
+    }
+    // Then the radial steps (the table is the least over every piece, in any order): no
+    // direction meets a step's capsule nearer than lo - c, so a bin the arcs already hold
+    // below that (less a rounding allowance) is left as it is, without its geometry.
+    for w in 0..k {
+        let a0 = scan.theta0 + w as f32 * gamma;
+        let r = wedge_radius(w);
         // The radial step along ray w+1, from the nearer wedge radius to the farther.
         let next = wedge_radius((w + 1) % k);
         let lo = r.min(next);
@@ -622,8 +628,11 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
         let beta = a0 + gamma;
         let first = ((beta - half_width) / delta).floor() as i64;
         let last = ((beta + half_width) / delta).ceil() as i64;
-        for i in first..=last {
-            let b = i.rem_euclid(bins as i64) as usize;
+        let beyond = lo - c - (1e-4 * (lo + c) + 1e-6);
+        for b in bins_from_to(first, last, bins) {
+            if free_len[b] <= beyond {
+                continue;
+            }
             let v = bin_dirs[b];
             let cos = v.dot(u);
             if cos <= 0.0 {
@@ -650,6 +659,18 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
         }
     }
     SafetyTable { bins, free_len }
+}
+
+/// The bins `first..=last` of a table of `bins` (unwrapped indices, taken mod `bins`), one
+/// division for the first and a wrap for the others.
+fn bins_from_to(first: i64, last: i64, bins: usize) -> impl Iterator<Item = usize> {
+    let start = first.rem_euclid(bins as i64) as usize;
+    let count = (last - first + 1).max(0) as usize;
+    (0..count).scan(start, move |b, _| {
+        let here = *b;
+        *b = if here + 1 == bins { 0 } else { here + 1 };
+        Some(here)
+    })
 }
 
 #[cfg(test)]
