@@ -565,6 +565,12 @@ unsafe fn nearest_squared_avx2(xs: &[f32], ys: &[f32], p: Vec2) -> f32 {
 /// than the robot already is), and a slack of `r_d sin(delta/2)` covers every direction inside
 /// a bin of width delta.
 fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> SafetyTable {
+    safety_table(scan, radius, margin, r_d, true)
+}
+
+/// [`build_safety_table`]; `skip_held`: leave out the geometry of a bin that the arcs hold
+/// below what a radial step could give it (exact; the tests compare it with `false`).
+fn safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32, skip_held: bool) -> SafetyTable {
     let k = scan.len();
     let bins = k.max(360);
     let delta = std::f32::consts::TAU / bins as f32;
@@ -628,7 +634,11 @@ fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> Safety
         let beta = a0 + gamma;
         let first = ((beta - half_width) / delta).floor() as i64;
         let last = ((beta + half_width) / delta).ceil() as i64;
-        let beyond = lo - c - (1e-4 * (lo + c) + 1e-6);
+        let beyond = if skip_held {
+            lo - c - (1e-4 * (lo + c) + 1e-6)
+        } else {
+            f32::NEG_INFINITY
+        };
         for b in bins_from_to(first, last, bins) {
             if free_len[b] <= beyond {
                 continue;
@@ -729,6 +739,36 @@ mod tests {
         let beyond = Evaluator::new(&scan, &u_o, Vec2::new(10.0, 0.0), &[], &params, &robot, 5.0)
             .evaluate(Vec2::new(3.5, 0.0));
         assert!(beyond.outside_dp);
+    }
+
+    #[test]
+    fn the_table_is_the_same_with_the_held_bins_left_out() {
+        // Random scans of walls and gaps at every distance (some within the clearance),
+        // headings, resolutions, radii, margins and r_d.
+        let mut rng = crate::rng::Rng::new(7, 0);
+        let mut constrained = 0;
+        for case in 0..300 {
+            let k = [72, 360, 500][case % 3];
+            let mut range = 5.0;
+            let ranges: Vec<f32> = (0..k)
+                .map(|_| {
+                    if rng.next_f32() < 0.08 {
+                        range = 0.3 + 9.7 * rng.next_f32();
+                    }
+                    (range + 0.05 * rng.next_f32()).min(10.0)
+                })
+                .collect();
+            let mut scan = Scan::around_origin(ranges);
+            scan.theta0 = (rng.next_f32() - 0.5) * 20.0;
+            let radius = 0.5 + 2.5 * rng.next_f32();
+            let margin = radius * rng.next_f32();
+            let r_d = 2.0 + 9.0 * rng.next_f32();
+            let pruned = safety_table(&scan, radius, margin, r_d, true);
+            let full = safety_table(&scan, radius, margin, r_d, false);
+            assert_eq!(pruned, full, "case {case}");
+            constrained += (pruned.free_len.iter().filter(|&&f| f < FREE).count() > 0) as usize;
+        }
+        assert!(constrained > 250, "{constrained} tables constrain anything");
     }
 
     #[test]
