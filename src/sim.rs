@@ -505,10 +505,10 @@ impl Simulation {
             obstacle_points: None,
         };
         let mut d = planner::plan(self.kind, input.clone(), p, &self.world.robot);
-        // Trapped: the escape rule is spent and every safe choice is a revisit, and nothing
-        // moving was sensed in the leg (a mover's blockade passes; the revisits it caused are
-        // no trap). The rest of the leg routes through the map, and this displacement is
-        // planned again so.
+        // Trapped (the escape rule is spent and every safe choice is a revisit, or the leg
+        // has stalled), and nothing moving was sensed in the leg (a mover's blockade passes;
+        // the revisits it caused are no trap). The rest of the leg routes through the map,
+        // and this displacement is planned again so.
         if self.finds_trapped(&d) {
             let started = web_time::Instant::now();
             // Everything sensed so far (other legs' scans too: obstacles stay), and this scan.
@@ -533,7 +533,9 @@ impl Simulation {
     }
 
     /// Whether plan `d` finds the robot trapped: the escape rule is spent and every safe choice
-    /// is a revisit ([`planner::memory::trapped`]), in a leg that does not route yet, where
+    /// is a revisit ([`planner::memory::trapped`]), or the leg has stalled, coming no nearer
+    /// the goal for a way round the world ([`planner::memory::stalled`]), in a leg that does
+    /// not route yet, where
     /// nothing moving was sensed (a mover's blockade passes; the revisits it caused are no
     /// trap), under this project's reading of F.
     fn finds_trapped(&self, d: &Displacement) -> bool {
@@ -541,14 +543,20 @@ impl Simulation {
         self.routing.is_none()
             && !self.leg_saw_mover
             && p.reading == crate::world::Reading::Sum
-            && planner::memory::trapped(
+            && (planner::memory::trapped(
                 p.escape,
                 d.chosen_candidate().is_some_and(|c| c.terms.revisited),
                 d.escape_steps,
                 p.escape_growth,
                 d.search_radius,
                 p.virtual_radius(),
-            )
+            ) || planner::memory::stalled(
+                p.escape,
+                &self.leg_positions,
+                self.world.goals[self.goal_index],
+                self.world.extent(),
+                p.search_radius,
+            ))
     }
 
     /// Ends the run after a contact; true when it goes on.

@@ -354,6 +354,18 @@ fn one_world_of_each_kind_is_escaped() {
     }
 }
 
+/// Found by the property above with random seeds (2026-12-25: 6 of 200 seeds, all spirals): a
+/// spiral the robot wound into, met the wall round the goal's innermost turn, went back up
+/// the corridor's far lane (new places, so never trapped by the revisit test) and wound out
+/// again, 260 displacements and 37 cm from the goal. Since a leg that comes no nearer the goal
+/// for a way round the world routes through the map (`planner::memory::stalled`), it is
+/// reached.
+#[test]
+fn a_spiral_the_robot_winds_out_of_again_is_escaped() {
+    let trap = generate(2, 4_330_521_524_999_233_137);
+    check(&trap).unwrap_or_else(|e| panic!("{e}"));
+}
+
 /// The checker itself: a U trap with its mouth closed has no way out.
 #[test]
 fn a_closed_trap_is_not_solvable() {

@@ -11,7 +11,8 @@
 //! world: a cell is blocked when its centre lies within R + s_m of a sensed point (the same
 //! clearance B asks of a candidate's segment). Nothing unseen is blocked: the map is
 //! optimistic. [`Route`] is the map's distance to the goal through free cells (Dijkstra,
-//! 8-connected), d_route; when the robot is trapped ([`Escape::Map`]), F's attraction d^of is
+//! 8-connected), d_route; when the robot is trapped ([`trapped`], or [`stalled`]: a leg that
+//! comes no nearer the goal for a way round the world, [`Escape::Map`]), F's attraction d^of is
 //! replaced by d_route, which has no local minimum: the robot drives out the way it came and
 //! around the traps, and every new scan refines the map.
 
@@ -452,9 +453,61 @@ pub fn trapped(
     escape == Escape::Map && revisited && (escape_steps >= escape_growth || search_radius >= r_pv)
 }
 
+/// Whether a leg that has left from `positions` (in order) for `goal` has stalled: its last
+/// places, as many as the half perimeter of the world's `extent` over r_d (what a way round
+/// the whole world takes), came no nearer the goal than the nearest place before them. A
+/// trap too, one that the revisit penalty hides: every step is to a place not visited yet
+/// (round a spiral's corridors and out again, back up the far lane of a wide corridor), so
+/// the escape rule is never spent and [`trapped`] never says so, and the robot wanders
+/// (generated spirals: 6 of 200 property-test seeds ran out of displacements). Under
+/// [`Escape::Map`] the leg then routes through the map.
+pub fn stalled(
+    escape: Escape,
+    positions: &[Vec2],
+    goal: Vec2,
+    extent: (Vec2, Vec2),
+    r_d: f32,
+) -> bool {
+    let Some((nearest, _)) = positions
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.distance(goal).total_cmp(&b.1.distance(goal)))
+    else {
+        return false;
+    };
+    let size = extent.1 - extent.0;
+    let limit = ((size.x + size.y) / r_d.max(1e-6)).ceil();
+    escape == Escape::Map && (positions.len() - 1 - nearest) as f32 >= limit
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_leg_stalls_once_half_the_perimeter_went_by_without_coming_nearer() {
+        // A 40 x 20 world, r_d = 4: 15 places after the nearest one.
+        let extent = (Vec2::ZERO, Vec2::new(40.0, 20.0));
+        let goal = Vec2::new(40.0, 10.0);
+        let mut leg = vec![Vec2::new(0.0, 10.0), Vec2::new(30.0, 10.0)];
+        let away = |k: usize| Vec2::new(30.0 - k as f32, 10.0);
+        leg.extend((1..15).map(away));
+        assert!(!stalled(Escape::Map, &leg, goal, extent, 4.0), "14 after");
+        leg.push(away(15));
+        assert!(stalled(Escape::Map, &leg, goal, extent, 4.0), "15 after");
+        assert!(
+            !stalled(Escape::Grow, &leg, goal, extent, 4.0),
+            "only with the map"
+        );
+        // Coming nearer than the nearest before starts the count again.
+        leg.push(Vec2::new(31.0, 10.0));
+        assert!(!stalled(Escape::Map, &leg, goal, extent, 4.0));
+        // A place as near as the nearest is no nearer.
+        let mut level: Vec<Vec2> = (0..16).map(|_| Vec2::new(30.0, 12.0)).collect();
+        level.insert(0, Vec2::new(30.0, 8.0));
+        assert!(stalled(Escape::Map, &level, goal, extent, 4.0));
+        assert!(!stalled(Escape::Map, &[], goal, extent, 4.0));
+    }
 
     fn walled() -> ObstacleMap {
         // A 30 x 30 box, R = 1.5 (cells of 0.5), a wall x = 15, y in [0, 24] sensed densely.

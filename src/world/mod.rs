@@ -273,8 +273,8 @@ impl Sampler {
 }
 
 /// What the planner does when the escape rule is spent (r_d grown `escape_growth` times or
-/// to r_pv) and every safe candidate is still a revisit: the robot is trapped
-/// ([`crate::planner::memory`]).
+/// to r_pv) and every safe candidate is still a revisit, or when the leg has come no nearer
+/// the goal for a way round the world: the robot is trapped ([`crate::planner::memory`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Escape {
@@ -404,7 +404,7 @@ pub struct PlannerParams {
     /// Escape rule: how many times r_d (and N) may grow by 1.5x within one displacement
     /// when every safe candidate is a revisit (C = T). 0 switches the rule off.
     pub escape_growth: u32,
-    /// What a trapped robot does once the escape rule is spent.
+    /// What a trapped robot does once the escape rule is spent (or its leg has stalled).
     pub escape: Escape,
     /// How F is read: this project's sum, or the printed product.
     pub reading: Reading,

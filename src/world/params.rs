@@ -509,7 +509,7 @@ pub const PARAMS: &[Param] = &[
     param!(Planner.escape_growth: Count, "e", "escape growth", "", Range::within(0.0, MAX_ESCAPE_GROWTH as f64), 1.0, All,
         "How many times r_d and N may grow by 1.5× in one displacement when every safe candidate is a revisit; 0 = off."),
     param!(Planner.escape: Escape, "escape", "escape when trapped", "", Range::within(0.0, 1.0), 1.0, All,
-        "When the escape rule is spent and every safe candidate is still a revisit: \"map\" routes the rest of the leg by the distance to the goal through every obstacle point sensed so far (d_route replaces d_of in F, earlier positions forgotten); \"grow\" only grows r_d (the behaviour before, which nested traps defeat)."),
+        "When the escape rule is spent and every safe candidate is still a revisit, or the leg has come no nearer the goal for a way round the world: \"map\" routes the rest of the leg by the distance to the goal through every obstacle point sensed so far (d_route replaces d_of in F, earlier positions forgotten); \"grow\" only grows r_d (the behaviour before, which nested traps defeat)."),
     param!(Planner.reading: Reading, "reading", "reading of F", "", Range::within(0.0, 1.0), 1.0, All,
         "How F (eq. 9-14) is read: \"sum\" adds the terms (F = d^of + α/d^O + α·C + B, with the body check, the goal override, the escape rule and the map); \"paper\" is eq. 9 as printed, F = d^of + α/d^O + α·B·C, where α·B·C = 0 inside the DP so C has no effect, B is the DP test alone, and there is no goal override, escape rule or map."),
     param!(Planner.repulsion: Repulsion, "repulsion", "repulsion term", "", Range::within(0.0, 1.0), 1.0, All,
