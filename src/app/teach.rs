@@ -188,10 +188,13 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
         out.push((
             "Trapped: the route through the map (beyond the paper)".to_owned(),
             format!(
-                "Earlier in this leg the escape rule was spent (r_d grown {} times) and still \
-                 every safe point was a revisit: the robot was in a trap whose way out leads \
-                 back through places it had visited, as in a trap inside a trap, where the \
-                 revisit penalty C = T only moves it around inside. Since then F's attraction \
+                "Earlier in this leg the robot was found trapped: the escape rule was spent \
+                 (r_d grown {} times) and still every safe point was a revisit, a trap whose \
+                 way out leads back through places it had visited, as in a trap inside a trap, \
+                 where the revisit penalty C = T only moves it around inside; or it had come no \
+                 nearer the goal for as many displacements as a way round the world takes, \
+                 each to a new place (round a spiral and out again), which the revisit penalty \
+                 does not see. Since then F's attraction \
                  is d_route, the distance to the goal through a map of every obstacle point \
                  sensed so far (cells blocked within R + s_m of one, unseen space free), and \
                  the earlier positions count only from then on, each visit costing r_d instead \
