@@ -237,7 +237,9 @@ impl RuntimeDir {
         if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
             return Self(None);
         }
-        let dir = std::env::temp_dir().join(format!("dpna-runtime-{}", std::process::id()));
+        let temp = std::env::temp_dir();
+        remove_stale_runtime_dirs(&temp, Path::new("/proc"));
+        let dir = temp.join(format!("dpna-runtime-{}", std::process::id()));
         if std::fs::create_dir_all(&dir).is_err() {
             return Self(None);
         }
@@ -249,6 +251,32 @@ impl RuntimeDir {
         // SAFETY: called in main before any other thread is started.
         unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
         Self(Some(dir))
+    }
+}
+
+/// Removes the runtime directories in `temp` of earlier runs that are gone (killed before
+/// `main` returned, so [`RuntimeDir`] could not remove its own): those whose process id has no
+/// entry in `proc`. Nothing where `proc` does not exist (no procfs), nor what this user may
+/// not remove.
+fn remove_stale_runtime_dirs(temp: &Path, proc: &Path) {
+    if !proc.is_dir() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(temp) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("dpna-runtime-"))
+            .filter(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+        else {
+            continue;
+        };
+        if !proc.join(pid).exists() {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
     }
 }
 
@@ -874,4 +902,54 @@ fn default_worlds() -> Result<Vec<PathBuf>> {
         .collect();
     v.sort();
     Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runtime_dirs_of_processes_that_are_gone_are_removed_and_no_others() {
+        /// Removes the test's directory however the test ends.
+        struct Scratch(PathBuf);
+        impl Drop for Scratch {
+            fn drop(&mut self) {
+                let _ = std::fs::remove_dir_all(&self.0);
+            }
+        }
+        let scratch =
+            Scratch(std::env::temp_dir().join(format!("dpna-stale-test-{}", std::process::id())));
+        let root = &scratch.0;
+        let (temp, proc) = (root.join("tmp"), root.join("proc"));
+        for d in [
+            "dpna-runtime-11",
+            "dpna-runtime-22",
+            "dpna-runtime-",
+            "dpna-runtime-3x",
+            "other-44",
+        ] {
+            std::fs::create_dir_all(temp.join(d)).unwrap();
+        }
+        std::fs::create_dir_all(proc.join("22")).unwrap();
+        remove_stale_runtime_dirs(&temp, &proc);
+        let mut left: Vec<String> = std::fs::read_dir(&temp)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            [
+                "dpna-runtime-",
+                "dpna-runtime-22",
+                "dpna-runtime-3x",
+                "other-44"
+            ]
+        );
+        // Without a procfs nothing is removed.
+        remove_stale_runtime_dirs(&temp, &root.join("no-proc"));
+        std::fs::create_dir_all(temp.join("dpna-runtime-55")).unwrap();
+        remove_stale_runtime_dirs(&temp, &root.join("no-proc"));
+        assert!(temp.join("dpna-runtime-55").is_dir());
+    }
 }
