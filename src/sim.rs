@@ -534,10 +534,9 @@ impl Simulation {
 
     /// Whether plan `d` finds the robot trapped: the escape rule is spent and every safe choice
     /// is a revisit ([`planner::memory::trapped`]), or the leg has stalled, coming no nearer
-    /// the goal for a way round the world ([`planner::memory::stalled`]), in a leg that does
-    /// not route yet, where
-    /// nothing moving was sensed (a mover's blockade passes; the revisits it caused are no
-    /// trap), under this project's reading of F.
+    /// the goal for a way round the world ([`planner::memory::stalled`]); in a leg that does
+    /// not route yet, where nothing moving was sensed (a mover's blockade passes; the revisits
+    /// it caused are no trap), under this project's reading of F.
     fn finds_trapped(&self, d: &Displacement) -> bool {
         let p = &self.world.planner;
         self.routing.is_none()

@@ -468,16 +468,18 @@ pub fn stalled(
     extent: (Vec2, Vec2),
     r_d: f32,
 ) -> bool {
-    let Some((nearest, _)) = positions
+    let size = extent.1 - extent.0;
+    let limit = ((size.x + size.y) / r_d.max(1e-6)).ceil();
+    // A leg no longer than the limit cannot have stalled: no need to look for its nearest.
+    if escape != Escape::Map || (positions.len() as f32) <= limit {
+        return false;
+    }
+    let nearest = positions
         .iter()
         .enumerate()
         .min_by(|a, b| a.1.distance(goal).total_cmp(&b.1.distance(goal)))
-    else {
-        return false;
-    };
-    let size = extent.1 - extent.0;
-    let limit = ((size.x + size.y) / r_d.max(1e-6)).ceil();
-    escape == Escape::Map && (positions.len() - 1 - nearest) as f32 >= limit
+        .map_or(0, |(i, _)| i);
+    (positions.len() - 1 - nearest) as f32 >= limit
 }
 
 #[cfg(test)]
