@@ -197,8 +197,8 @@ fn dpna_ga_reaches_the_paper_worlds_without_collision() {
 }
 
 /// The GA baseline among moving obstacles, in both motion modes: its population gathers where
-/// F is least, which is in a coming mover's way, so the evasion searches the disk with DPNA's
-/// samples too (it collided head-on before).
+/// F is least, which is in a coming mover's way, so its evasion ranks DPNA's samples over the
+/// disk (it collided head-on before).
 #[test]
 fn dpna_ga_reaches_the_dynamic_worlds_without_collision() {
     for name in [

@@ -174,14 +174,14 @@ pub struct Displacement {
     /// u_R(l), l < m, of the current goal leg: the centres of the C penalty (eq. 14).
     pub earlier_positions: Vec<Vec2>,
     /// Every evaluated candidate (DPNA: the N samples, then the goal if within r_d;
-    /// DPNA-GA: every individual evaluated, then, when a mover threatens the robot where it
-    /// stands, DPNA's N samples for the evasion).
+    /// DPNA-GA: every individual evaluated, or, when a mover threatens the robot where it
+    /// stands, DPNA's, which the evasion ranks for both planners).
     pub candidates: Vec<Candidate>,
     /// Index of u_lo(m) in `candidates`, None when every F is infinite (stuck).
     pub chosen: Option<usize>,
     /// The safety table the B term used (also drawn by the evaluation-field shader).
     pub safety: SafetyTable,
-    /// The GA's generations (DPNA-GA only).
+    /// The GA's generations (DPNA-GA only, and not in an evasion: no GA runs there).
     pub ga: Option<GaTrace>,
     /// Planner wall-clock time for this displacement, s (in a simulation, with the map's
     /// upkeep and route, [`memory`], and a first plan that found the robot trapped).
@@ -334,41 +334,28 @@ pub fn plan(
         let threatened_here = evaluator
             .movers()
             .is_some_and(|check| check.standing_clearance() < margin);
-        // DPNA's evasion has its candidates ranked by their gaps already (over those clear
-        // of static obstacles, which in the printed reading are not all that F leaves).
-        let ranked_by_gap = threatened_here
-            && kind != PlannerKind::DpnaGa
-            && params.reading != crate::world::Reading::Paper;
-        let (mut candidates, chosen, ga) = match kind {
+        // An evasion ranks by the predicted gap, not by F: DPNA-GA's too ranks DPNA's N
+        // samples over the whole disk, with no GA run (its population would gather where F
+        // is least, in a coming mover's way, and every individual's check costs a sweep).
+        let evolves = kind == PlannerKind::DpnaGa && !threatened_here;
+        // The evasion has its candidates ranked by their gaps already (over those clear of
+        // static obstacles, which in the printed reading are not all that F leaves).
+        let ranked_by_gap = threatened_here && params.reading != crate::world::Reading::Paper;
+        let (mut candidates, chosen, ga) = if evolves {
+            let (c, i, trace) = ga::choose(&evaluator, params, input.index);
+            (c, i, Some(trace))
+        } else {
             // The classics command a motion per period ([`classic::step`], driven by the
-            // simulation); asked for candidates, they get DPNA's.
-            PlannerKind::Dpna
-            | PlannerKind::Apf
-            | PlannerKind::Vfh
-            | PlannerKind::Dwa
-            | PlannerKind::Bug2 => {
-                // An evasion ranks every candidate by its gap; otherwise argmin F is all
-                // that is asked, and the check can stop at the first safe one.
-                let checking = if threatened_here {
-                    dpna::Checking::Every
-                } else {
-                    dpna::Checking::InOrderOfF
-                };
-                let (c, i) = dpna::choose(&evaluator, n, params, input.index, checking);
-                (c, i, None)
-            }
-            PlannerKind::DpnaGa => {
-                let (mut c, i, trace) = ga::choose(&evaluator, params, input.index);
-                // The GA's population gathers where F is least, in the mover's way when
-                // one comes: an evasion ([`evade`]) also gets DPNA's N samples over the
-                // whole disk.
-                if threatened_here {
-                    c.extend(
-                        dpna::choose(&evaluator, n, params, input.index, dpna::Checking::Every).0,
-                    );
-                }
-                (c, i, Some(trace))
-            }
+            // simulation); asked for candidates, they get DPNA's. An evasion ranks every
+            // candidate by its gap; otherwise argmin F is all that is asked, and the check
+            // can stop at the first safe one.
+            let checking = if threatened_here {
+                dpna::Checking::Every
+            } else {
+                dpna::Checking::InOrderOfF
+            };
+            let (c, i) = dpna::choose(&evaluator, n, params, input.index, checking);
+            (c, i, None)
         };
         // Goal in reach: when the goal is a candidate with finite F, it is the local objective
         // (not in the printed reading, where argmin F decides).
@@ -978,6 +965,18 @@ mod tests {
             assert_eq!(d.movers.len(), 1);
             assert!(d.prediction_horizon > 1.0);
         }
+        // The evasion is the same for both: DPNA-GA runs no GA there, and ranks DPNA's
+        // samples as DPNA does.
+        let (by_dpna, by_ga) = (
+            plan_in_the_open_by(PlannerKind::Dpna, &coming),
+            plan_in_the_open_by(PlannerKind::DpnaGa, &coming),
+        );
+        assert!(by_ga.ga.is_none());
+        assert_eq!(by_ga.candidates, by_dpna.candidates);
+        assert_eq!(by_ga.chosen, by_dpna.chosen);
+        // Calm, the GA runs.
+        let calm = plan_in_the_open_by(PlannerKind::DpnaGa, &[]);
+        assert!(calm.ga.is_some());
     }
 
     #[test]
