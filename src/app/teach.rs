@@ -17,7 +17,6 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
     let p = &world.planner;
     let k = d.scan.ranges.len();
     let l = d.obstacle_points.len();
-    let n = d.candidates.len();
     // DPNA evaluates the goal too when it lies within r_d (the GA's individuals may land on
     // it by chance: not counted apart).
     let goal_is_candidate =
@@ -60,39 +59,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                 p.max_range, p.epsilon, d.virtual_radius, l, alpha
             ),
         ),
-        (
-            "3. Candidates (eq. 7-8)".to_owned(),
-            format!(
-                "N = {} points are spread over the disk of radius r_d = {:.2} around u_R{}{}.",
-                n - usize::from(goal_is_candidate),
-                d.search_radius,
-                if d.escape_steps > 0 {
-                    format!(
-                        " (the file's N = {} and r_d = {:.2}, grown {} times by 1.5× because \
-                         {})",
-                        p.candidates,
-                        p.search_radius,
-                        d.escape_steps,
-                        if matches!(
-                            d.evasion,
-                            crate::planner::Evasion::Evaded | crate::planner::Evasion::NothingSafe
-                        ) {
-                            "nothing within r_d was safe from a mover coming, or every safe \
-                             point was a revisit"
-                        } else {
-                            "every safe point was a revisit"
-                        }
-                    )
-                } else {
-                    String::new()
-                },
-                if goal_is_candidate {
-                    "; the goal lies within r_d, so it is evaluated too (one more candidate)"
-                } else {
-                    ""
-                }
-            ),
-        ),
+        candidates_step(p, d, goal_is_candidate),
     ];
     let infinite = d
         .candidates
@@ -360,6 +327,79 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
         )),
     }
     out
+}
+
+/// Step 3: where the candidates come from. DPNA's N samples in the r_d disk (eq. 7-8), or
+/// DPNA-GA's individuals (ref. [17]); r_d and N as the escape rule grew them.
+fn candidates_step(
+    p: &crate::world::PlannerParams,
+    d: &Displacement,
+    goal_is_candidate: bool,
+) -> (String, String) {
+    let n = d.candidates.len();
+    let grown = if d.escape_steps > 0 {
+        let why = if matches!(
+            d.evasion,
+            crate::planner::Evasion::Evaded | crate::planner::Evasion::NothingSafe
+        ) {
+            "nothing within r_d was safe from a mover coming, or every safe point was a revisit"
+        } else {
+            "every safe point was a revisit"
+        };
+        match d.ga {
+            None => format!(
+                " (the file's N = {} and r_d = {:.2}, grown {} times by 1.5× because {why})",
+                p.candidates, p.search_radius, d.escape_steps
+            ),
+            Some(_) => format!(
+                " (the file's r_d = {:.2}, grown {} times by 1.5× because {why})",
+                p.search_radius, d.escape_steps
+            ),
+        }
+    } else {
+        String::new()
+    };
+    match &d.ga {
+        None => (
+            "3. Candidates (eq. 7-8)".to_owned(),
+            format!(
+                "N = {} points are spread over the disk of radius r_d = {:.2} around u_R{grown}{}.",
+                n - usize::from(goal_is_candidate),
+                d.search_radius,
+                if goal_is_candidate {
+                    "; the goal lies within r_d, so it is evaluated too (one more candidate)"
+                } else {
+                    ""
+                }
+            ),
+        ),
+        Some(trace) => (
+            "3. Candidates (DPNA-GA, ref. [17])".to_owned(),
+            format!(
+                "A genetic algorithm searches the disk of radius r_d = {:.2} around u_R{grown} \
+                 for the least F: J = {} points at random in it (the goal among them when it \
+                 lies within r_d), then H = {} generations, each of binary tournaments, \
+                 arithmetic crossover at Rc = {:.0} % and Gaussian mutation at Rm = {:.0} % per \
+                 coordinate, the best point carried over. {n} individuals are evaluated (the \
+                 best carried over is not evaluated again); the best F went from {} to {}.",
+                d.search_radius,
+                p.ga_population,
+                trace.generations.len().saturating_sub(1),
+                p.ga_crossover_rate * 100.0,
+                p.ga_mutation_rate * 100.0,
+                best_f_text(trace.best_f.first()),
+                best_f_text(trace.best_f.last()),
+            ),
+        ),
+    }
+}
+
+/// A generation's best F for the Teach tab ("none finite" when every F was infinite).
+fn best_f_text(f: Option<&f32>) -> String {
+    match f {
+        Some(f) if f.is_finite() => format!("{f:.3}"),
+        _ => "none finite".to_owned(),
+    }
 }
 
 /// The terms of F at a candidate, in one line: d^of (or d_route), alpha/d^O, alpha*C with the
@@ -762,6 +802,43 @@ mod tests {
             .expect("the disc corners the robot once");
         let text = &explain(&head_on.world, cornered)[2].1;
         assert!(text.contains("safe from a mover coming"), "{text}");
+    }
+
+    #[test]
+    fn the_gas_candidates_are_its_individuals_and_its_evasion_ranks_dpnas_samples() {
+        let path = format!("{}/worlds/head_on.toml", env!("CARGO_MANIFEST_DIR"));
+        let w = crate::world::load_world(path).unwrap();
+        let run = crate::sim::simulate(&w, crate::planner::PlannerKind::DpnaGa);
+        let p = &run.world.planner;
+        let first = &run.displacements[0];
+        let (title, text) = &explain(&run.world, first)[2];
+        assert!(title.contains("DPNA-GA"), "{title}");
+        // J first, then J - 1 new ones a generation (the best is carried over).
+        let evaluated = p.ga_population * (p.ga_generations + 1) - p.ga_generations;
+        assert_eq!(first.candidates.len(), evaluated as usize);
+        for part in [
+            format!("J = {} points", p.ga_population),
+            format!("H = {} generations", p.ga_generations),
+            format!("{evaluated} individuals are evaluated"),
+        ] {
+            assert!(text.contains(&part), "{part}: {text}");
+        }
+        assert!(!text.contains("are spread"), "{text}");
+        // Where the disc threatens the robot no GA runs: DPNA's samples are ranked.
+        let evasion = run
+            .displacements
+            .iter()
+            .find(|d| d.evasion == crate::planner::Evasion::Evaded)
+            .expect("the GA's robot evades the disc");
+        let (title, text) = &explain(&run.world, evasion)[2];
+        assert!(title.contains("eq. 7-8"), "{title}");
+        assert!(
+            text.starts_with(&format!(
+                "N = {} points are spread",
+                evasion.candidates.len()
+            )),
+            "{text}"
+        );
     }
 
     #[test]
