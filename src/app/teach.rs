@@ -10,7 +10,11 @@ use crate::planner::eval::MoverVerdict;
 use crate::world::World;
 
 /// The explanation of displacement `d` of a run of `world`, one paragraph per step.
-pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
+pub fn explain(
+    world: &World,
+    planner: crate::planner::PlannerKind,
+    d: &Displacement,
+) -> Vec<(String, String)> {
     if let Some(step) = &d.classic {
         return super::classic_teach::explain(world, d, step);
     }
@@ -59,7 +63,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
                 p.max_range, p.epsilon, d.virtual_radius, l, alpha
             ),
         ),
-        candidates_step(p, d, goal_is_candidate),
+        candidates_step(p, planner, d, goal_is_candidate),
     ];
     let infinite = d
         .candidates
@@ -333,6 +337,7 @@ pub fn explain(world: &World, d: &Displacement) -> Vec<(String, String)> {
 /// DPNA-GA's individuals (ref. [17]); r_d and N as the escape rule grew them.
 fn candidates_step(
     p: &crate::world::PlannerParams,
+    planner: crate::planner::PlannerKind,
     d: &Displacement,
     goal_is_candidate: bool,
 ) -> (String, String) {
@@ -363,11 +368,17 @@ fn candidates_step(
         None => (
             "3. Candidates (eq. 7-8)".to_owned(),
             format!(
-                "N = {} points are spread over the disk of radius r_d = {:.2} around u_R{grown}{}.",
+                "N = {} points are spread over the disk of radius r_d = {:.2} around u_R{grown}{}.{}",
                 n - usize::from(goal_is_candidate),
                 d.search_radius,
                 if goal_is_candidate {
                     "; the goal lies within r_d, so it is evaluated too (one more candidate)"
+                } else {
+                    ""
+                },
+                if planner == crate::planner::PlannerKind::DpnaGa {
+                    " DPNA-GA runs no GA where a mover threatens the robot: its evasion ranks \
+                     DPNA's samples by their predicted gaps, as DPNA's does."
                 } else {
                     ""
                 }
@@ -642,7 +653,7 @@ pub(super) fn teach(app: &DpnaApp, ui: &mut egui::Ui) {
         )),
         None => ui.heading(format!("What happens in displacement m = {}", d.index)),
     };
-    for (title, text) in explain(&app.run.world, d) {
+    for (title, text) in explain(&app.run.world, app.run.planner, d) {
         ui.add_space(4.0);
         ui.label(RichText::new(title).strong());
         ui.label(text);
@@ -665,11 +676,11 @@ mod tests {
     #[test]
     fn the_tab_names_the_papers_equations_and_who_chose() {
         let run = run("s1");
-        let first = explain(&run.world, &run.displacements[0]);
+        let first = explain(&run.world, run.planner, &run.displacements[0]);
         assert!(first[0].0.contains("eq. 3-4"), "{}", first[0].0);
         assert!(first[1].0.contains("eq. 5-6"), "{}", first[1].0);
         let choice = |d: &Displacement| {
-            explain(&run.world, d)
+            explain(&run.world, run.planner, d)
                 .into_iter()
                 .find(|(t, _)| t.starts_with("5. Choice"))
                 .unwrap()
@@ -695,7 +706,7 @@ mod tests {
         let texts: Vec<Vec<(String, String)>> = printed
             .displacements
             .iter()
-            .map(|d| explain(&printed.world, d))
+            .map(|d| explain(&printed.world, printed.planner, d))
             .collect();
         let evaluation = &texts[0][3].1;
         assert!(
@@ -750,7 +761,7 @@ mod tests {
             .find(|d| d.chosen_candidate().is_some_and(|c| c.terms.visits > 1))
             .expect("the nested trap revisits");
         let visits = d.chosen_candidate().unwrap().terms.visits;
-        let text = explain(&run.world, d)
+        let text = explain(&run.world, run.planner, d)
             .into_iter()
             .find(|(t, _)| t.starts_with("5. Choice"))
             .unwrap()
@@ -762,13 +773,13 @@ mod tests {
     fn n_counts_the_samples_and_says_when_the_goal_and_the_escape_rule_add_to_it() {
         let s1 = run("s1");
         let last = s1.displacements.last().unwrap();
-        let text = &explain(&s1.world, last)[2].1;
+        let text = &explain(&s1.world, s1.planner, last)[2].1;
         let n = s1.world.planner.candidates as usize;
         assert_eq!(last.candidates.len(), n + 1, "the goal is a candidate");
         assert!(text.starts_with(&format!("N = {n} points")), "{text}");
         assert!(text.contains("the goal lies within r_d"), "{text}");
         assert!(
-            !explain(&s1.world, &s1.displacements[0])[2]
+            !explain(&s1.world, s1.planner, &s1.displacements[0])[2]
                 .1
                 .contains("goal")
         );
@@ -779,7 +790,7 @@ mod tests {
             .iter()
             .find(|d| d.escape_steps > 0 && d.local_objective() != Some(d.goal))
             .expect("the corridor grows r_d");
-        let text = &explain(&corridor.world, grown)[2].1;
+        let text = &explain(&corridor.world, corridor.planner, grown)[2].1;
         assert!(
             text.starts_with(&format!("N = {} points", grown.candidates.len())),
             "{text}"
@@ -800,7 +811,7 @@ mod tests {
             .iter()
             .find(|d| d.escape_steps > 0 && d.evasion == crate::planner::Evasion::NothingSafe)
             .expect("the disc corners the robot once");
-        let text = &explain(&head_on.world, cornered)[2].1;
+        let text = &explain(&head_on.world, head_on.planner, cornered)[2].1;
         assert!(text.contains("safe from a mover coming"), "{text}");
     }
 
@@ -811,7 +822,7 @@ mod tests {
         let run = crate::sim::simulate(&w, crate::planner::PlannerKind::DpnaGa);
         let p = &run.world.planner;
         let first = &run.displacements[0];
-        let (title, text) = &explain(&run.world, first)[2];
+        let (title, text) = &explain(&run.world, run.planner, first)[2];
         assert!(title.contains("DPNA-GA"), "{title}");
         // J first, then J - 1 new ones a generation (the best is carried over).
         let evaluated = p.ga_population * (p.ga_generations + 1) - p.ga_generations;
@@ -830,7 +841,7 @@ mod tests {
             .iter()
             .find(|d| d.evasion == crate::planner::Evasion::Evaded)
             .expect("the GA's robot evades the disc");
-        let (title, text) = &explain(&run.world, evasion)[2];
+        let (title, text) = &explain(&run.world, run.planner, evasion)[2];
         assert!(title.contains("eq. 7-8"), "{title}");
         assert!(
             text.starts_with(&format!(
@@ -839,6 +850,10 @@ mod tests {
             )),
             "{text}"
         );
+        assert!(text.contains("DPNA-GA runs no GA"), "{text}");
+        // DPNA's own samples are not explained away.
+        let by_dpna = &explain(&run.world, crate::planner::PlannerKind::Dpna, evasion)[2].1;
+        assert!(!by_dpna.contains("DPNA-GA"), "{by_dpna}");
     }
 
     #[test]
@@ -853,7 +868,7 @@ mod tests {
             .find(|d| d.planned_from.is_some())
             .unwrap();
         let from = d.planned_from.unwrap();
-        let texts = explain(&run.world, d);
+        let texts = explain(&run.world, run.planner, d);
         assert!(
             texts[0]
                 .1
@@ -869,7 +884,7 @@ mod tests {
         assert!(motion.starts_with("Continuous motion"), "{motion}");
         // At rest, stop mode's words.
         assert!(
-            explain(&run.world, &run.displacements[0])[0]
+            explain(&run.world, run.planner, &run.displacements[0])[0]
                 .1
                 .starts_with("The robot stands")
         );
