@@ -710,11 +710,18 @@ fn predicted_movers(ctx: &FrameCtx, d: &Displacement, dd: &mut DrawData) {
     }
 }
 
-/// Where a collided run first touched something, from its time on.
+/// Where a collided run first touched something: from its time on, and in the frame of the
+/// last displacement, whose motion the contact ended (that frame shows the planning, before
+/// it).
 fn contact(ctx: &FrameCtx, dd: &mut DrawData) {
-    if let Some(c) = ctx.run.contact
-        && ctx.time >= c.time - 1e-9
-    {
+    let Some(c) = ctx.run.contact else {
+        return;
+    };
+    let last = matches!(ctx.frame, Frame::Displacement(_))
+        && ctx
+            .d
+            .is_some_and(|d| d.index + 1 == ctx.run.displacements.len());
+    if ctx.time >= c.time - 1e-9 || last {
         marker(dd, c.position, ctx.styles.contact);
     }
 }
@@ -1185,6 +1192,45 @@ mod tests {
                 "{blank:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_collided_runs_last_displacement_frame_marks_the_contact() {
+        // The contact ends the last displacement's motion, after its planning (the frame's
+        // time): S1's run given one, half a second into that motion.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s1.toml");
+        let mut run = crate::sim::simulate(
+            &crate::world::load_world(path).unwrap(),
+            crate::planner::PlannerKind::Dpna,
+        );
+        let last = run.displacements.len() - 1;
+        let after = run
+            .trajectory
+            .iter()
+            .find(|s| s.t >= run.displacements[last].time + 0.5)
+            .expect("the last motion lasts half a second")
+            .t;
+        run.contact = Some(crate::sim::Contact {
+            time: after,
+            position: run.displacements[last].position,
+            with: crate::world::ContactWith::Bounds,
+        });
+        let size = Vec2::new(320.0, 200.0);
+        let style = Styles::at(layout(size, false, 1.0).k).contact;
+        let at = run.displacements[last].position;
+        // The legend shows the marker too (not at the contact, not at its size).
+        let marks = |frame: Frame| {
+            let scene = build_scene(&run, frame, Layers::all(), size, None);
+            scene.data.items.iter().any(|p| {
+                matches!(p, Primitive::Marker { pos, shape, size_px, color, .. }
+                    if *pos == at && *shape == style.shape && *size_px == style.size
+                        && *color == style.color)
+            })
+        };
+        assert!(marks(Frame::Displacement(last)));
+        assert!(!marks(Frame::Displacement(last - 1)));
+        assert!(!marks(Frame::Time(after - 0.1)));
+        assert!(marks(Frame::Time(after)));
     }
 
     #[test]
