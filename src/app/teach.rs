@@ -85,11 +85,18 @@ pub fn explain(
         String::new()
     } else {
         format!(
-            " {} moving obstacle(s) are sensed (where they are, how fast they go) and predicted \
-             straight on for {:.1} s: B = ∞ also where the motion to a candidate would meet one \
-             ({by_movers} candidates, drawn in orange{}).{}",
-            d.movers.len(),
+            " {} sensed (where they are, how fast they go) and predicted straight on for \
+             {:.1} s: B = ∞ also where the motion to a candidate would meet one ({}, drawn in \
+             orange{}).{}",
+            match d.movers.len() {
+                1 => "1 moving obstacle is".to_owned(),
+                n => format!("{n} moving obstacles are"),
+            },
             d.prediction_horizon,
+            match by_movers {
+                1 => "1 candidate".to_owned(),
+                n => format!("{n} candidates"),
+            },
             if unchecked > 0 {
                 format!(
                     "; checked in order of F up to the first safe one, the {unchecked} with a \
@@ -813,6 +820,20 @@ mod tests {
             .expect("the disc corners the robot once");
         let text = &explain(&head_on.world, head_on.planner, cornered)[2].1;
         assert!(text.contains("safe from a mover coming"), "{text}");
+        // One disc, many candidates it rules out: the counts read as words do.
+        let evaluation = &explain(&head_on.world, head_on.planner, cornered)[3].1;
+        let ruled_out = cornered
+            .candidates
+            .iter()
+            .filter(|c| c.terms.moving_conflict())
+            .count();
+        assert!(ruled_out > 1);
+        for part in [
+            "1 moving obstacle is sensed".to_owned(),
+            format!("({ruled_out} candidates, drawn in orange"),
+        ] {
+            assert!(evaluation.contains(&part), "{part}: {evaluation}");
+        }
     }
 
     #[test]
