@@ -157,6 +157,9 @@ pub struct Simulation {
     controller: SlidingModeController,
     /// Most control steps one displacement may take ([`RunBudget::steps_per_displacement`]).
     steps_cap: u64,
+    /// The world's extent, once: what a leg that stalls must go round
+    /// ([`planner::memory::stalled`]).
+    extent: (Vec2, Vec2),
     step: u64,
     pose: Pose,
     goal_index: usize,
@@ -266,6 +269,7 @@ impl Simulation {
         Self {
             sensors: SensorWorld::new(&world),
             steps_cap: RunBudget::of(&world).steps_per_displacement,
+            extent: world.extent(),
             routing,
             leg_saw_mover,
             world,
@@ -553,7 +557,7 @@ impl Simulation {
                 p.escape,
                 &self.leg_positions,
                 self.world.goals[self.goal_index],
-                self.world.extent(),
+                self.extent,
                 p.search_radius,
             ))
     }

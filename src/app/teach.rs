@@ -358,16 +358,15 @@ fn candidates_step(
         } else {
             "every safe point was a revisit"
         };
-        match d.ga {
-            None => format!(
-                " (the file's N = {} and r_d = {:.2}, grown {} times by 1.5× because {why})",
-                p.candidates, p.search_radius, d.escape_steps
-            ),
-            Some(_) => format!(
-                " (the file's r_d = {:.2}, grown {} times by 1.5× because {why})",
-                p.search_radius, d.escape_steps
-            ),
-        }
+        // The GA's population is J whatever r_d: only DPNA's N grows.
+        let n_too = match d.ga {
+            None => format!("N = {} and ", p.candidates),
+            Some(_) => String::new(),
+        };
+        format!(
+            " (the file's {n_too}r_d = {:.2}, grown {} times by 1.5× because {why})",
+            p.search_radius, d.escape_steps
+        )
     } else {
         String::new()
     };
