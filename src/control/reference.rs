@@ -43,6 +43,43 @@ impl ReferenceLimits {
     pub fn reference(&self, from: (f64, f64), alpha0: f64, to: (f64, f64)) -> Reference {
         Reference::new(from, alpha0, to, self.cruise, self.accel, self.turn_rate)
     }
+
+    /// How long the reference [`Self::reference`] would build takes: its turn on the spot
+    /// and its whole duration, s, without the rest of it (what a bound on a motion needs).
+    pub fn timing(&self, from: (f64, f64), alpha0: f64, to: (f64, f64)) -> (f64, f64) {
+        let (dx, dy) = (to.0 - from.0, to.1 - from.1);
+        let length = (dx * dx + dy * dy).sqrt();
+        let turn = wrap_pi(direction(dx, dy, length, alpha0) - alpha0);
+        let turn_time = turn_time(turn, self.turn_rate);
+        let (_, ramp_time, cruise_time) = speed_profile(length, self.cruise, self.accel);
+        (turn_time, turn_time + 2.0 * ramp_time + cruise_time)
+    }
+}
+
+/// The way's direction, or `alpha0` where it has no length.
+fn direction(dx: f64, dy: f64, length: f64, alpha0: f64) -> f64 {
+    if length > 1e-9 { dy.atan2(dx) } else { alpha0 }
+}
+
+/// How long a smoothstep turn by `turn` takes at a peak rate (1.5 turn / T) of `w_max`.
+fn turn_time(turn: f64, w_max: f64) -> f64 {
+    1.5 * turn.abs() / w_max
+}
+
+/// The speed profile along a straight part of `length`: its peak speed, the ramp time and the
+/// time at the peak (a triangle, never reaching `v_max`, on a short one).
+fn speed_profile(length: f64, v_max: f64, accel: f64) -> (f64, f64, f64) {
+    let ramp_full = v_max / accel;
+    if accel * ramp_full * ramp_full >= length {
+        let t = (length / accel).sqrt();
+        (accel * t, t, 0.0)
+    } else {
+        (
+            v_max,
+            ramp_full,
+            (length - accel * ramp_full * ramp_full) / v_max,
+        )
+    }
 }
 
 /// Turn-then-drive reference between two points.
@@ -77,22 +114,11 @@ impl Reference {
         let dx = to.0 - from.0;
         let dy = to.1 - from.1;
         let length = (dx * dx + dy * dy).sqrt();
-        let direction = if length > 1e-9 { dy.atan2(dx) } else { alpha0 };
+        let direction = direction(dx, dy, length, alpha0);
         let turn = wrap_pi(direction - alpha0);
         // Smoothstep turn: peak rate 1.5 * turn / T  <= w_max.
-        let turn_time = 1.5 * turn.abs() / w_max;
-        let ramp_full = v_max / accel;
-        let (cruise, ramp_time, cruise_time) = if accel * ramp_full * ramp_full >= length {
-            // Triangle profile: never reaches v_max.
-            let t = (length / accel).sqrt();
-            (accel * t, t, 0.0)
-        } else {
-            (
-                v_max,
-                ramp_full,
-                (length - accel * ramp_full * ramp_full) / v_max,
-            )
-        };
+        let turn_time = turn_time(turn, w_max);
+        let (cruise, ramp_time, cruise_time) = speed_profile(length, v_max, accel);
         Self {
             from,
             to,
@@ -216,5 +242,28 @@ mod tests {
         let peak = r.at(r.duration() / 2.0);
         assert!(peak.v < 2.0);
         assert!((r.at(r.duration()).x - 0.1).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_timing_is_the_references_own() {
+        let limits = ReferenceLimits {
+            cruise: 2.0,
+            accel: 4.0,
+            turn_rate: 3.0,
+        };
+        let mut rng = crate::rng::Rng::new(7, 1);
+        for _ in 0..500 {
+            let mut f = || 10.0 * (rng.next_f32() as f64 - 0.5);
+            let (from, alpha0) = ((f(), f()), f());
+            // Long, short (a triangle profile) and no way at all.
+            for to in [(f(), f()), (from.0 + 0.01 * f(), from.1), from] {
+                let r = limits.reference(from, alpha0, to);
+                assert_eq!(
+                    limits.timing(from, alpha0, to),
+                    (r.turn_time(), r.duration()),
+                    "{from:?} {alpha0} {to:?}"
+                );
+            }
+        }
     }
 }

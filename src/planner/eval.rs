@@ -202,6 +202,8 @@ impl Evaluator {
         r_d: f32,
     ) -> Self {
         let origin = scan.origin;
+        // The rays' directions, once for the DP's vertices and the safety table.
+        let directions = scan.directions();
         let near_earlier = earlier
             .iter()
             .copied()
@@ -217,9 +219,21 @@ impl Evaluator {
             obstacle_x: u_o.iter().map(|p| p.x).collect(),
             obstacle_y: u_o.iter().map(|p| p.y).collect(),
             near_earlier,
-            dp_offsets: scan.dp_points().iter().map(|p| *p - origin).collect(),
+            // As `scan.dp_points()` writes them, less u_R.
+            dp_offsets: directions
+                .iter()
+                .zip(&scan.ranges)
+                .map(|(d, s)| (origin + *d * *s) - origin)
+                .collect(),
             theta0: scan.theta0,
-            safety: build_safety_table(scan, robot.radius, params.margin(robot.radius), r_d),
+            safety: safety_table(
+                scan,
+                &directions,
+                robot.radius,
+                params.margin(robot.radius),
+                r_d,
+                true,
+            ),
             movers: None,
             mover_margin: MOVER_MARGIN * robot.radius,
             route: None,
@@ -564,21 +578,25 @@ unsafe fn nearest_squared_avx2(xs: &[f32], ys: &[f32], p: Vec2) -> f32 {
 /// (its far end never comes first). The margin is soft (never more than a quarter margin nearer
 /// than the robot already is), and a slack of `r_d sin(delta/2)` covers every direction inside
 /// a bin of width delta.
-fn build_safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32) -> SafetyTable {
-    safety_table(scan, radius, margin, r_d, true)
-}
-
-/// [`build_safety_table`]; `skip_held`: leave out the geometry of a bin that the arcs hold
-/// below what a radial step could give it (exact; the tests compare it with `false`).
-fn safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32, skip_held: bool) -> SafetyTable {
+///
+/// `ray_dirs` are the scan's ray directions ([`Scan::directions`]); `skip_held`: leave out the
+/// geometry of a bin that the arcs hold below what a radial step could give it (exact; the
+/// tests compare it with `false`).
+fn safety_table(
+    scan: &Scan,
+    ray_dirs: &[Vec2],
+    radius: f32,
+    margin: f32,
+    r_d: f32,
+    skip_held: bool,
+) -> SafetyTable {
     let k = scan.len();
     let bins = k.max(360);
     let delta = std::f32::consts::TAU / bins as f32;
     let slack = r_d * (delta * 0.5).sin();
     let mut free_len = vec![FREE; bins];
     let gamma = scan.gamma;
-    let bin_dirs = crate::sensing::unit_circle(0.0, delta as f64, bins);
-    let ray_dirs = scan.directions();
+    let bin_dirs = bin_directions(bins, delta);
     // Required clearance for boundary at distance `dist` (soft margin, never more than we have).
     let clearance = |dist: f32| {
         let hard = radius + 2.0 * dist * gamma + slack;
@@ -587,7 +605,10 @@ fn safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32, skip_held: bool
     };
     // Bin index range (unwrapped) whose centres lie within [a, b] (radians, a <= b).
     let bin_range = |a: f32, b: f32| ((a / delta).ceil() as i64, (b / delta).floor() as i64);
-    let wedge_radius = |w: usize| scan.ranges[w].min(scan.ranges[(w + 1) % k]);
+    let wedge_radii: Vec<f32> = (0..k)
+        .map(|w| scan.ranges[w].min(scan.ranges[(w + 1) % k]))
+        .collect();
+    let wedge_radius = |w: usize| wedge_radii[w];
 
     for w in 0..k {
         let r = wedge_radius(w);
@@ -669,6 +690,24 @@ fn safety_table(scan: &Scan, radius: f32, margin: f32, r_d: f32, skip_held: bool
         }
     }
     SafetyTable { bins, free_len }
+}
+
+/// The unit directions of a table's `bins` bins of width `delta` (what
+/// [`crate::sensing::unit_circle`] gives from 0), made once per thread for each size (every
+/// table of a run has the same).
+fn bin_directions(bins: usize, delta: f32) -> std::rc::Rc<Vec<Vec2>> {
+    thread_local! {
+        static CACHE: std::cell::RefCell<Option<(usize, std::rc::Rc<Vec<Vec2>>)>> =
+            const { std::cell::RefCell::new(None) };
+    }
+    CACHE.with_borrow_mut(|cache| match cache {
+        Some((n, dirs)) if *n == bins => dirs.clone(),
+        _ => {
+            let dirs = std::rc::Rc::new(crate::sensing::unit_circle(0.0, delta as f64, bins));
+            *cache = Some((bins, dirs.clone()));
+            dirs
+        }
+    })
 }
 
 /// The bins `first..=last` of a table of `bins` (unwrapped indices, taken mod `bins`), one
@@ -763,8 +802,9 @@ mod tests {
             let radius = 0.5 + 2.5 * rng.next_f32();
             let margin = radius * rng.next_f32();
             let r_d = 2.0 + 9.0 * rng.next_f32();
-            let pruned = safety_table(&scan, radius, margin, r_d, true);
-            let full = safety_table(&scan, radius, margin, r_d, false);
+            let dirs = scan.directions();
+            let pruned = safety_table(&scan, &dirs, radius, margin, r_d, true);
+            let full = safety_table(&scan, &dirs, radius, margin, r_d, false);
             assert_eq!(pruned, full, "case {case}");
             constrained += (pruned.free_len.iter().filter(|&&f| f < FREE).count() > 0) as usize;
         }

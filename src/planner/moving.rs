@@ -350,11 +350,18 @@ impl MoverCheck {
         if self.movers.is_empty() {
             return f32::INFINITY;
         }
-        let (reference, moving, stay) = self.motion_to(p);
+        // Only the timing of the motion: at both instants the robot stands (at the origin
+        // during the turn on the spot, at `p` at the end of the stay).
+        let (turn, moving) = self.limits.timing(
+            (self.origin.x as f64, self.origin.y as f64),
+            self.heading,
+            (p.x as f64, p.y as f64),
+        );
+        let (turn, moving) = (turn as f32, moving as f32);
+        let stay = if self.end == Some(p) { 0.0 } else { self.tail };
         let total = moving + stay;
         let (steps, _) = self.instants(total);
         let tau_of = |i: usize| total * i as f32 / steps as f32;
-        let turn = reference.turn_time() as f32;
         // The last instant at most `turn` (the rounding of the guess corrected).
         let mut turned = ((turn / total * steps as f32) as usize).min(steps);
         while turned > 0 && tau_of(turned) > turn {
@@ -364,9 +371,8 @@ impl MoverCheck {
             turned += 1;
         }
         let mut bound = f32::INFINITY;
-        for i in [turned, steps] {
+        for (i, q) in [(turned, self.origin), (steps, p)] {
             let tau = tau_of(i);
-            let q = along(&reference, moving, p, tau);
             for m in &self.movers {
                 bound = bound.min(self.gap(m, m.velocity.length(), q, tau));
             }
