@@ -338,8 +338,12 @@ impl MoverCheck {
             (p.x as f64, p.y as f64),
         );
         let moving = reference.duration() as f32;
-        let stay = if self.end == Some(p) { 0.0 } else { self.tail };
-        (reference, moving, stay)
+        (reference, moving, self.stay_at(p))
+    }
+
+    /// The stay checked after the motion to `p`: [`Self::stay`], none at the run's end.
+    fn stay_at(&self, p: Vec2) -> f32 {
+        if self.end == Some(p) { 0.0 } else { self.tail }
     }
 
     /// An upper bound on the gap [`Self::predict_exact`] finds for the motion to `p`, for a
@@ -358,8 +362,7 @@ impl MoverCheck {
             (p.x as f64, p.y as f64),
         );
         let (turn, moving) = (turn as f32, moving as f32);
-        let stay = if self.end == Some(p) { 0.0 } else { self.tail };
-        let total = moving + stay;
+        let total = moving + self.stay_at(p);
         let (steps, _) = self.instants(total);
         let tau_of = |i: usize| total * i as f32 / steps as f32;
         // The last instant at most `turn` (the rounding of the guess corrected).
