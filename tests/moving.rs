@@ -200,6 +200,11 @@ proptest! {
             let budget = dpna::world::budget::RunBudget::of(&world);
             prop_assert!(run.trajectory.len() as u64 <= budget.samples);
             let (clearance, at) = mover_clearance(&run);
+            // For comparing planner rules by their near misses (far more of them than
+            // grazes): `DPNA_PRINT_CLEARANCE=1 ... -- --nocapture` prints every room's.
+            if std::env::var_os("DPNA_PRINT_CLEARANCE").is_some() {
+                println!("least mover clearance {motion:?} {clearance:.4}");
+            }
             prop_assert!(
                 clearance >= 0.0,
                 "{motion:?}: a mover touches the robot at t = {at:.2} s (clearance {clearance:.3}), status {}\n{text}",
