@@ -201,9 +201,13 @@ proptest! {
             prop_assert!(run.trajectory.len() as u64 <= budget.samples);
             let (clearance, at) = mover_clearance(&run);
             // For comparing planner rules by their near misses (far more of them than
-            // grazes): `DPNA_PRINT_CLEARANCE=1 ... -- --nocapture` prints every room's.
+            // grazes) and by the runs that do not arrive (a robot that never leaves touches
+            // nothing): `DPNA_PRINT_CLEARANCE=1 ... -- --nocapture` prints every room's.
             if std::env::var_os("DPNA_PRINT_CLEARANCE").is_some() {
-                println!("least mover clearance {motion:?} {clearance:.4}");
+                println!(
+                    "least mover clearance {motion:?} {} {clearance:.4}",
+                    run.status.name()
+                );
             }
             prop_assert!(
                 clearance >= 0.0,
