@@ -608,7 +608,8 @@ fn best_by(
 /// [`Evasion::Waited`]) until the best ruled-out candidate (least finite part of F) is
 /// predicted clear, [`MoverCheck::wait_before`], and scans again: a mover's blockade passes,
 /// while steps round it creep, lead away and leave revisits that push the robot farther off
-/// later. When the safe choice does bring it nearer, it stands ([`Evasion::Detoured`]).
+/// later. When the safe choice does bring it nearer, it stands ([`Evasion::Detoured`]); so it
+/// does when every mover near stands still (a `once` path's end): that blockade never passes.
 /// Returns the choice, the evasion and the wait, s (0 when it does not wait).
 fn wait_for_movers(
     evaluator: &Evaluator,
@@ -642,6 +643,11 @@ fn wait_for_movers(
         })
         .min_by(|a, b| finite_part(&a.terms).total_cmp(&finite_part(&b.terms)));
     match blocked {
+        // Movers that stand still (a `once` path's end) do not pass: a wait for them never
+        // ends, so the robot takes its safe choice round them.
+        Some(_) if !progress && check.all_standing() && chosen.is_some() => {
+            (chosen, Evasion::Detoured, 0.0)
+        }
         Some(best) if !progress => {
             let wait = check.wait_before(best.point, margin);
             (None, Evasion::Waited, wait.unwrap_or(check.stay()))
@@ -1010,6 +1016,28 @@ mod tests {
         assert_ne!(after.evasion, Evasion::Waited);
         let ahead = after.local_objective().unwrap();
         assert!(ahead.x > 3.0, "{ahead}");
+    }
+
+    #[test]
+    fn movers_that_stand_still_in_the_way_are_not_waited_for() {
+        // A row of `once` discs that have stopped 2.5 ahead, across the way: they rule out
+        // every candidate that leads nearer, and the safe ones lead less than r_d/4 nearer.
+        // A moving blockade would be waited for; this one never passes (the wait would last
+        // to the end of the run), so the robot takes its safe choice.
+        let row: Vec<SensedMover> = (0..5)
+            .map(|i| SensedMover {
+                index: i,
+                ..mover(Vec2::new(2.5, 2.0 * i as f32 - 4.0), Vec2::ZERO)
+            })
+            .collect();
+        let d = plan_in_the_open(&row);
+        assert_eq!(d.evasion, Evasion::Detoured);
+        assert_eq!(d.wait_s, 0.0);
+        let aside = d.local_objective().unwrap();
+        assert!(
+            row.iter().all(|m| m.distance_at(aside, 0.0) > 0.5),
+            "{aside}"
+        );
     }
 
     #[test]

@@ -242,6 +242,11 @@ impl MoverCheck {
             })
     }
 
+    /// Whether every mover the check looks at stands still (its sensed velocity is zero).
+    pub fn all_standing(&self) -> bool {
+        self.movers.iter().all(|m| m.velocity == Vec2::ZERO)
+    }
+
     /// Whether no mover can matter (the check is then free).
     pub fn is_empty(&self) -> bool {
         self.movers.is_empty()
@@ -639,7 +644,8 @@ pub enum Evasion {
     /// safe candidate led a quarter of r_d nearer: it waited where it stood (no local
     /// objective) until the best of the ruled-out ones was predicted clear
     /// ([`MoverCheck::wait_before`]; the stay, [`MoverCheck::stay`], when none was within the
-    /// horizon), then scanned again.
+    /// horizon), then scanned again. Never for movers that all stand still (that blockade
+    /// does not pass: the robot takes its safe choice, [`Evasion::Detoured`]).
     Waited,
 }
 
