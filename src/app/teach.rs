@@ -88,15 +88,9 @@ pub fn explain(
             " {} sensed (where they are, how fast they go) and predicted straight on for \
              {:.1} s: B = ∞ also where the motion to a candidate would meet one ({}, drawn in \
              orange{}).{}",
-            match d.movers.len() {
-                1 => "1 moving obstacle is".to_owned(),
-                n => format!("{n} moving obstacles are"),
-            },
+            counted(d.movers.len(), "moving obstacle is", "moving obstacles are"),
             d.prediction_horizon,
-            match by_movers {
-                1 => "1 candidate".to_owned(),
-                n => format!("{n} candidates"),
-            },
+            counted(by_movers, "candidate", "candidates"),
             if unchecked > 0 {
                 format!(
                     "; checked in order of F up to the first safe one, the {unchecked} with a \
@@ -338,6 +332,11 @@ pub fn explain(
         )),
     }
     out
+}
+
+/// `n` and what it counts, in words: `one` after 1, `many` after any other number.
+fn counted(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
 }
 
 /// Step 3: where the candidates come from. DPNA's N samples in the r_d disk (eq. 7-8), or

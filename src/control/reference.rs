@@ -52,8 +52,13 @@ impl ReferenceLimits {
         let turn = wrap_pi(direction(dx, dy, length, alpha0) - alpha0);
         let turn_time = turn_time(turn, self.turn_rate);
         let (_, ramp_time, cruise_time) = speed_profile(length, self.cruise, self.accel);
-        (turn_time, turn_time + 2.0 * ramp_time + cruise_time)
+        (turn_time, duration(turn_time, ramp_time, cruise_time))
     }
+}
+
+/// The whole reference's duration: the turn, both ramps and the time at the peak speed.
+fn duration(turn_time: f64, ramp_time: f64, cruise_time: f64) -> f64 {
+    turn_time + 2.0 * ramp_time + cruise_time
 }
 
 /// The way's direction, or `alpha0` where it has no length.
@@ -137,7 +142,7 @@ impl Reference {
 
     /// Time at which the reference comes to rest at the target.
     pub fn duration(&self) -> f64 {
-        self.turn_time + 2.0 * self.ramp_time + self.cruise_time
+        duration(self.turn_time, self.ramp_time, self.cruise_time)
     }
 
     /// How long the turn on the spot takes, s.
